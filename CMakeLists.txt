@@ -1,0 +1,45 @@
+cmake_minimum_required(VERSION 3.25)
+project(blowout VERSION 0.1.0 DESCRIPTION "Tyre blow-out and stability-control simulator" LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(BLOWOUT_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(BLOWOUT_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
+
+find_package(Boost 1.74 REQUIRED)            # Boost.Odeint is header-only
+find_package(tomlplusplus 3 REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(CLI11 2 REQUIRED)
+find_package(Threads REQUIRED)
+
+add_compile_options(-Wall -Wextra -Wpedantic)
+
+configure_file(include/blowout/version.hpp.in ${CMAKE_CURRENT_BINARY_DIR}/generated/blowout/version.hpp @ONLY)
+
+add_library(blowout_core
+  src/vehicle.cpp
+  src/controller.cpp
+  src/simulator.cpp
+  src/scenario.cpp
+  src/output.cpp
+)
+target_include_directories(blowout_core PUBLIC include ${CMAKE_CURRENT_BINARY_DIR}/generated)
+target_link_libraries(blowout_core
+  PUBLIC Boost::headers
+  PRIVATE tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json Threads::Threads)
+
+add_executable(blowout apps/blowout/main.cpp)
+target_link_libraries(blowout PRIVATE blowout_core CLI11::CLI11 nlohmann_json::nlohmann_json)
+
+if(BLOWOUT_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(BLOWOUT_BUILD_BENCHMARKS)
+  add_subdirectory(bench)
+endif()

@@ -1,0 +1,36 @@
+#pragma once
+// Run outputs: timeseries.csv, summary.json, scenario.resolved.toml, and the printed
+// summary. Files are written to a temporary name and renamed into place.
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "blowout/params.hpp"
+#include "blowout/simulator.hpp"
+
+namespace blowout {
+
+// The CSV header (one name a column, unit in the name) and one row a sample.
+std::vector<std::string> timeseries_columns();
+std::string timeseries_csv(const std::vector<Sample>& samples);
+
+// summary.json of one run: scenario name, version, and the metrics of MODEL.md 13.
+std::string summary_json(const Scenario& s, const Metrics& m);
+
+// A short human-readable table (m, deg, deg/s, s, km/h).
+std::string summary_text(const Scenario& s, const Metrics& m);
+
+// One line naming the case: burst tyre, braking, controller.
+std::string case_label(const Scenario& s);
+
+// Creates dir (and parents) and checks that a file can be written there; an
+// InputError says why not. Returns true when the directory was created here.
+bool prepare_output_dir(const std::filesystem::path& dir);
+
+// Writes text to path through a temporary file in the same directory and a rename.
+void write_file_atomic(const std::filesystem::path& path, const std::string& text);
+
+// Writes the three outputs of a run into dir.
+void write_run_outputs(const std::filesystem::path& dir, const Scenario& s, const RunResult& r);
+
+}  // namespace blowout

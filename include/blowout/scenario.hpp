@@ -1,0 +1,37 @@
+#pragma once
+// Scenario files (TOML): loading with validation, command-line overrides, and the
+// resolved echo. One field list (src/scenario.cpp) drives all of them.
+#include <stdexcept>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "blowout/params.hpp"
+
+namespace blowout {
+
+// Bad input: a one-line message naming the file, line and key, what is wrong and
+// what is allowed. The command line prints it and exits with code 2.
+class InputError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+// Loads a scenario: the paper configuration, overridden by the file (when path is
+// not empty), then by each `section.key=value` expression in order.
+Scenario load_scenario(const std::string& path, const std::vector<std::string>& sets = {});
+
+// The scenario as a TOML document with every parameter, unit and meaning: loading it
+// gives back the same scenario, bit for bit.
+std::string resolved_toml(const Scenario& s);
+
+// Every leaf key of the schema, dotted ("vehicle.mass_kg"), in schema order.
+std::vector<std::string> scenario_keys();
+
+// Names used in files and outputs.
+std::string_view wheel_name(int wheel);  // "FL".."RR", "none"
+std::string_view controller_name(ControllerType t);
+std::string_view allocation_name(Allocation a);
+std::string_view method_name(Method m);
+
+}  // namespace blowout

@@ -1,0 +1,61 @@
+#pragma once
+// Where time advances: the simulator samples the controller, holds its torques,
+// integrates to the next event with Boost.Odeint, records outputs and locates the stop.
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "blowout/controller.hpp"
+#include "blowout/params.hpp"
+#include "blowout/vehicle.hpp"
+
+namespace blowout {
+
+// A run that cannot go on (a state became NaN, the step size collapsed).
+class SimulationError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+// One recorded instant (every output interval, and the final instant).
+struct Sample {
+  double t = 0.0;
+  StateVec x{};
+  Diagnostics d;
+  Hold hold;  // the commanded control torques held at t
+  ControlSignals ctrl;
+};
+
+// MODEL.md section 13.
+struct Metrics {
+  double stop_time_s = 0.0;
+  bool stopped = false;
+  double x_end_m = 0.0, y_end_m = 0.0, psi_end_rad = 0.0;
+  double max_lateral_deviation_m = 0.0;
+  std::optional<double> lane_exit_time_s;
+  double peak_yaw_rate_radps = 0.0;
+  double peak_sideslip_rad = 0.0;
+  double path_after_blowout_m = 0.0;
+  double peak_brake_torque_control_Nm = 0.0;
+};
+
+// Half-width a 1.8 m wide car may drift before leaving a 3.75 m lane, m.
+inline constexpr double kLaneExitDeviation_m = 0.975;
+
+struct RunResult {
+  Metrics metrics;
+  std::vector<Sample> samples;  // empty unless recording was asked for
+  long steps = 0;               // accepted integrator steps
+  long rejected = 0;            // rejected integrator steps (adaptive methods)
+};
+
+struct RunOptions {
+  bool record = true;  // keep every sample (for timeseries.csv)
+};
+
+// Runs one scenario from its initial state to t_end or the stop. Throws
+// SimulationError on a numerical failure.
+RunResult simulate(const Scenario& scenario, const RunOptions& options = {});
+
+}  // namespace blowout

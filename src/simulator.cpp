@@ -1,0 +1,259 @@
+#include "blowout/simulator.hpp"
+
+#include <algorithm>
+#include <boost/numeric/odeint.hpp>
+#include <cmath>
+#include <limits>
+#include <sstream>
+
+namespace blowout {
+
+namespace odeint = boost::numeric::odeint;
+
+namespace {
+
+using Dopri5 = odeint::runge_kutta_dopri5<StateVec>;
+using ControlledDopri5 = odeint::controlled_runge_kutta<Dopri5>;
+using Rk4 = odeint::runge_kutta4<StateVec>;
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+constexpr double kMinStep_s = 1e-12;
+constexpr long kMaxSteps = 50'000'000;
+
+// Two event times closer than this are the same instant.
+bool same_time(double a, double b) {
+  return std::abs(a - b) <= 1e-9 * std::max(1.0, std::abs(b));
+}
+
+// The system as Boost.Odeint sees it: the derivative under the current hold.
+struct Rhs {
+  const Model* model;
+  const Hold* hold;
+  void operator()(const StateVec& x, StateVec& dxdt, double t) const {
+    derivative(*model, x, t, *hold, dxdt);
+  }
+};
+
+std::string fmt(double v) {
+  std::ostringstream os;
+  os.precision(6);
+  os << v;
+  return os.str();
+}
+
+void check_finite(const StateVec& x, double t) {
+  for (int i = 0; i < st::Size; ++i)
+    if (!std::isfinite(x[i]))
+      throw SimulationError("numerical failure at t = " + fmt(t) + " s: state " +
+                            std::string(kStateNames[i]) + " became " + fmt(x[i]));
+}
+
+// Advances the state with the chosen method from one event time to the next and
+// locates the stop (vx = v_stop) inside a step when it happens.
+class Integrator {
+ public:
+  explicit Integrator(const NumericsParams& n, double v_stop)
+      : method_(n.method),
+        controlled_(ControlledDopri5::error_checker_type(n.abs_tol, n.rel_tol)),
+        h_fixed_(n.fixed_step_s),
+        v_stop_(v_stop) {}
+
+  // Integrates from t to t_next (t is set to t_next). Returns true, with x and t at
+  // the stop instant, when vx falls to v_stop on the way.
+  bool advance(const Rhs& rhs, StateVec& x, double& t, double t_next, RunResult& res) {
+    return method_ == Method::Rk4 ? advance_rk4(rhs, x, t, t_next, res)
+                                  : advance_dopri5(rhs, x, t, t_next, res);
+  }
+
+ private:
+  bool advance_dopri5(const Rhs& rhs, StateVec& x, double& t, double t_next, RunResult& res) {
+    // The held inputs may have changed at t: drop the derivative cached by FSAL.
+    controlled_.reset();
+    if (dt_ <= 0.0) dt_ = std::min(1e-3, t_next - t);
+    while (!same_time(t, t_next)) {
+      const double left = t_next - t;
+      const bool clipped = dt_ >= left;
+      double h = clipped ? left : dt_;
+      const StateVec x_prev = x;
+      const double t_prev = t;
+      if (controlled_.try_step(rhs, x, t, h) == odeint::fail) {
+        ++res.rejected;
+        if (h < kMinStep_s)
+          throw SimulationError("numerical failure at t = " + fmt(t) +
+                                " s: the step size collapsed below " + fmt(kMinStep_s) +
+                                " s (try a looser numerics.rel_tol or numerics.method)");
+        dt_ = h;
+        continue;
+      }
+      if (++res.steps > kMaxSteps)
+        throw SimulationError("numerical failure at t = " + fmt(t) + " s: more than " +
+                              std::to_string(kMaxSteps) + " steps");
+      // A clipped step says little about the step the dynamics allow: keep the old one.
+      dt_ = clipped ? std::max(dt_, h) : h;
+      check_finite(x, t);
+      if (x[st::Vx] <= v_stop_) {
+        locate_stop(rhs, x_prev, t_prev, t - t_prev, x, t);
+        return true;
+      }
+    }
+    t = t_next;
+    return false;
+  }
+
+  bool advance_rk4(const Rhs& rhs, StateVec& x, double& t, double t_next, RunResult& res) {
+    const double t0 = t;
+    const long n = std::max(1L, static_cast<long>(std::ceil((t_next - t0) / h_fixed_ - 1e-9)));
+    const double h = (t_next - t0) / n;
+    for (long k = 0; k < n; ++k) {
+      const StateVec x_prev = x;
+      const double t_prev = t0 + k * h;
+      rk4_.do_step(rhs, x, t_prev, h);
+      t = t0 + (k + 1) * h;
+      ++res.steps;
+      check_finite(x, t);
+      if (x[st::Vx] <= v_stop_) {
+        locate_stop(rhs, x_prev, t_prev, h, x, t);
+        return true;
+      }
+    }
+    t = t_next;
+    return false;
+  }
+
+  // One step of the method from (x0, t0) with the size h, no error control.
+  void single_step(const Rhs& rhs, const StateVec& x0, const StateVec& dxdt0, double t0, double h,
+                   StateVec& out) {
+    if (method_ == Method::Rk4) {
+      rk4_.do_step(rhs, x0, t0, out, h);
+    } else {
+      StateVec dxdt_out;
+      locate_.do_step(rhs, x0, dxdt0, t0, out, dxdt_out, h);
+    }
+  }
+
+  // vx crossed v_stop within (t0, t0 + H]: find the crossing by the Illinois method on
+  // the length of a single step from the saved state.
+  void locate_stop(const Rhs& rhs, const StateVec& x0, double t0, double H, StateVec& x,
+                   double& t) {
+    StateVec dxdt0, trial;
+    rhs(x0, dxdt0, t0);
+    double a = 0.0, fa = x0[st::Vx] - v_stop_;
+    double b = H, fb = x[st::Vx] - v_stop_;
+    StateVec xb = x;
+    int side = 0;
+    for (int it = 0; it < 100 && b - a > 1e-13 && fb != 0.0; ++it) {
+      const double c = (a * fb - b * fa) / (fb - fa);
+      single_step(rhs, x0, dxdt0, t0, c, trial);
+      const double fc = trial[st::Vx] - v_stop_;
+      if (fc <= 0.0) {
+        b = c;
+        fb = fc;
+        xb = trial;
+        if (side == -1) fa /= 2;
+        side = -1;
+      } else {
+        a = c;
+        fa = fc;
+        if (side == 1) fb /= 2;
+        side = 1;
+      }
+      if (std::abs(fc) < 1e-12) break;
+    }
+    x = xb;
+    t = t0 + b;
+  }
+
+  Method method_;
+  ControlledDopri5 controlled_;
+  Dopri5 locate_;
+  Rk4 rk4_;
+  double dt_ = 0.0;
+  double h_fixed_;
+  double v_stop_;
+};
+
+// Running maxima and the final values of MODEL.md section 13.
+void accumulate(Metrics& m, const Sample& s) {
+  const double y = std::abs(s.x[st::Y]);
+  m.max_lateral_deviation_m = std::max(m.max_lateral_deviation_m, y);
+  if (!m.lane_exit_time_s && y > kLaneExitDeviation_m) m.lane_exit_time_s = s.t;
+  m.peak_yaw_rate_radps = std::max(m.peak_yaw_rate_radps, std::abs(s.x[st::R]));
+  m.peak_sideslip_rad =
+      std::max(m.peak_sideslip_rad, std::abs(std::atan2(s.x[st::Vy], s.x[st::Vx])));
+  for (double tc : s.hold.Tcontrol)
+    m.peak_brake_torque_control_Nm = std::max(m.peak_brake_torque_control_Nm, tc);
+}
+
+}  // namespace
+
+RunResult simulate(const Scenario& sc, const RunOptions& opt) {
+  const Model md(sc);
+  Controller controller(md, sc.controller);
+  Hold hold;
+  ControlSignals signals;
+  Integrator integ(sc.numerics, sc.simulation.v_stop_mps);
+  const Rhs rhs{&md, &hold};
+  RunResult res;
+
+  const double t_end = sc.simulation.t_end_s;
+  const double dt_out = sc.simulation.output_interval_s;
+  const bool controlled = sc.controller.type != ControllerType::None;
+  const double Ts = sc.controller.sample_time_s;
+  const std::vector<double> bps = md.breakpoints();
+  std::size_t ib = 0;
+  long k = 0, j = 0;  // next controller sample, next output sample
+  double last_recorded = -kInf;
+
+  StateVec x = md.initial_state();
+  double t = 0.0;
+  StateVec dxdt;
+
+  auto record = [&](double tr) {
+    Sample s;
+    s.t = tr;
+    s.x = x;
+    derivative(md, x, tr, hold, dxdt, &s.d);
+    s.hold = hold;
+    s.ctrl = signals;
+    accumulate(res.metrics, s);
+    if (opt.record) res.samples.push_back(s);
+    last_recorded = tr;
+  };
+
+  bool stopped = x[st::Vx] <= sc.simulation.v_stop_mps;
+  while (!stopped) {
+    // Controller sample: measure, update, hold.
+    if (controlled && same_time(t, k * Ts)) {
+      Diagnostics d;
+      derivative(md, x, t, hold, dxdt, &d);
+      signals = controller.update(t, x, d, hold);
+      ++k;
+    }
+    if (same_time(t, j * dt_out)) {
+      record(t);
+      ++j;
+    }
+    if (t >= t_end || same_time(t, t_end)) break;
+
+    // Next event: an output or controller sample, an input kink, or the end.
+    double t_next = std::min(t_end, j * dt_out);
+    if (controlled) t_next = std::min(t_next, k * Ts);
+    while (ib < bps.size() && (bps[ib] <= t || same_time(bps[ib], t))) ++ib;
+    if (ib < bps.size()) t_next = std::min(t_next, bps[ib]);
+
+    stopped = integ.advance(rhs, x, t, t_next, res);
+  }
+
+  // The final instant, unless it was just recorded.
+  if (!same_time(t, last_recorded)) record(t);
+  Metrics& m = res.metrics;
+  m.stop_time_s = t;
+  m.stopped = stopped;
+  m.x_end_m = x[st::X];
+  m.y_end_m = x[st::Y];
+  m.psi_end_rad = x[st::Psi];
+  m.path_after_blowout_m = x[st::Path];
+  return res;
+}
+
+}  // namespace blowout

@@ -1,0 +1,242 @@
+// The real `blowout` binary: outputs, repeatability, and every bad input's error.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+using nlohmann::json;
+namespace fs = std::filesystem;
+
+namespace {
+
+const fs::path kSource = BLOWOUT_SOURCE_DIR;
+
+struct Cli {
+  int code;
+  std::string out, err;
+};
+
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+fs::path scratch() {
+  static const fs::path dir = [] {
+    const fs::path d = fs::temp_directory_path() / ("blowout-cli-" + std::to_string(::getpid()));
+    fs::create_directories(d);
+    return d;
+  }();
+  return dir;
+}
+
+Cli blowout(const std::string& args) {
+  const fs::path o = scratch() / "stdout", e = scratch() / "stderr";
+  const std::string cmd = std::string(BLOWOUT_EXE) + " " + args + " >" + o.string() + " 2>" +
+                          e.string() + " </dev/null";
+  const int st = std::system(cmd.c_str());
+  return {WIFEXITED(st) ? WEXITSTATUS(st) : -1, slurp(o), slurp(e)};
+}
+
+fs::path write(const std::string& name, const std::string& text) {
+  const fs::path p = scratch() / name;
+  std::ofstream(p) << text;
+  return p;
+}
+
+}  // namespace
+
+TEST(Cli, RunWithoutArgumentsPrintsThePaperCaseSummary) {
+  const Cli r = blowout("run");
+  EXPECT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("FL burst, driver braking, controller none"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("final position x, y            117.37 m, 3.514 m"), std::string::npos)
+      << r.out;
+  EXPECT_NE(r.out.find("path after blow-out            89.72 m"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("stop time                      6.781 s"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("100.0 km/h"), std::string::npos);
+}
+
+TEST(Cli, RunWritesOutputsAndTheResolvedScenarioRepeatsTheRun) {
+  const fs::path out = scratch() / "run1";
+  fs::remove_all(out);
+  const Cli r = blowout("run " + (kSource / "scenarios/paper/rl-brake-none.toml").string() +
+                        " --out " + out.string() + " --set initial.speed_mps=25 --quiet");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(r.out, "");
+  for (const char* f : {"timeseries.csv", "summary.json", "scenario.resolved.toml"})
+    EXPECT_TRUE(fs::exists(out / f)) << f;
+  // No temporary files left.
+  int files = 0;
+  for (const auto& e : fs::directory_iterator(out)) files += e.is_regular_file();
+  EXPECT_EQ(files, 3);
+
+  const std::string csv = slurp(out / "timeseries.csv");
+  const std::string header = csv.substr(0, csv.find('\n'));
+  for (const char* col :
+       {"t_s",         "x_m",      "y_m",         "psi_rad", "vx_mps",    "vy_mps",
+        "r_radps",     "beta_rad", "ax_mps2",     "ay_mps2", "delta_rad", "omega_fl_radps",
+        "Fz_rr_N",     "Fx_fr_N",  "Fy_rl_N",     "sx_fl",   "sy_rr",     "Tb_fl_Nm",
+        "Tctrl_rr_Nm", "R_rl_m",   "r_ref_radps", "s_smc",   "dM_Nm"})
+    EXPECT_NE(("," + header + ",").find(std::string(",") + col + ","), std::string::npos) << col;
+
+  const json summary = json::parse(slurp(out / "summary.json"));
+  EXPECT_EQ(summary["scenario"], "rl-brake-none");
+  EXPECT_EQ(summary["version"], "0.1.0");
+  for (const char* k :
+       {"stop_time_s", "stopped", "x_end_m", "y_end_m", "psi_end_rad", "max_lateral_deviation_m",
+        "lane_exit_time_s", "peak_yaw_rate_radps", "peak_sideslip_rad", "path_after_blowout_m",
+        "peak_brake_torque_control_Nm"})
+    EXPECT_TRUE(summary.contains(k)) << k;
+  EXPECT_TRUE(summary["stopped"].get<bool>());
+
+  // Re-running the resolved scenario reproduces the summary exactly.
+  const fs::path out2 = scratch() / "run2";
+  fs::remove_all(out2);
+  ASSERT_EQ(
+      blowout("run " + (out / "scenario.resolved.toml").string() + " -q -o " + out2.string()).code,
+      0);
+  EXPECT_EQ(slurp(out2 / "summary.json"), slurp(out / "summary.json"));
+  EXPECT_EQ(slurp(out2 / "timeseries.csv"), csv);
+}
+
+TEST(Cli, CheckValidatesWithoutRunning) {
+  const Cli r = blowout("check " + (kSource / "scenarios/paper/fl-brake-smc.toml").string());
+  EXPECT_EQ(r.code, 0);
+  EXPECT_NE(r.out.find(": ok (fl-brake-smc: FL burst, driver braking, controller smc)"),
+            std::string::npos)
+      << r.out;
+}
+
+TEST(Cli, HelpAndVersion) {
+  const Cli v = blowout("--version");
+  EXPECT_EQ(v.code, 0);
+  EXPECT_EQ(v.out, "blowout 0.1.0\n");
+  const Cli h = blowout("run --help");
+  EXPECT_EQ(h.code, 0);
+  for (const char* opt : {"--out", "--set", "--quiet", "scenario"})
+    EXPECT_NE(h.out.find(opt), std::string::npos) << opt;
+  const Cli top = blowout("--help");
+  for (const char* cmd : {"run", "check", "defaults"})
+    EXPECT_NE(top.out.find(cmd), std::string::npos);
+}
+
+// One bad input: its arguments, the text its one-line error must hold.
+struct BadInput {
+  std::string name;
+  std::string file_text;  // written to <name>.toml and passed as the scenario ("" = none)
+  std::string args;
+  std::string message;  // expected in the error line; FILE stands for the file's path
+};
+
+void PrintTo(const BadInput& b, std::ostream* os) {
+  *os << b.name;
+}
+
+class CliBadInput : public ::testing::TestWithParam<BadInput> {};
+
+TEST_P(CliBadInput, OneLineErrorExitTwoNoOutputs) {
+  const BadInput& b = GetParam();
+  std::string file;
+  if (!b.file_text.empty()) file = write(b.name + ".toml", b.file_text).string();
+  const fs::path out = scratch() / ("out-" + b.name);
+  fs::remove_all(out);
+  std::string args = b.args;
+  for (std::size_t p; (p = args.find("FILE")) != std::string::npos;) args.replace(p, 4, file);
+  // Every `run` also asks for outputs, to show that none are left behind.
+  if (args.rfind("run", 0) == 0) args += " --out " + out.string();
+  const Cli r = blowout(args);
+  EXPECT_EQ(r.code, 2) << r.err;
+  std::string expected = "blowout: error: " + b.message + "\n";
+  for (std::size_t p; (p = expected.find("FILE")) != std::string::npos;)
+    expected.replace(p, 4, file);
+  EXPECT_EQ(r.err, expected);
+  EXPECT_EQ(r.out, "");
+  EXPECT_FALSE(fs::exists(out)) << "output left behind";
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    All, CliBadInput,
+    ::testing::Values(
+        BadInput{"missing", "", "run " + (fs::temp_directory_path() / "no-such.toml").string(),
+                 (fs::temp_directory_path() / "no-such.toml").string() +
+                     ": cannot read scenario file: no such file"},
+        BadInput{
+            "malformed", "[vehicle\nmass_kg = 1\n", "run FILE",
+            "FILE:1:9: malformed TOML: Error while parsing table header: expected ']', saw '\\n'"},
+        BadInput{"unknown_section", "[vehical]\nmass_kg = 1\n", "run FILE",
+                 "FILE:1:2: unknown key 'vehical'; did you mean 'vehicle'?"},
+        BadInput{
+            "unknown_key", "[tyre.front]\nfrictoin = 0.5\n", "run FILE",
+            "FILE:2:1: unknown key 'tyre.front.frictoin'; did you mean 'tyre.front.friction'?"},
+        BadInput{"wrong_type", "[vehicle]\nmass_kg = \"heavy\"\n", "run FILE",
+                 "FILE:2:11: vehicle.mass_kg: expected a number (kg), got a string"},
+        BadInput{"mass", "[vehicle]\nmass_kg = 0\n", "run FILE",
+                 "FILE:2:11: vehicle.mass_kg: must be > 0 (kg), got 0"},
+        BadInput{"friction", "[tyre.rear]\nfriction = -0.9\n", "run FILE",
+                 "FILE:2:12: tyre.rear.friction: must be > 0 (-), got -0.9"},
+        BadInput{"length", "[vehicle]\ntrack_front_m = 0.0\n", "run FILE",
+                 "FILE:2:17: vehicle.track_front_m: must be > 0 (m), got 0"},
+        BadInput{"radius", "[tyre.front]\nrolling_radius_m = -0.3\n", "run FILE",
+                 "FILE:2:20: tyre.front.rolling_radius_m: must be > 0 (m), got -0.3"},
+        BadInput{"duration", "[blowout]\nduration_s = 0\n", "run FILE",
+                 "FILE:2:14: blowout.duration_s: must be > 0 (s), got 0"},
+        BadInput{"ratio", "[blowout]\nratio_radius = -1\n", "run FILE",
+                 "FILE:2:16: blowout.ratio_radius: must be > 0 (-), got -1"},
+        BadInput{"sample_time", "[controller]\nsample_time_s = 0\n", "run FILE",
+                 "FILE:2:17: controller.sample_time_s: must be > 0 (s), got 0"},
+        BadInput{"output_interval", "[simulation]\noutput_interval_s = -0.01\n", "run FILE",
+                 "FILE:2:21: simulation.output_interval_s: must be > 0 (s), got -0.01"},
+        BadInput{"t_end", "[simulation]\nt_end_s = 0\n", "run FILE",
+                 "FILE:2:11: simulation.t_end_s: must be > 0 (s), got 0"},
+        BadInput{"wheel", "[blowout]\nwheel = \"FX\"\n", "run FILE",
+                 "FILE:2:9: blowout.wheel: unknown value \"FX\"; allowed: \"FL\", \"FR\", \"RL\", "
+                 "\"RR\", \"none\""},
+        BadInput{"steer_order", "[driver.steer]\npoints = [[0.0, 0.0], [2.0, 0.01], [1.0, 0.0]]\n",
+                 "run FILE",
+                 "FILE:2:36: driver.steer.points: times must increase strictly, got 1 s after 2 s"},
+        BadInput{"steer_shape", "[driver.steer]\npoints = [[0.0, 0.0, 1.0]]\n", "run FILE",
+                 "FILE:2:11: driver.steer.points: expected an array of [t_s, delta_rad] pairs, got "
+                 "[ 0.0, 0.0, 1.0 ]"},
+        BadInput{"nan", "[initial]\nspeed_mps = nan\n", "run FILE",
+                 "FILE:2:13: initial.speed_mps: must be a finite number, got nan"},
+        BadInput{"inf", "[vehicle]\nyaw_inertia_kgm2 = inf\n", "run FILE",
+                 "FILE:2:20: vehicle.yaw_inertia_kgm2: must be a finite number, got inf"},
+        BadInput{"set_syntax", "", "run --set blowout.wheel",
+                 "--set 'blowout.wheel': expected section.key=value, e.g. blowout.wheel=RL"},
+        BadInput{"set_value", "", "run --set 'initial.speed_mps=[1,'",
+                 "--set 'initial.speed_mps=[1,': '[1,' is not a TOML value (a number, \"string\", "
+                 "bare word, boolean or array)"},
+        BadInput{
+            "set_key", "", "run --set blowout.whel=RL",
+            "--set 'blowout.whel=RL': unknown key 'blowout.whel'; did you mean 'blowout.wheel'?"},
+        BadInput{"check_range", "[blowout]\nonset_s = -1\n", "check FILE",
+                 "FILE:2:11: blowout.onset_s: must be >= 0 (s), got -1"},
+        BadInput{"bad_option", "", "run --speed 3",
+                 "The following argument was not expected: --speed (see blowout --help)"}),
+    [](const auto& info) { return info.param.name; });
+
+TEST(Cli, UnwritableOutputDirectoryIsAnInputError) {
+  const fs::path file = write("plainfile", "x");
+  const Cli r = blowout("run --out " + (file / "sub").string());
+  EXPECT_EQ(r.code, 2);
+  EXPECT_EQ(r.err, "blowout: error: " + (file / "sub").string() +
+                       ": cannot create output directory: Not a directory\n");
+}
+
+TEST(Cli, NumericalFailureExitsOneAndLeavesNoOutput) {
+  const fs::path out = scratch() / "out-numerical";
+  fs::remove_all(out);
+  const Cli r = blowout("run --set numerics.rel_tol=1e-300 --set numerics.abs_tol=1e-300 --out " +
+                        out.string());
+  EXPECT_EQ(r.code, 1);
+  EXPECT_EQ(r.err.rfind("blowout: error: paper-default: numerical failure at t = ", 0), 0u)
+      << r.err;
+  EXPECT_FALSE(fs::exists(out));
+}

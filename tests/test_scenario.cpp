@@ -1,0 +1,143 @@
+// Scenario files: defaults, the field list, round trips, overrides, shipped files.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "blowout/scenario.hpp"
+
+using namespace blowout;
+namespace fs = std::filesystem;
+
+namespace {
+
+const fs::path kSource = BLOWOUT_SOURCE_DIR;
+
+std::string read(const fs::path& p) {
+  std::ifstream in(p);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+fs::path write_temp(const std::string& name, const std::string& text) {
+  const fs::path p = fs::temp_directory_path() / ("blowout-test-" + name);
+  std::ofstream(p) << text;
+  return p;
+}
+
+// Two scenarios are equal when their resolved files are (every field, exact digits).
+void expect_same(const Scenario& a, const Scenario& b) {
+  EXPECT_EQ(resolved_toml(a), resolved_toml(b));
+}
+
+std::string error_of(const std::string& path, const std::vector<std::string>& sets = {}) {
+  try {
+    load_scenario(path, sets);
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "no error";
+}
+
+}  // namespace
+
+TEST(Scenario, NoFileGivesThePaperConfiguration) {
+  const Scenario s = load_scenario("");
+  expect_same(s, Scenario{});
+  EXPECT_EQ(s.blowout.wheel, kFL);
+  EXPECT_EQ(s.controller.type, ControllerType::None);
+  EXPECT_DOUBLE_EQ(s.tyre_rear.tread_stiffness_y_Npm2, 3.25e6);
+}
+
+TEST(Scenario, ResolvedFileRoundTripsExactly) {
+  Scenario s;
+  s.name = "round \"trip\"";
+  s.blowout.wheel = kRR;
+  s.blowout.ratio_radius = 1.0 / 3.0;
+  s.initial.speed_mps = 22.2;
+  s.controller.type = ControllerType::Smc;
+  s.controller.allocation = Allocation::BothSides;
+  s.numerics.method = Method::Rk4;
+  s.steer.points = {{0.0, 0.0}, {1.5, 0.01}, {3.0, -0.002}};
+  const fs::path p = write_temp("roundtrip.toml", resolved_toml(s));
+  const Scenario back = load_scenario(p.string());
+  expect_same(back, s);
+  EXPECT_EQ(back.steer.points.size(), 3u);
+  EXPECT_EQ(back.blowout.ratio_radius, 1.0 / 3.0);
+}
+
+TEST(Scenario, ExampleFileShowsEveryKeyAndIsThePaperConfiguration) {
+  const fs::path ex = kSource / "scenarios/example.toml";
+  const std::string text = read(ex);
+  for (const std::string& key : scenario_keys()) {
+    const std::string leaf =
+        key.substr(key.rfind('.') == std::string::npos ? 0 : key.rfind('.') + 1);
+    EXPECT_NE(text.find(leaf + " = "), std::string::npos) << key;
+  }
+  Scenario s = load_scenario(ex.string());
+  EXPECT_EQ(s.name, "example");
+  s.name = Scenario{}.name;
+  expect_same(s, Scenario{});
+}
+
+TEST(Scenario, PaperCaseFilesLoad) {
+  int n = 0;
+  for (const auto& e : fs::directory_iterator(kSource / "scenarios/paper")) {
+    const Scenario s = load_scenario(e.path().string());
+    const std::string stem = e.path().stem().string();
+    EXPECT_EQ(s.name, stem);
+    const std::string wheel = {char(std::toupper(stem[0])), char(std::toupper(stem[1]))};
+    EXPECT_EQ(std::string(wheel_name(s.blowout.wheel)), wheel);
+    const bool brake = stem.find("-brake-") != std::string::npos;
+    EXPECT_EQ(s.brake.front_Nm, brake ? 700.0 : 0.0) << stem;
+    EXPECT_EQ(s.simulation.t_end_s, brake ? 15.0 : 8.0) << stem;
+    EXPECT_EQ(s.controller.type,
+              stem.ends_with("-smc") ? ControllerType::Smc : ControllerType::None);
+    ++n;
+  }
+  EXPECT_EQ(n, 16);
+}
+
+TEST(Scenario, SetOverridesFileValuesInOrder) {
+  const fs::path p =
+      write_temp("set.toml", "[vehicle]\nmass_kg = 1600\n[blowout]\nwheel = \"RL\"\n");
+  const Scenario s = load_scenario(
+      p.string(), {"vehicle.mass_kg=1700.5", "blowout.wheel=FR", "blowout.wheel=\"RR\"",
+                   "driver.steer.points=[[0, 0], [1, 0.02]]", "controller.type=smc"});
+  EXPECT_DOUBLE_EQ(s.vehicle.mass_kg, 1700.5);
+  EXPECT_EQ(s.blowout.wheel, kRR);
+  ASSERT_EQ(s.steer.points.size(), 2u);
+  EXPECT_DOUBLE_EQ(s.steer.points[1].second, 0.02);
+  EXPECT_EQ(s.controller.type, ControllerType::Smc);
+  EXPECT_EQ(s.name, "blowout-test-set");
+}
+
+TEST(Scenario, IntegersAreAcceptedForNumbers) {
+  const fs::path p = write_temp("int.toml", "[vehicle]\nmass_kg = 1600\n");
+  EXPECT_EQ(load_scenario(p.string()).vehicle.mass_kg, 1600.0);
+}
+
+TEST(ScenarioErrors, MessagesNameFileLineKeyAndWhatIsAllowed) {
+  const fs::path unknown = write_temp("unknown.toml", "[vehicle]\nmas_kg = 3\n");
+  EXPECT_EQ(
+      error_of(unknown.string()),
+      unknown.string() + ":2:1: unknown key 'vehicle.mas_kg'; did you mean 'vehicle.mass_kg'?");
+  const fs::path range = write_temp("range.toml", "[vehicle]\nmass_kg = -3\n");
+  EXPECT_EQ(error_of(range.string()),
+            range.string() + ":2:11: vehicle.mass_kg: must be > 0 (kg), got -3");
+  const fs::path both =
+      write_temp("both.toml", "[driver.steer]\nangle_rad = 0.1\npoints = [[0, 0]]\n");
+  EXPECT_EQ(error_of(both.string()),
+            both.string() +
+                ":3:10: driver.steer.points: give either driver.steer.angle_rad (a "
+                "constant) or driver.steer.points (a profile), not both");
+  EXPECT_EQ(error_of("", {"blowout.ratio_friction=0"}),
+            "--set 'blowout.ratio_friction=0': blowout.ratio_friction: must be > 0 (-), got 0");
+  EXPECT_EQ(
+      error_of("", {"controller.slip_limit=1.5"}),
+      "--set 'controller.slip_limit=1.5': controller.slip_limit: must be in [0, 1) (-), got 1.5");
+  EXPECT_EQ(error_of("", {"vehicle=3"}),
+            "--set 'vehicle=3': vehicle: expected a table [vehicle], got an integer");
+}

@@ -1,0 +1,129 @@
+// The simulator: sanity figures of MODEL.md section 14, convergence, the stop event,
+// agreement between integrators, numerical failures.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+
+#include "blowout/simulator.hpp"
+
+using namespace blowout;
+
+namespace {
+
+constexpr double kDeg = 180.0 / std::numbers::pi;
+
+void expect_within(double value, double reference, double rel, const char* what) {
+  EXPECT_NEAR(value, reference, rel * std::abs(reference)) << what;
+}
+
+// The metrics agree to the precision the summary prints (half a unit of the last digit).
+void expect_same_printed(const Metrics& a, const Metrics& b) {
+  EXPECT_NEAR(a.stop_time_s, b.stop_time_s, 0.5e-3);
+  EXPECT_NEAR(a.x_end_m, b.x_end_m, 0.5e-2);
+  EXPECT_NEAR(a.y_end_m, b.y_end_m, 0.5e-3);
+  EXPECT_NEAR(a.psi_end_rad * kDeg, b.psi_end_rad * kDeg, 0.5e-2);
+  EXPECT_NEAR(a.max_lateral_deviation_m, b.max_lateral_deviation_m, 0.5e-3);
+  EXPECT_NEAR(a.peak_yaw_rate_radps * kDeg, b.peak_yaw_rate_radps * kDeg, 0.5e-2);
+  EXPECT_NEAR(a.peak_sideslip_rad * kDeg, b.peak_sideslip_rad * kDeg, 0.5e-2);
+  EXPECT_NEAR(a.path_after_blowout_m, b.path_after_blowout_m, 0.5e-2);
+  EXPECT_NEAR(a.peak_brake_torque_control_Nm, b.peak_brake_torque_control_Nm, 0.5);
+  EXPECT_EQ(a.lane_exit_time_s.has_value(), b.lane_exit_time_s.has_value());
+  if (a.lane_exit_time_s && b.lane_exit_time_s) {
+    EXPECT_NEAR(*a.lane_exit_time_s, *b.lane_exit_time_s, 0.011);
+  }
+}
+
+}  // namespace
+
+TEST(Sanity, FrontLeftBurstDriverBrakingNoControl) {
+  const Scenario s;  // the paper configuration is the default
+  const Metrics m = simulate(s, {.record = false}).metrics;
+  expect_within(m.y_end_m, 3.514, 0.005, "y_end_m");
+  expect_within(m.psi_end_rad, 0.1181, 0.005, "psi_end_rad");
+  expect_within(m.path_after_blowout_m, 89.72, 0.005, "path_after_blowout_m");
+  expect_within(m.stop_time_s, 6.781, 0.005, "stop_time_s");
+  EXPECT_TRUE(m.stopped);
+  ASSERT_TRUE(m.lane_exit_time_s.has_value());
+  EXPECT_GT(*m.lane_exit_time_s, s.blowout.onset_s);
+  // The car pulls towards the burst (left) side.
+  EXPECT_GT(m.y_end_m, 0.0);
+  EXPECT_DOUBLE_EQ(m.max_lateral_deviation_m, m.y_end_m);
+}
+
+TEST(Convergence, HalvingTheToleranceKeepsThePrintedMetrics) {
+  for (int wheel : {kFL, kRL}) {
+    Scenario s;
+    s.blowout.wheel = wheel;
+    const Metrics base = simulate(s, {.record = false}).metrics;
+    Scenario half = s;
+    half.numerics.rel_tol /= 2;
+    half.numerics.abs_tol /= 2;
+    expect_same_printed(simulate(half, {.record = false}).metrics, base);
+    Scenario tight = s;
+    tight.numerics.rel_tol = tight.numerics.abs_tol = 1e-12;
+    expect_same_printed(simulate(tight, {.record = false}).metrics, base);
+  }
+}
+
+TEST(Convergence, FixedStepRk4ConvergesToTheAdaptiveSolution) {
+  Scenario s;
+  s.numerics.rel_tol = s.numerics.abs_tol = 1e-12;
+  const Metrics ref = simulate(s, {.record = false}).metrics;
+  double prev_err = INFINITY;
+  for (double h : {4e-4, 2e-4, 1e-4}) {
+    Scenario r = s;
+    r.numerics.method = Method::Rk4;
+    r.numerics.fixed_step_s = h;
+    const Metrics m = simulate(r, {.record = false}).metrics;
+    const double err =
+        std::abs(m.y_end_m - ref.y_end_m) + std::abs(m.stop_time_s - ref.stop_time_s);
+    EXPECT_LT(err, prev_err) << "h = " << h;
+    prev_err = err;
+    if (h == 1e-4) expect_same_printed(m, ref);
+  }
+}
+
+TEST(Simulator, StopIsLocatedWithinTheStep) {
+  const RunResult r = simulate(Scenario{});
+  ASSERT_TRUE(r.metrics.stopped);
+  const Sample& last = r.samples.back();
+  EXPECT_NEAR(last.x[st::Vx], 0.5, 1e-9);
+  EXPECT_DOUBLE_EQ(last.t, r.metrics.stop_time_s);
+  // The final instant lies between output samples, not on the 0.01 s grid.
+  const Sample& before = r.samples[r.samples.size() - 2];
+  EXPECT_GT(before.x[st::Vx], 0.5);
+  EXPECT_LT(last.t - before.t, 0.01 + 1e-12);
+}
+
+TEST(Simulator, OutputSamplesEveryIntervalPlusTheFinalInstant) {
+  Scenario s;
+  s.simulation.output_interval_s = 0.05;
+  const RunResult r = simulate(s);
+  for (std::size_t k = 0; k + 1 < r.samples.size(); ++k)
+    EXPECT_NEAR(r.samples[k].t, 0.05 * k, 1e-12);
+  EXPECT_EQ(r.samples.size(),
+            static_cast<std::size_t>(std::floor(r.metrics.stop_time_s / 0.05)) + 2);
+}
+
+TEST(Simulator, StepSizeCollapseIsReportedWithTime) {
+  Scenario s;
+  s.numerics.rel_tol = s.numerics.abs_tol = 1e-300;  // an accuracy no step can meet
+  try {
+    simulate(s);
+    FAIL() << "expected a SimulationError";
+  } catch (const SimulationError& e) {
+    EXPECT_EQ(std::string(e.what()),
+              "numerical failure at t = 0 s: the step size collapsed below 1e-12 s (try a looser "
+              "numerics.rel_tol or numerics.method)");
+  }
+}
+
+TEST(Simulator, PathWithoutBlowoutCountsFromTheStart) {
+  Scenario s;
+  s.blowout.wheel = kNoWheel;
+  s.brake.front_Nm = s.brake.rear_Nm = 0;
+  s.simulation.t_end_s = 2.0;
+  EXPECT_NEAR(simulate(s, {.record = false}).metrics.path_after_blowout_m,
+              2.0 * s.initial.speed_mps, 1e-8);
+}

@@ -1,0 +1,210 @@
+// The vehicle model: loads, the load-transfer loop, straight-line and cornering
+// limits, the blow-out ramp, mirror symmetry (MODEL.md sections 2-8).
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "blowout/simulator.hpp"
+#include "blowout/vehicle.hpp"
+
+using namespace blowout;
+
+namespace {
+
+Scenario no_blowout_no_brake() {
+  Scenario s;
+  s.blowout.wheel = kNoWheel;
+  s.brake.front_Nm = s.brake.rear_Nm = 0.0;
+  return s;
+}
+
+}  // namespace
+
+TEST(Loads, SumToWeightForAnyAcceleration) {
+  const Scenario s;
+  const Model md(s);
+  for (double ax : {-8.0, 0.0, 3.0})
+    for (double ay : {-6.0, 0.0, 7.5}) {
+      const auto fz = md.loads(ax, ay);
+      EXPECT_NEAR(fz[0] + fz[1] + fz[2] + fz[3], md.m * md.g, 1e-9 * md.m * md.g);
+    }
+  // Static loads: axle shares from the CG position, equal left and right.
+  const auto fz = md.loads(0, 0);
+  EXPECT_DOUBLE_EQ(fz[kFL], fz[kFR]);
+  EXPECT_NEAR((fz[kFL] + fz[kFR]) / (md.m * md.g), md.lr / md.L, 1e-15);
+  // Braking moves load forward; a left turn (ay > 0) moves it to the right wheels.
+  EXPECT_GT(md.loads(-5, 0)[kFL], fz[kFL]);
+  EXPECT_GT(md.loads(0, 5)[kFR], fz[kFR]);
+}
+
+TEST(Loads, LoopSolutionReproducesTheAccelerationsItUsed) {
+  // A wet road with locked, sliding wheels: the forces depend on the loads.
+  Scenario s;
+  s.blowout.wheel = kNoWheel;
+  s.tyre_front.friction = s.tyre_rear.friction = 0.5;
+  const Model md(s);
+  StateVec x = md.initial_state();
+  x[st::Vy] = 1.5;
+  x[st::R] = 0.3;
+  for (int i = 0; i < kWheels; ++i) x[st::Omega + i] *= 0.6;  // strong braking slip
+  StateVec dx;
+  Diagnostics d;
+  derivative(md, x, 2.0, Hold{}, dx, &d);
+  EXPECT_GT(d.load_iterations, 2);
+  const auto fz = md.loads(d.ax, d.ay);
+  double fx = 0, fy = 0;
+  for (int i = 0; i < kWheels; ++i) {
+    EXPECT_NEAR(fz[i], d.Fz[i], 1e-9 * md.m * md.g);
+    const double c = is_front(i) ? std::cos(d.delta) : 1.0,
+                 sn = is_front(i) ? std::sin(d.delta) : 0.0;
+    fx += d.Fx[i] * c - d.Fy[i] * sn;
+    fy += d.Fx[i] * sn + d.Fy[i] * c;
+    // The tyres are saturated: the loads matter.
+    EXPECT_NEAR(std::hypot(d.Fx[i], d.Fy[i]), 0.5 * d.Fz[i], 0.1 * d.Fz[i]);
+  }
+  EXPECT_NEAR(d.ax, fx / md.m, 1e-12);
+  EXPECT_NEAR(d.ay, fy / md.m, 1e-12);
+  EXPECT_NEAR(dx[st::Vx], d.ax + x[st::R] * x[st::Vy], 1e-12);
+}
+
+TEST(Vehicle, StraightLineAtConstantSpeedWithoutInputs) {
+  Scenario s = no_blowout_no_brake();
+  s.simulation.t_end_s = 5.0;
+  const RunResult r = simulate(s);
+  const double v0 = s.initial.speed_mps;
+  for (const Sample& smp : r.samples) {
+    EXPECT_EQ(smp.x[st::Y], 0.0);
+    EXPECT_EQ(smp.x[st::Psi], 0.0);
+    EXPECT_EQ(smp.x[st::Vy], 0.0);
+    EXPECT_EQ(smp.x[st::R], 0.0);
+    EXPECT_NEAR(smp.x[st::Vx], v0, 1e-12);
+    EXPECT_NEAR(smp.x[st::X], v0 * smp.t, 1e-9);
+  }
+  EXPECT_FALSE(r.metrics.stopped);
+  EXPECT_DOUBLE_EQ(r.metrics.stop_time_s, 5.0);
+  EXPECT_NEAR(r.metrics.path_after_blowout_m, v0 * 5.0, 1e-8);
+}
+
+TEST(Vehicle, StraightBrakingStopsOnItsLineAtTheBrakingDistance) {
+  Scenario s = no_blowout_no_brake();
+  s.brake = DriverBrakeParams{};  // 700 / 350 N m from 1.5 s
+  const RunResult r = simulate(s);
+  for (const Sample& smp : r.samples) {
+    EXPECT_EQ(smp.x[st::Y], 0.0);
+    EXPECT_EQ(smp.x[st::Psi], 0.0);
+    EXPECT_EQ(smp.x[st::Vy], 0.0);
+    EXPECT_EQ(smp.x[st::R], 0.0);
+  }
+  ASSERT_TRUE(r.metrics.stopped);
+  EXPECT_NEAR(r.samples.back().x[st::Vx], s.simulation.v_stop_mps, 1e-9);
+
+  // Steady braking: m a = sum (T_i - Iw a / R) / R, the wheels' inertia giving back a
+  // little of the torque. The ramp of length tau costs a tau / 2 of speed.
+  const double m = s.vehicle.mass_kg, R = s.tyre_front.rolling_radius_m,
+               Iw = s.vehicle.wheel_inertia_kgm2;
+  const double T = 2 * s.brake.front_Nm + 2 * s.brake.rear_Nm;
+  const double a = T / R / (m + 4 * Iw / (R * R));
+  const double v0 = s.initial.speed_mps, tau = s.brake.ramp_s, t1 = s.brake.start_s;
+  const double v1 = v0 - a * tau / 2;
+  const double vs = s.simulation.v_stop_mps;
+  const double x_expected =
+      v0 * t1 + (v0 * tau - a * tau * tau / 6) + (v1 * v1 - vs * vs) / (2 * a);
+  const double t_expected = t1 + tau + (v1 - vs) / a;
+  EXPECT_NEAR(r.metrics.x_end_m, x_expected, 0.005 * x_expected);
+  EXPECT_NEAR(r.metrics.stop_time_s, t_expected, 0.005 * t_expected);
+}
+
+TEST(Vehicle, SmallSteerMatchesTheLinearBicycleModel) {
+  Scenario s = no_blowout_no_brake();
+  s.initial.speed_mps = 20.0;
+  s.steer.angle_rad = 0.005;
+  s.simulation.t_end_s = 6.0;
+  const RunResult r = simulate(s);
+  const Sample& end = r.samples.back();
+  const double v = end.x[st::Vx];
+  const auto& f = s.tyre_front;
+  const auto& rr = s.tyre_rear;
+  const double Cf =
+      4 * f.tread_stiffness_y_Npm2 * f.half_contact_length_m * f.half_contact_length_m;
+  const double Cr =
+      4 * rr.tread_stiffness_y_Npm2 * rr.half_contact_length_m * rr.half_contact_length_m;
+  const double lf = s.vehicle.cg_to_front_axle_m, lr = s.vehicle.cg_to_rear_axle_m, L = lf + lr;
+  const double K = s.vehicle.mass_kg / (L * L) * (lr / Cf - lf / Cr);
+  const double r_bicycle = v * s.steer.angle_rad / (L * (1 + K * v * v));
+  EXPECT_GT(end.x[st::R], 0.0);  // a left steer turns left
+  EXPECT_NEAR(end.x[st::R], r_bicycle, 0.02 * r_bicycle);
+  // Steady state: the yaw rate has settled.
+  const Sample& before = r.samples[r.samples.size() - 101];
+  EXPECT_NEAR(before.x[st::R], end.x[st::R], 1e-3 * end.x[st::R]);
+}
+
+TEST(Blowout, RampReachesBurstValuesAtOnsetPlusDurationAndHolds) {
+  const Scenario s;
+  const Model md(s);
+  const auto& b = s.blowout;
+  const TyreState q0 = md.nominal[kFL];
+  const double t0 = b.onset_s, t1 = b.onset_s + b.duration_s;
+  auto expect_ratio = [&](double t, double p) {
+    const TyreState q = md.tyre(kFL, t);
+    EXPECT_NEAR(q.ktx, q0.ktx * (1 + (b.ratio_stiffness_x - 1) * p), 1e-9 * q0.ktx);
+    EXPECT_NEAR(q.kty, q0.kty * (1 + (b.ratio_stiffness_y - 1) * p), 1e-9 * q0.kty);
+    EXPECT_NEAR(q.a, q0.a * (1 + (b.ratio_contact_length - 1) * p), 1e-12);
+    EXPECT_NEAR(q.mu_x, q0.mu_x * (1 + (b.ratio_friction - 1) * p), 1e-12);
+    EXPECT_NEAR(q.mu_y, q0.mu_y * (1 + (b.ratio_friction - 1) * p), 1e-12);
+    EXPECT_NEAR(q.R, q0.R * (1 + (b.ratio_radius - 1) * p), 1e-12);
+  };
+  expect_ratio(0.0, 0.0);
+  expect_ratio(t0, 0.0);
+  expect_ratio(t0 + 0.25 * b.duration_s, 0.25);
+  expect_ratio(t1, 1.0);
+  expect_ratio(t1 + 3.0, 1.0);
+  EXPECT_NEAR(md.tyre(kFL, t1).R, 0.2, 1e-12);  // the rim on the road
+  // The other tyres do not change.
+  for (int w : {kFR, kRL, kRR}) {
+    EXPECT_EQ(md.tyre(w, t1).ktx, md.nominal[w].ktx);
+    EXPECT_EQ(md.tyre(w, t1).R, md.nominal[w].R);
+  }
+}
+
+namespace {
+
+// Runs a case and its mirror (the burst tyre on the other side) and compares them
+// sample by sample.
+void expect_mirror(int wheel, ControllerType type) {
+  Scenario a;
+  a.blowout.wheel = wheel;
+  a.controller.type = type;
+  Scenario b = a;
+  b.blowout.wheel = mirror_wheel(wheel);
+  const RunResult ra = simulate(a), rb = simulate(b);
+  // Left and right are summed pairwise, so the mirror is exact to the bit.
+  ASSERT_EQ(ra.samples.size(), rb.samples.size());
+  for (std::size_t k = 0; k < ra.samples.size(); ++k) {
+    const auto& xa = ra.samples[k].x;
+    const auto& xb = rb.samples[k].x;
+    ASSERT_EQ(ra.samples[k].t, rb.samples[k].t);
+    EXPECT_EQ(xa[st::X], xb[st::X]);
+    EXPECT_EQ(xa[st::Y], -xb[st::Y]);
+    EXPECT_EQ(xa[st::Psi], -xb[st::Psi]);
+    EXPECT_EQ(xa[st::Vx], xb[st::Vx]);
+    EXPECT_EQ(xa[st::Vy], -xb[st::Vy]);
+    EXPECT_EQ(xa[st::R], -xb[st::R]);
+    EXPECT_EQ(xa[st::Path], xb[st::Path]);
+    for (int i = 0; i < kWheels; ++i) {
+      EXPECT_EQ(xa[st::Omega + i], xb[st::Omega + mirror_wheel(i)]);
+      EXPECT_EQ(ra.samples[k].hold.Tcontrol[i], rb.samples[k].hold.Tcontrol[mirror_wheel(i)]);
+    }
+  }
+  EXPECT_NE(ra.metrics.y_end_m, 0.0);
+  EXPECT_EQ(ra.metrics.y_end_m, -rb.metrics.y_end_m);
+  EXPECT_EQ(ra.metrics.stop_time_s, rb.metrics.stop_time_s);
+}
+
+}  // namespace
+
+TEST(Symmetry, FrontRightBurstMirrorsFrontLeft) {
+  expect_mirror(kFL, ControllerType::None);
+}
+TEST(Symmetry, RearRightBurstMirrorsRearLeft) {
+  expect_mirror(kRL, ControllerType::None);
+}
