@@ -27,6 +27,7 @@ add_library(blowout_core
   src/simulator.cpp
   src/scenario.cpp
   src/output.cpp
+  src/reproduce.cpp
 )
 target_include_directories(blowout_core PUBLIC include ${CMAKE_CURRENT_BINARY_DIR}/generated)
 target_link_libraries(blowout_core
@@ -35,6 +36,8 @@ target_link_libraries(blowout_core
 
 add_executable(blowout apps/blowout/main.cpp)
 target_link_libraries(blowout PRIVATE blowout_core CLI11::CLI11 nlohmann_json::nlohmann_json)
+# Where `blowout reproduce` finds its plotting script by default.
+target_compile_definitions(blowout PRIVATE BLOWOUT_TOOLS_DIR="${PROJECT_SOURCE_DIR}/tools")
 
 if(BLOWOUT_BUILD_TESTS)
   enable_testing()

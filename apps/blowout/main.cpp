@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "blowout/output.hpp"
+#include "blowout/reproduce.hpp"
 #include "blowout/scenario.hpp"
 #include "blowout/simulator.hpp"
 #include "blowout/version.hpp"
@@ -86,6 +87,22 @@ int main(int argc, char** argv) {
       "print the paper configuration as a commented scenario file (every key, unit "
       "and meaning)");
 
+  ReproOptions repro;
+  repro.plot_script = std::string(BLOWOUT_TOOLS_DIR) + "/plot_reproduction.py";
+  bool no_plots = false;
+  CLI::App* reproduce_cmd = app.add_subcommand(
+      "reproduce",
+      "run the paper's study and two sets beyond it (wet road, burst-tyre friction): every "
+      "case's outputs, summary.md/json, figures and index.md in DIR");
+  reproduce_cmd->add_option("--out,-o", repro.out, "output directory")->required();
+  reproduce_cmd->add_option("--only", repro.only, "run only these cases (ids as in summary.md; repeatable)")
+      ->allow_extra_args(false);
+  reproduce_cmd->add_option("--jobs,-j", repro.jobs, "threads (default: all cores)")->check(CLI::NonNegativeNumber);
+  reproduce_cmd->add_flag("--no-plots", no_plots, "skip the figures (no Python needed)");
+  reproduce_cmd->add_option("--python", repro.python, "Python 3 with numpy and matplotlib")
+      ->capture_default_str();
+  reproduce_cmd->add_option("--plot-script", repro.plot_script, "the plotting script")->capture_default_str();
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -99,6 +116,13 @@ int main(int argc, char** argv) {
       const Scenario s = load_scenario(file, sets);
       std::cout << file << ": ok (" << s.name << ": " << case_label(s) << ")\n";
       return 0;
+    }
+    if (*reproduce_cmd) {
+      repro.plots = !no_plots;
+      const int failed = reproduce(repro, std::cerr);
+      std::cout << "report: " << (repro.out / "index.md").string() << " (tables: "
+                << (repro.out / "summary.md").string() << ")\n";
+      return failed ? kExitFailure : 0;
     }
     if (*defaults) {
       std::cout << resolved_toml(Scenario{});

@@ -1,0 +1,37 @@
+#pragma once
+// The main job: the paper's study (MODEL.md section 12) and two sets beyond it, run as
+// one report: every case's outputs, summary tables and figures.
+#include <filesystem>
+#include <iosfwd>
+#include <string>
+#include <vector>
+
+#include "blowout/simulator.hpp"
+
+namespace blowout {
+
+// One case of the report: scenario overrides of the paper configuration.
+struct ReproCase {
+  std::string id;     // directory name, e.g. "fl-brake-smc"
+  std::string set;    // report section: "paper", "paper-nobrake", "wet", "friction"
+  std::string label;  // legend text, e.g. "paper SMC"
+  std::vector<std::string> sets;  // `section.key=value` overrides
+};
+
+// The full case list of `blowout reproduce`, in report order.
+std::vector<ReproCase> reproduction_cases();
+
+struct ReproOptions {
+  std::filesystem::path out;
+  std::vector<std::string> only;  // case ids to run (empty: all)
+  int jobs = 0;                   // threads; 0: all cores
+  bool plots = true;
+  std::string python = "/usr/bin/python3";
+  std::string plot_script;  // tools/plot_reproduction.py
+};
+
+// Runs the cases, writes DIR/cases/<id>/, DIR/summary.{md,json}, DIR/index.md and the
+// figures; progress goes to `progress`. Returns the number of failed cases.
+int reproduce(const ReproOptions& options, std::ostream& progress);
+
+}  // namespace blowout

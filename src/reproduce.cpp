@@ -1,0 +1,448 @@
+#include "blowout/reproduce.hpp"
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <map>
+#include <mutex>
+#include <nlohmann/json.hpp>
+#include <numbers>
+#include <ostream>
+#include <thread>
+
+#include "blowout/output.hpp"
+#include "blowout/scenario.hpp"
+#include "blowout/version.hpp"
+
+namespace blowout {
+
+namespace fs = std::filesystem;
+using json = nlohmann::ordered_json;
+
+namespace {
+
+constexpr double kDeg = 180.0 / std::numbers::pi;
+
+// A set of cases shown together: overlaid in a figure, compared in a table (each case
+// against the group's first).
+struct ReproGroup {
+  std::string id;
+  std::string title;
+  std::vector<std::string> cases;
+};
+
+struct Controllers {
+  const char* id;
+  const char* label;
+  std::vector<std::string> sets;
+};
+
+const std::vector<Controllers>& paper_controllers() {
+  static const std::vector<Controllers> c = {
+      {"none", "no control", {"controller.type=none"}},
+      {"smc", "paper SMC", {"controller.type=smc"}},
+      {"smc-int", "SMC, integral surface (lambda = 2)", {"controller.type=smc", "controller.lambda=2"}},
+      {"pid", "yaw-rate PID", {"controller.type=pid"}}};
+  return c;
+}
+
+const std::vector<std::string> kWet = {"tyre.front.friction=0.5", "tyre.rear.friction=0.5"};
+const std::vector<std::string> kNoBrake = {"driver.brake.front_Nm=0", "driver.brake.rear_Nm=0",
+                                           "simulation.t_end_s=8"};
+// Slip limit of the wet-road set: below the slip at which the locked wheels lose their
+// side force, above the slip the driver's braking needs on mu = 0.5 (docs/controller.md).
+const std::string kSlipLimit = "controller.slip_limit=0.1";
+const std::string kFrictionRatio1 = "blowout.ratio_friction=1";
+
+std::string lower(std::string s) {
+  for (char& c : s) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return s;
+}
+
+std::vector<std::string> concat(std::vector<std::string> a, const std::vector<std::string>& b) {
+  a.insert(a.end(), b.begin(), b.end());
+  return a;
+}
+
+std::vector<ReproGroup> reproduction_groups() {
+  std::vector<ReproGroup> g;
+  for (const char* w : {"FL", "RL", "FR", "RR"})
+    for (const char* b : {"brake", "nobrake"}) {
+      ReproGroup grp{lower(w) + "-" + b,
+                     std::string(w) + " burst, " + (b == std::string("brake") ? "driver braking" : "no braking"),
+                     {}};
+      for (const auto& c : paper_controllers()) grp.cases.push_back(grp.id + "-" + c.id);
+      g.push_back(grp);
+    }
+  for (const char* w : {"fl", "rl"}) {
+    const std::string W = w == std::string("fl") ? "FL" : "RL";
+    g.push_back({std::string("wet-") + w, W + " burst, driver braking, wet road (mu = 0.5)",
+                 {std::string("wet-") + w + "-none", std::string("wet-") + w + "-smc",
+                  std::string("wet-") + w + "-smc-abs"}});
+    g.push_back({std::string("friction-dry-") + w,
+                 W + " burst, driver braking, dry: burst-tyre friction x20 against x1",
+                 {std::string(w) + "-brake-none", std::string("mu1-") + w + "-none",
+                  std::string(w) + "-brake-smc", std::string("mu1-") + w + "-smc"}});
+    g.push_back({std::string("friction-wet-") + w,
+                 W + " burst, driver braking, wet: burst-tyre friction x20 against x1",
+                 {std::string("wet-") + w + "-none", std::string("wet-mu1-") + w + "-none",
+                  std::string("wet-") + w + "-smc", std::string("wet-mu1-") + w + "-smc"}});
+  }
+  return g;
+}
+
+// The figures of the report: the groups drawn, in order.
+const std::vector<std::string> kFigureGroups = {"fl-brake",     "rl-brake",         "fl-nobrake",
+                                                "rl-nobrake",   "wet-fl",           "wet-rl",
+                                                "friction-dry-fl", "friction-wet-fl"};
+
+std::string fmt(const char* f, double v) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, f, v);
+  return buf;
+}
+
+// Relative change in percent, as text.
+std::string pct(double now, double before) {
+  if (before == 0.0) return "n/a";
+  return fmt("%+.0f%%", 100.0 * (now - before) / std::abs(before));
+}
+
+struct Outcome {
+  const ReproCase* c = nullptr;
+  Scenario s;
+  Metrics m;
+  bool ok = false;
+  std::string error;
+};
+
+json metrics_json(const Metrics& m) {
+  json j;
+  j["stop_time_s"] = m.stop_time_s;
+  j["stopped"] = m.stopped;
+  j["x_end_m"] = m.x_end_m;
+  j["y_end_m"] = m.y_end_m;
+  j["psi_end_rad"] = m.psi_end_rad;
+  j["max_lateral_deviation_m"] = m.max_lateral_deviation_m;
+  j["lane_exit_time_s"] = m.lane_exit_time_s ? json(*m.lane_exit_time_s) : json(nullptr);
+  j["peak_yaw_rate_radps"] = m.peak_yaw_rate_radps;
+  j["peak_sideslip_rad"] = m.peak_sideslip_rad;
+  j["path_after_blowout_m"] = m.path_after_blowout_m;
+  j["peak_brake_torque_control_Nm"] = m.peak_brake_torque_control_Nm;
+  return j;
+}
+
+std::string table_header() {
+  return "| case | controller | max lateral deviation (m) | lane exit (s) | final heading (deg) | "
+         "peak yaw rate (deg/s) | peak sideslip (deg) | path after blow-out (m) | stop time (s) | "
+         "peak control torque (N m) |\n|---|---|---:|---:|---:|---:|---:|---:|---:|---:|\n";
+}
+
+std::string table_row(const Outcome& o) {
+  if (!o.ok) return "| " + o.c->id + " | " + o.c->label + " | failed: " + o.error + " |||||||| \n";
+  const Metrics& m = o.m;
+  return "| " + o.c->id + " | " + o.c->label + " | " + fmt("%.3f", m.max_lateral_deviation_m) + " | " +
+         (m.lane_exit_time_s ? fmt("%.2f", *m.lane_exit_time_s) : std::string("none")) + " | " +
+         fmt("%.2f", m.psi_end_rad * kDeg) + " | " + fmt("%.2f", m.peak_yaw_rate_radps * kDeg) + " | " +
+         fmt("%.2f", m.peak_sideslip_rad * kDeg) + " | " + fmt("%.2f", m.path_after_blowout_m) + " | " +
+         fmt("%.3f", m.stop_time_s) + (m.stopped ? "" : " (not stopped)") + " | " +
+         fmt("%.0f", m.peak_brake_torque_control_Nm) + " |\n";
+}
+
+std::string comparison_header() {
+  return "| against | case | lateral deviation (m) | final heading (deg) | path after blow-out (m) | "
+         "peak yaw rate (deg/s) |\n|---|---|---|---|---|---|\n";
+}
+
+// "3.514 -> 0.351 (-90%)"
+std::string change(double before, double now, const char* f) {
+  return fmt(f, before) + " → " + fmt(f, now) + " (" + pct(now, before) + ")";
+}
+
+std::string comparison_row(const Outcome& base, const Outcome& o) {
+  const Metrics &a = base.m, &b = o.m;
+  return "| " + base.c->id + " | " + o.c->id + " | " +
+         change(a.max_lateral_deviation_m, b.max_lateral_deviation_m, "%.3f") + " | " +
+         change(std::abs(a.psi_end_rad) * kDeg, std::abs(b.psi_end_rad) * kDeg, "%.2f") + " | " +
+         change(a.path_after_blowout_m, b.path_after_blowout_m, "%.2f") + " | " +
+         change(a.peak_yaw_rate_radps * kDeg, b.peak_yaw_rate_radps * kDeg, "%.2f") + " |\n";
+}
+
+json comparison_json(const Outcome& base, const Outcome& o) {
+  json j;
+  j["baseline"] = base.c->id;
+  j["case"] = o.c->id;
+  auto d = [&](const char* name, double before, double now) {
+    j[std::string(name) + "_change"] = now - before;
+    j[std::string(name) + "_change_rel"] = before != 0.0 ? json((now - before) / std::abs(before)) : json(nullptr);
+  };
+  d("max_lateral_deviation_m", base.m.max_lateral_deviation_m, o.m.max_lateral_deviation_m);
+  d("abs_psi_end_rad", std::abs(base.m.psi_end_rad), std::abs(o.m.psi_end_rad));
+  d("path_after_blowout_m", base.m.path_after_blowout_m, o.m.path_after_blowout_m);
+  d("peak_yaw_rate_radps", base.m.peak_yaw_rate_radps, o.m.peak_yaw_rate_radps);
+  return j;
+}
+
+// What each set shows, in sentences built from the results.
+std::string findings(const std::string& set, const std::map<std::string, const Outcome*>& by_id) {
+  auto get = [&](const std::string& id) -> const Outcome* {
+    auto it = by_id.find(id);
+    return it != by_id.end() && it->second->ok ? it->second : nullptr;
+  };
+  std::string t;
+  if (set == "paper") {
+    for (const char* w : {"fl", "rl"}) {
+      const Outcome *n = get(std::string(w) + "-brake-none"), *s = get(std::string(w) + "-brake-smc"),
+                    *i = get(std::string(w) + "-brake-smc-int"), *p = get(std::string(w) + "-brake-pid");
+      if (!n || !s) continue;
+      const std::string W = w == std::string("fl") ? "front-left" : "rear-left";
+      t += "- A " + W + " blow-out while braking pulls the car " + fmt("%.2f", n->m.max_lateral_deviation_m) +
+           " m towards the burst side";
+      t += n->m.lane_exit_time_s ? ", out of its lane at " + fmt("%.2f", *n->m.lane_exit_time_s) + " s" : "";
+      t += ". The paper SMC holds the deviation to " + fmt("%.3f", s->m.max_lateral_deviation_m) + " m (" +
+           pct(s->m.max_lateral_deviation_m, n->m.max_lateral_deviation_m) + ") and shortens the path by " +
+           fmt("%.1f", n->m.path_after_blowout_m - s->m.path_after_blowout_m) + " m";
+      if (i)
+        t += "; the integral surface also brings the heading back (" + fmt("%.2f", s->m.psi_end_rad * kDeg) +
+             " → " + fmt("%.2f", i->m.psi_end_rad * kDeg) + " deg at the stop)";
+      if (p) t += "; the PID baseline ends " + fmt("%.3f", p->m.max_lateral_deviation_m) + " m off";
+      t += ".\n";
+    }
+    t += "- The FR and RR cases are the exact mirror images of FL and RL (Y, heading and yaw rate change sign).\n";
+  } else if (set == "paper-nobrake") {
+    const Outcome *n = get("fl-nobrake-none"), *s = get("fl-nobrake-smc");
+    if (n && s)
+      t += "- Without braking the burst tyre's drag alone pulls the car " + fmt("%.2f", n->m.max_lateral_deviation_m) +
+           " m aside within the 8 s; the SMC's braking on the other side holds it to " +
+           fmt("%.3f", s->m.max_lateral_deviation_m) + " m, at the cost of some speed.\n";
+  } else if (set == "wet") {
+    for (const char* w : {"fl", "rl"}) {
+      const Outcome *n = get(std::string("wet-") + w + "-none"), *s = get(std::string("wet-") + w + "-smc"),
+                    *a = get(std::string("wet-") + w + "-smc-abs");
+      if (!n || !s || !a) continue;
+      auto spin = [](const Outcome* o) {
+        return std::abs(o->m.psi_end_rad) > std::numbers::pi / 2 ? std::string("spins (heading ") +
+                                                                         fmt("%.0f", o->m.psi_end_rad * kDeg) + " deg)"
+                                                                   : std::string("stays straight (heading ") +
+                                                                         fmt("%.1f", o->m.psi_end_rad * kDeg) + " deg)";
+      };
+      t += std::string("- ") + (w == std::string("fl") ? "FL" : "RL") + " burst on a wet road: without control the car " +
+           spin(n) + " and deviates " + fmt("%.2f", n->m.max_lateral_deviation_m) + " m; with the SMC it " + spin(s) +
+           ", " + fmt("%.2f", s->m.max_lateral_deviation_m) + " m; with the SMC and the slip limiter it " + spin(a) +
+           ", " + fmt("%.2f", a->m.max_lateral_deviation_m) + " m.\n";
+    }
+    t += "- The driver's 700 N m on a front wheel asks for more force than mu = 0.5 gives, so the wheels lock; "
+         "the burst tyre, with the paper's x20 friction, keeps gripping and yaws the car towards it. The slip "
+         "limiter keeps every wheel rolling, so the tyres keep their side force.\n";
+  } else if (set == "friction") {
+    for (const char* road : {"dry", "wet"}) {
+      const std::string pre = road == std::string("wet") ? "wet-" : "";
+      const Outcome *a = get(pre + (pre.empty() ? "fl-brake-none" : "fl-none")), *b = get(pre + "mu1-fl-none");
+      if (!a || !b) continue;
+      t += std::string("- FL burst, ") + road + " road, no control: max lateral deviation " +
+           fmt("%.2f", a->m.max_lateral_deviation_m) + " m with the paper's x20 friction, " +
+           fmt("%.2f", b->m.max_lateral_deviation_m) + " m with x1; final heading " +
+           fmt("%.1f", a->m.psi_end_rad * kDeg) + " against " + fmt("%.1f", b->m.psi_end_rad * kDeg) + " deg.\n";
+    }
+    t += "- On a dry road the burst tyre never reaches its friction limit, so the x20 hardly matters; on a wet "
+         "road it decides the outcome: the questionable x20 grip of the burst tyre is what spins the car.\n";
+  }
+  return t;
+}
+
+const std::map<std::string, std::string>& set_titles() {
+  static const std::map<std::string, std::string> t = {
+      {"paper", "The paper's cases, driver braking (MODEL.md section 12)"},
+      {"paper-nobrake", "The paper's cases without braking"},
+      {"wet", "Beyond the paper: a wet road (friction 0.5 on all tyres)"},
+      {"friction", "Beyond the paper: the burst tyre's twentyfold friction (ratio_friction 1 against 20)"}};
+  return t;
+}
+
+const std::vector<std::string> kSetOrder = {"paper", "paper-nobrake", "wet", "friction"};
+
+}  // namespace
+
+std::vector<ReproCase> reproduction_cases() {
+  std::vector<ReproCase> cs;
+  for (const bool brake : {true, false})
+    for (const char* w : {"FL", "FR", "RL", "RR"})
+      for (const auto& c : paper_controllers()) {
+        std::vector<std::string> sets = {std::string("blowout.wheel=") + w};
+        if (!brake) sets = concat(sets, kNoBrake);
+        cs.push_back({lower(w) + (brake ? "-brake-" : "-nobrake-") + c.id, brake ? "paper" : "paper-nobrake",
+                      c.label, concat(sets, c.sets)});
+      }
+  for (const char* w : {"FL", "RL"}) {
+    const std::vector<std::string> base = concat({std::string("blowout.wheel=") + w}, kWet);
+    const std::string id = "wet-" + lower(w);
+    cs.push_back({id + "-none", "wet", "no control", concat(base, {"controller.type=none"})});
+    cs.push_back({id + "-smc", "wet", "paper SMC", concat(base, {"controller.type=smc"})});
+    cs.push_back({id + "-smc-abs", "wet", "paper SMC + slip limiter 0.1",
+                  concat(base, {"controller.type=smc", kSlipLimit})});
+  }
+  for (const bool wet : {false, true})
+    for (const char* w : {"FL", "RL"}) {
+      std::vector<std::string> base = {std::string("blowout.wheel=") + w, kFrictionRatio1};
+      if (wet) base = concat(base, kWet);
+      const std::string id = std::string(wet ? "wet-" : "") + "mu1-" + lower(w);
+      cs.push_back({id + "-none", "friction", "no control, friction x1", concat(base, {"controller.type=none"})});
+      cs.push_back({id + "-smc", "friction", "paper SMC, friction x1", concat(base, {"controller.type=smc"})});
+    }
+  return cs;
+}
+
+int reproduce(const ReproOptions& opt, std::ostream& progress) {
+  // Select and validate every case before anything runs or is written.
+  const std::vector<ReproCase> all = reproduction_cases();
+  std::vector<const ReproCase*> chosen;
+  for (const std::string& id : opt.only)
+    if (std::none_of(all.begin(), all.end(), [&](const ReproCase& c) { return c.id == id; })) {
+      std::string ids;
+      for (const auto& c : all) ids += " " + c.id;
+      throw InputError("--only: unknown case '" + id + "'; cases:" + ids);
+    }
+  for (const auto& c : all)
+    if (opt.only.empty() || std::find(opt.only.begin(), opt.only.end(), c.id) != opt.only.end())
+      chosen.push_back(&c);
+  std::vector<Outcome> outcomes(chosen.size());
+  for (std::size_t k = 0; k < chosen.size(); ++k) {
+    outcomes[k].c = chosen[k];
+    outcomes[k].s = load_scenario("", chosen[k]->sets);
+    outcomes[k].s.name = chosen[k]->id;
+  }
+  prepare_output_dir(opt.out);
+
+  // Run the cases on a pool of threads; each writes its own directory.
+  const int jobs = opt.jobs > 0 ? opt.jobs : std::max(1u, std::thread::hardware_concurrency());
+  std::atomic<std::size_t> next{0};
+  std::atomic<int> done{0};
+  std::mutex io;
+  const auto t0 = std::chrono::steady_clock::now();
+  auto worker = [&] {
+    for (std::size_t k; (k = next++) < outcomes.size();) {
+      Outcome& o = outcomes[k];
+      try {
+        const RunResult r = simulate(o.s);
+        const fs::path dir = opt.out / "cases" / o.c->id;
+        fs::create_directories(dir);
+        write_run_outputs(dir, o.s, r);
+        o.m = r.metrics;
+        o.ok = true;
+      } catch (const std::exception& e) {
+        o.error = e.what();
+      }
+      const std::lock_guard lock(io);
+      const int n = ++done;
+      progress << "[" << (n < 10 && outcomes.size() >= 10 ? " " : "") << n << "/" << outcomes.size() << "] "
+               << o.c->id << ": " << case_label(o.s) << (o.ok ? "" : " FAILED: " + o.error) << "\n"
+               << std::flush;
+    }
+  };
+  std::vector<std::thread> pool;
+  for (int j = 0; j < std::min<int>(jobs, static_cast<int>(outcomes.size())); ++j) pool.emplace_back(worker);
+  for (auto& th : pool) th.join();
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+
+  // Tables, comparisons and the figure list.
+  std::map<std::string, const Outcome*> by_id;
+  for (const auto& o : outcomes) by_id[o.c->id] = &o;
+  const std::vector<ReproGroup> groups = reproduction_groups();
+
+  json summary;
+  summary["version"] = kVersion;
+  summary["cases"] = json::array();
+  for (const auto& o : outcomes) {
+    json c;
+    c["case"] = o.c->id;
+    c["set"] = o.c->set;
+    c["label"] = o.c->label;
+    c["description"] = case_label(o.s);
+    c["overrides"] = o.c->sets;
+    c["status"] = o.ok ? "ok" : "failed";
+    c["error"] = o.error;
+    if (o.ok) c.update(metrics_json(o.m));
+    summary["cases"].push_back(c);
+  }
+  summary["comparisons"] = json::array();
+  summary["figures"] = json::array();
+  std::map<std::string, std::string> comparisons_md;  // by set
+  for (const auto& g : groups) {
+    std::vector<const Outcome*> members;
+    for (const auto& id : g.cases)
+      if (auto it = by_id.find(id); it != by_id.end() && it->second->ok) members.push_back(it->second);
+    if (members.size() < 2 || members.front()->c->id != g.cases.front()) continue;
+    const std::string set = by_id[g.cases.back()]->c->set;
+    for (std::size_t k = 1; k < members.size(); ++k) {
+      summary["comparisons"].push_back(comparison_json(*members.front(), *members[k]));
+      comparisons_md[set] += comparison_row(*members.front(), *members[k]);
+    }
+    if (std::find(kFigureGroups.begin(), kFigureGroups.end(), g.id) != kFigureGroups.end() &&
+        members.size() == g.cases.size()) {
+      json f;
+      f["name"] = g.id;
+      f["title"] = g.title;
+      f["cases"] = g.cases;
+      // In the friction groups the paper's x20 cases come from the other sets.
+      const bool friction_group = g.id.rfind("friction", 0) == 0;
+      json labels = json::array();
+      for (const auto* m : members)
+        labels.push_back(m->c->label + (friction_group && m->c->set != "friction" ? ", friction x20" : ""));
+      f["labels"] = labels;
+      f["onset_s"] = members.front()->s.blowout.onset_s;
+      f["lane_half_width_m"] = kLaneExitDeviation_m;
+      summary["figures"].push_back(f);
+    }
+  }
+
+  std::string md = "# blowout " + std::string(kVersion) + ": the paper reproduction\n\n";
+  md += "Mo et al. (2013), *Design and simulation of the sliding mode controller for the vehicle blow-out "
+        "process control*, as specified in MODEL.md. 100 km/h, straight road, blow-out at 1.0 s; "
+        "lateral deviation is measured from the lane centre (the car leaves a 3.75 m lane at 0.975 m).\n";
+  std::string index = md;
+  for (const auto& set : kSetOrder) {
+    std::string rows;
+    for (const auto& o : outcomes)
+      if (o.c->set == set) rows += table_row(o);
+    if (rows.empty()) continue;
+    std::string sec = "\n## " + set_titles().at(set) + "\n\n";
+    const std::string what = findings(set, by_id);
+    if (!what.empty()) sec += what + "\n";
+    sec += table_header() + rows;
+    if (!comparisons_md[set].empty())
+      sec += "\nWhat changes against the first case of each group (absolute, then relative):\n\n" +
+             comparison_header() + comparisons_md[set];
+    md += sec;
+    index += sec;
+    if (opt.plots)
+      for (const auto& f : summary["figures"])
+        if (by_id[f["cases"].back().get<std::string>()]->c->set == set) {
+          const std::string name = f["name"];
+          index += "\n### " + f["title"].get<std::string>() + "\n\n![" + name + "](figures/" + name + ".png)\n\n![" +
+                   name + " brake torques](figures/" + name + "-torques.png)\n";
+        }
+  }
+  index += "\nEach case's `timeseries.csv`, `summary.json` and `scenario.resolved.toml` are in `cases/<case>/`.\n";
+  write_file_atomic(opt.out / "summary.md", md);
+  write_file_atomic(opt.out / "summary.json", summary.dump(2) + "\n");
+  write_file_atomic(opt.out / "index.md", index);
+
+  int failed = 0;
+  for (const auto& o : outcomes) failed += !o.ok;
+  progress << outcomes.size() << " cases in " << fmt("%.2f", wall) << " s on " << jobs << " threads"
+           << (failed ? ", " + std::to_string(failed) + " failed" : std::string()) << "\n";
+
+  if (opt.plots) {
+    progress << "drawing figures with " << opt.python << " " << opt.plot_script << "\n" << std::flush;
+    const std::string cmd = "'" + opt.python + "' '" + opt.plot_script + "' '" + opt.out.string() + "'";
+    const int rc = std::system(cmd.c_str());
+    if (rc != 0)
+      throw std::runtime_error("the figures could not be drawn (" + cmd +
+                               " failed; run tools/install-deps.sh for python3-matplotlib, or pass --no-plots)");
+  }
+  return failed;
+}
+
+}  // namespace blowout

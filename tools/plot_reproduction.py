@@ -1,0 +1,121 @@
+#!/usr/bin/python3
+"""Figures of `blowout reproduce`: reads DIR/summary.json and each case's timeseries.csv,
+writes DIR/figures/<name>.png (motion) and DIR/figures/<name>-torques.png (brake torques).
+
+Usage: /usr/bin/python3 tools/plot_reproduction.py DIR
+"""
+import json
+import os
+import sys
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+DEG = 180.0 / np.pi
+LANE_HALF_WIDTH_M = 3.75 / 2
+WHEELS = ["fl", "fr", "rl", "rr"]
+WHEEL_NAMES = {"fl": "front left", "fr": "front right", "rl": "rear left", "rr": "rear right"}
+STYLES = [
+    dict(color="#c0392b", lw=2.0, ls="-"),
+    dict(color="#2471a3", lw=1.8, ls="-"),
+    dict(color="#27ae60", lw=1.6, ls="--"),
+    dict(color="#8e44ad", lw=1.6, ls="-."),
+]
+
+
+def load(path):
+    return np.genfromtxt(path, delimiter=",", names=True)
+
+
+def save(fig, path):
+    tmp = path + ".tmp.png"
+    fig.savefig(tmp, dpi=110)
+    plt.close(fig)
+    os.replace(tmp, path)
+
+
+def mark_onset(ax, onset):
+    ax.axvline(onset, color="0.4", lw=0.8, ls=":")
+    ax.text(onset, 1.0, " blow-out", transform=ax.get_xaxis_transform(), va="top", ha="left",
+            fontsize=8, color="0.3")
+
+
+def motion_figure(spec, data, out):
+    onset = spec["onset_s"]
+    exit_y = spec["lane_half_width_m"]
+    fig, axes = plt.subplots(3, 2, figsize=(12, 10.5))
+    (a_r, a_b), (a_y, a_xy), (a_v, a_psi) = axes
+    for k, (d, label) in enumerate(zip(data, spec["labels"])):
+        st = STYLES[k % len(STYLES)]
+        t = d["t_s"]
+        a_r.plot(t, d["r_radps"] * DEG, label=label, **st)
+        a_b.plot(t, d["beta_rad"] * DEG, label=label, **st)
+        a_y.plot(t, d["y_m"], label=label, **st)
+        a_xy.plot(d["x_m"], d["y_m"], label=label, **st)
+        a_v.plot(t, d["vx_mps"] * 3.6, label=label, **st)
+        a_psi.plot(t, d["psi_rad"] * DEG, label=label, **st)
+    for ax, ylabel in [(a_r, "yaw rate r (deg/s)"), (a_b, "sideslip angle β (deg)"),
+                       (a_y, "lateral deviation Y (m)"), (a_v, "forward speed vx (km/h)"),
+                       (a_psi, "heading ψ (deg)")]:
+        ax.set_xlabel("time t (s)")
+        ax.set_ylabel(ylabel)
+        ax.grid(alpha=0.3)
+        mark_onset(ax, onset)
+    for ax in (a_y,):
+        for s in (-1, 1):
+            ax.axhline(s * exit_y, color="k", lw=0.8, ls="--")
+        ax.text(0.01, exit_y, " lane exit (|Y| = %.3f m)" % exit_y, transform=ax.get_yaxis_transform(),
+                va="bottom", fontsize=8)
+    a_xy.set_xlabel("X (m)")
+    a_xy.set_ylabel("Y (m), left positive")
+    a_xy.grid(alpha=0.3)
+    for s in (-1, 1):
+        a_xy.axhline(s * LANE_HALF_WIDTH_M, color="k", lw=1.2)
+        a_xy.axhline(s * exit_y, color="k", lw=0.7, ls="--")
+    a_xy.set_title("trajectory of the CG: lane edges (solid), car leaves its lane (dashed)", fontsize=9)
+    a_r.legend(fontsize=8, loc="best")
+    fig.suptitle(spec["title"], fontsize=13)
+    fig.tight_layout(rect=(0, 0, 1, 0.97))
+    save(fig, os.path.join(out, spec["name"] + ".png"))
+
+
+def torque_figure(spec, data, out):
+    onset = spec["onset_s"]
+    fig, axes = plt.subplots(2, 2, figsize=(12, 7), sharex=True, sharey=True)
+    for ax, w in zip(axes.flat, WHEELS):
+        for k, (d, label) in enumerate(zip(data, spec["labels"])):
+            ax.plot(d["t_s"], d["Tb_%s_Nm" % w], label=label, **STYLES[k % len(STYLES)])
+        ax.set_title("%s wheel (%s)" % (WHEEL_NAMES[w], w.upper()), fontsize=10)
+        ax.set_ylabel("brake torque Tb (N m)")
+        ax.grid(alpha=0.3)
+        mark_onset(ax, onset)
+    for ax in axes[1]:
+        ax.set_xlabel("time t (s)")
+    axes[0][0].legend(fontsize=8, loc="best")
+    fig.suptitle(spec["title"] + ": brake torque applied at each wheel (driver + control)", fontsize=12)
+    fig.tight_layout(rect=(0, 0, 1, 0.96))
+    save(fig, os.path.join(out, spec["name"] + "-torques.png"))
+
+
+def main(argv):
+    if len(argv) != 2:
+        print(__doc__, file=sys.stderr)
+        return 2
+    root = argv[1]
+    with open(os.path.join(root, "summary.json")) as f:
+        summary = json.load(f)
+    out = os.path.join(root, "figures")
+    os.makedirs(out, exist_ok=True)
+    for spec in summary["figures"]:
+        data = [load(os.path.join(root, "cases", c, "timeseries.csv")) for c in spec["cases"]]
+        motion_figure(spec, data, out)
+        torque_figure(spec, data, out)
+        print("  figures/%s.png, figures/%s-torques.png" % (spec["name"], spec["name"]))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv))
