@@ -25,12 +25,13 @@ namespace {
 
 constexpr double kDeg = 180.0 / std::numbers::pi;
 
-// A set of cases shown together: overlaid in a figure, compared in a table (each case
-// against the group's first).
+// A set of cases shown together: overlaid in a figure, and compared in pairs (baseline,
+// case) in the tables; by default each case against the group's first.
 struct ReproGroup {
   std::string id;
   std::string title;
   std::vector<std::string> cases;
+  std::vector<std::pair<std::string, std::string>> pairs = {};
 };
 
 struct Controllers {
@@ -40,11 +41,12 @@ struct Controllers {
 };
 
 const std::vector<Controllers>& paper_controllers() {
-  static const std::vector<Controllers> c = {
-      {"none", "no control", {"controller.type=none"}},
-      {"smc", "paper SMC", {"controller.type=smc"}},
-      {"smc-int", "SMC, integral surface (lambda = 2)", {"controller.type=smc", "controller.lambda=2"}},
-      {"pid", "yaw-rate PID", {"controller.type=pid"}}};
+  static const std::vector<Controllers> c = {{"none", "no control", {"controller.type=none"}},
+                                             {"smc", "paper SMC", {"controller.type=smc"}},
+                                             {"smc-int",
+                                              "SMC, integral surface (lambda = 2)",
+                                              {"controller.type=smc", "controller.lambda=2"}},
+                                             {"pid", "yaw-rate PID", {"controller.type=pid"}}};
   return c;
 }
 
@@ -71,31 +73,39 @@ std::vector<ReproGroup> reproduction_groups() {
   for (const char* w : {"FL", "RL", "FR", "RR"})
     for (const char* b : {"brake", "nobrake"}) {
       ReproGroup grp{lower(w) + "-" + b,
-                     std::string(w) + " burst, " + (b == std::string("brake") ? "driver braking" : "no braking"),
+                     std::string(w) + " burst, " +
+                         (b == std::string("brake") ? "driver braking" : "no braking"),
                      {}};
       for (const auto& c : paper_controllers()) grp.cases.push_back(grp.id + "-" + c.id);
       g.push_back(grp);
     }
   for (const char* w : {"fl", "rl"}) {
     const std::string W = w == std::string("fl") ? "FL" : "RL";
-    g.push_back({std::string("wet-") + w, W + " burst, driver braking, wet road (mu = 0.5)",
+    g.push_back({std::string("wet-") + w,
+                 W + " burst, driver braking, wet road (mu = 0.5)",
                  {std::string("wet-") + w + "-none", std::string("wet-") + w + "-smc",
                   std::string("wet-") + w + "-smc-abs"}});
-    g.push_back({std::string("friction-dry-") + w,
-                 W + " burst, driver braking, dry: burst-tyre friction x20 against x1",
-                 {std::string(w) + "-brake-none", std::string("mu1-") + w + "-none",
-                  std::string(w) + "-brake-smc", std::string("mu1-") + w + "-smc"}});
-    g.push_back({std::string("friction-wet-") + w,
-                 W + " burst, driver braking, wet: burst-tyre friction x20 against x1",
-                 {std::string("wet-") + w + "-none", std::string("wet-mu1-") + w + "-none",
-                  std::string("wet-") + w + "-smc", std::string("wet-mu1-") + w + "-smc"}});
+    // The friction groups compare each x1 case with its x20 twin from the other sets.
+    for (const bool wet : {false, true}) {
+      const std::string x20 = wet ? std::string("wet-") + w + "-" : std::string(w) + "-brake-";
+      const std::string x1 = std::string(wet ? "wet-" : "") + "mu1-" + w + "-";
+      g.push_back({std::string("friction-") + (wet ? "wet-" : "dry-") + w,
+                   W + " burst, driver braking, " + (wet ? "wet" : "dry") +
+                       ": burst-tyre friction x20 against x1",
+                   {x20 + "none", x1 + "none", x20 + "smc", x1 + "smc"},
+                   {{x20 + "none", x1 + "none"}, {x20 + "smc", x1 + "smc"}}});
+    }
   }
+  for (auto& grp : g)
+    if (grp.pairs.empty())
+      for (std::size_t k = 1; k < grp.cases.size(); ++k)
+        grp.pairs.emplace_back(grp.cases.front(), grp.cases[k]);
   return g;
 }
 
 // The figures of the report: the groups drawn, in order.
-const std::vector<std::string> kFigureGroups = {"fl-brake",     "rl-brake",         "fl-nobrake",
-                                                "rl-nobrake",   "wet-fl",           "wet-rl",
+const std::vector<std::string> kFigureGroups = {"fl-brake",        "rl-brake",       "fl-nobrake",
+                                                "rl-nobrake",      "wet-fl",         "wet-rl",
                                                 "friction-dry-fl", "friction-wet-fl"};
 
 std::string fmt(const char* f, double v) {
@@ -143,16 +153,18 @@ std::string table_header() {
 std::string table_row(const Outcome& o) {
   if (!o.ok) return "| " + o.c->id + " | " + o.c->label + " | failed: " + o.error + " |||||||| \n";
   const Metrics& m = o.m;
-  return "| " + o.c->id + " | " + o.c->label + " | " + fmt("%.3f", m.max_lateral_deviation_m) + " | " +
-         (m.lane_exit_time_s ? fmt("%.2f", *m.lane_exit_time_s) : std::string("none")) + " | " +
-         fmt("%.2f", m.psi_end_rad * kDeg) + " | " + fmt("%.2f", m.peak_yaw_rate_radps * kDeg) + " | " +
-         fmt("%.2f", m.peak_sideslip_rad * kDeg) + " | " + fmt("%.2f", m.path_after_blowout_m) + " | " +
-         fmt("%.3f", m.stop_time_s) + (m.stopped ? "" : " (not stopped)") + " | " +
+  return "| " + o.c->id + " | " + o.c->label + " | " + fmt("%.3f", m.max_lateral_deviation_m) +
+         " | " + (m.lane_exit_time_s ? fmt("%.2f", *m.lane_exit_time_s) : std::string("none")) +
+         " | " + fmt("%.2f", m.psi_end_rad * kDeg) + " | " +
+         fmt("%.2f", m.peak_yaw_rate_radps * kDeg) + " | " +
+         fmt("%.2f", m.peak_sideslip_rad * kDeg) + " | " + fmt("%.2f", m.path_after_blowout_m) +
+         " | " + fmt("%.3f", m.stop_time_s) + (m.stopped ? "" : " (not stopped)") + " | " +
          fmt("%.0f", m.peak_brake_torque_control_Nm) + " |\n";
 }
 
 std::string comparison_header() {
-  return "| against | case | lateral deviation (m) | final heading (deg) | path after blow-out (m) | "
+  return "| against | case | lateral deviation (m) | final heading (deg) | path after blow-out (m) "
+         "| "
          "peak yaw rate (deg/s) |\n|---|---|---|---|---|---|\n";
 }
 
@@ -176,7 +188,8 @@ json comparison_json(const Outcome& base, const Outcome& o) {
   j["case"] = o.c->id;
   auto d = [&](const char* name, double before, double now) {
     j[std::string(name) + "_change"] = now - before;
-    j[std::string(name) + "_change_rel"] = before != 0.0 ? json((now - before) / std::abs(before)) : json(nullptr);
+    j[std::string(name) + "_change_rel"] =
+        before != 0.0 ? json((now - before) / std::abs(before)) : json(nullptr);
   };
   d("max_lateral_deviation_m", base.m.max_lateral_deviation_m, o.m.max_lateral_deviation_m);
   d("abs_psi_end_rad", std::abs(base.m.psi_end_rad), std::abs(o.m.psi_end_rad));
@@ -194,60 +207,76 @@ std::string findings(const std::string& set, const std::map<std::string, const O
   std::string t;
   if (set == "paper") {
     for (const char* w : {"fl", "rl"}) {
-      const Outcome *n = get(std::string(w) + "-brake-none"), *s = get(std::string(w) + "-brake-smc"),
-                    *i = get(std::string(w) + "-brake-smc-int"), *p = get(std::string(w) + "-brake-pid");
+      const Outcome *n = get(std::string(w) + "-brake-none"),
+                    *s = get(std::string(w) + "-brake-smc"),
+                    *i = get(std::string(w) + "-brake-smc-int"),
+                    *p = get(std::string(w) + "-brake-pid");
       if (!n || !s) continue;
       const std::string W = w == std::string("fl") ? "front-left" : "rear-left";
-      t += "- A " + W + " blow-out while braking pulls the car " + fmt("%.2f", n->m.max_lateral_deviation_m) +
-           " m towards the burst side";
-      t += n->m.lane_exit_time_s ? ", out of its lane at " + fmt("%.2f", *n->m.lane_exit_time_s) + " s" : "";
-      t += ". The paper SMC holds the deviation to " + fmt("%.3f", s->m.max_lateral_deviation_m) + " m (" +
-           pct(s->m.max_lateral_deviation_m, n->m.max_lateral_deviation_m) + ") and shortens the path by " +
+      t += "- A " + W + " blow-out while braking pulls the car " +
+           fmt("%.2f", n->m.max_lateral_deviation_m) + " m towards the burst side";
+      t += n->m.lane_exit_time_s
+               ? ", out of its lane at " + fmt("%.2f", *n->m.lane_exit_time_s) + " s"
+               : "";
+      t += ". The paper SMC holds the deviation to " + fmt("%.3f", s->m.max_lateral_deviation_m) +
+           " m (" + pct(s->m.max_lateral_deviation_m, n->m.max_lateral_deviation_m) +
+           ") and shortens the path by " +
            fmt("%.1f", n->m.path_after_blowout_m - s->m.path_after_blowout_m) + " m";
       if (i)
-        t += "; the integral surface also brings the heading back (" + fmt("%.2f", s->m.psi_end_rad * kDeg) +
-             " → " + fmt("%.2f", i->m.psi_end_rad * kDeg) + " deg at the stop)";
+        t += "; the integral surface also brings the heading back (" +
+             fmt("%.2f", s->m.psi_end_rad * kDeg) + " → " + fmt("%.2f", i->m.psi_end_rad * kDeg) +
+             " deg at the stop)";
       if (p) t += "; the PID baseline ends " + fmt("%.3f", p->m.max_lateral_deviation_m) + " m off";
       t += ".\n";
     }
-    t += "- The FR and RR cases are the exact mirror images of FL and RL (Y, heading and yaw rate change sign).\n";
+    t += "- The FR and RR cases are the exact mirror images of FL and RL (Y, heading and yaw rate "
+         "change sign).\n";
   } else if (set == "paper-nobrake") {
     const Outcome *n = get("fl-nobrake-none"), *s = get("fl-nobrake-smc");
     if (n && s)
-      t += "- Without braking the burst tyre's drag alone pulls the car " + fmt("%.2f", n->m.max_lateral_deviation_m) +
+      t += "- Without braking the burst tyre's drag alone pulls the car " +
+           fmt("%.2f", n->m.max_lateral_deviation_m) +
            " m aside within the 8 s; the SMC's braking on the other side holds it to " +
            fmt("%.3f", s->m.max_lateral_deviation_m) + " m, at the cost of some speed.\n";
   } else if (set == "wet") {
     for (const char* w : {"fl", "rl"}) {
-      const Outcome *n = get(std::string("wet-") + w + "-none"), *s = get(std::string("wet-") + w + "-smc"),
+      const Outcome *n = get(std::string("wet-") + w + "-none"),
+                    *s = get(std::string("wet-") + w + "-smc"),
                     *a = get(std::string("wet-") + w + "-smc-abs");
       if (!n || !s || !a) continue;
       auto spin = [](const Outcome* o) {
-        return std::abs(o->m.psi_end_rad) > std::numbers::pi / 2 ? std::string("spins (heading ") +
-                                                                         fmt("%.0f", o->m.psi_end_rad * kDeg) + " deg)"
-                                                                   : std::string("stays straight (heading ") +
-                                                                         fmt("%.1f", o->m.psi_end_rad * kDeg) + " deg)";
+        return std::abs(o->m.psi_end_rad) > std::numbers::pi / 2
+                   ? std::string("spins (heading ") + fmt("%.0f", o->m.psi_end_rad * kDeg) + " deg)"
+                   : std::string("stays straight (heading ") +
+                         fmt("%.1f", o->m.psi_end_rad * kDeg) + " deg)";
       };
-      t += std::string("- ") + (w == std::string("fl") ? "FL" : "RL") + " burst on a wet road: without control the car " +
-           spin(n) + " and deviates " + fmt("%.2f", n->m.max_lateral_deviation_m) + " m; with the SMC it " + spin(s) +
-           ", " + fmt("%.2f", s->m.max_lateral_deviation_m) + " m; with the SMC and the slip limiter it " + spin(a) +
-           ", " + fmt("%.2f", a->m.max_lateral_deviation_m) + " m.\n";
+      t += std::string("- ") + (w == std::string("fl") ? "FL" : "RL") +
+           " burst on a wet road: without control the car " + spin(n) + " and deviates " +
+           fmt("%.2f", n->m.max_lateral_deviation_m) + " m; with the SMC it " + spin(s) + ", " +
+           fmt("%.2f", s->m.max_lateral_deviation_m) + " m; with the SMC and the slip limiter it " +
+           spin(a) + ", " + fmt("%.2f", a->m.max_lateral_deviation_m) + " m.\n";
     }
-    t += "- The driver's 700 N m on a front wheel asks for more force than mu = 0.5 gives, so the wheels lock; "
-         "the burst tyre, with the paper's x20 friction, keeps gripping and yaws the car towards it. The slip "
+    t += "- The driver's 700 N m on a front wheel asks for more force than mu = 0.5 gives, so the "
+         "wheels lock; "
+         "the burst tyre, with the paper's x20 friction, keeps gripping and yaws the car towards "
+         "it. The slip "
          "limiter keeps every wheel rolling, so the tyres keep their side force.\n";
   } else if (set == "friction") {
     for (const char* road : {"dry", "wet"}) {
       const std::string pre = road == std::string("wet") ? "wet-" : "";
-      const Outcome *a = get(pre + (pre.empty() ? "fl-brake-none" : "fl-none")), *b = get(pre + "mu1-fl-none");
+      const Outcome *a = get(pre + (pre.empty() ? "fl-brake-none" : "fl-none")),
+                    *b = get(pre + "mu1-fl-none");
       if (!a || !b) continue;
       t += std::string("- FL burst, ") + road + " road, no control: max lateral deviation " +
            fmt("%.2f", a->m.max_lateral_deviation_m) + " m with the paper's x20 friction, " +
            fmt("%.2f", b->m.max_lateral_deviation_m) + " m with x1; final heading " +
-           fmt("%.1f", a->m.psi_end_rad * kDeg) + " against " + fmt("%.1f", b->m.psi_end_rad * kDeg) + " deg.\n";
+           fmt("%.1f", a->m.psi_end_rad * kDeg) + " against " +
+           fmt("%.1f", b->m.psi_end_rad * kDeg) + " deg.\n";
     }
-    t += "- On a dry road the burst tyre never reaches its friction limit, so the x20 hardly matters; on a wet "
-         "road it decides the outcome: the questionable x20 grip of the burst tyre is what spins the car.\n";
+    t += "- On a dry road the burst tyre never reaches its friction limit, so the x20 hardly "
+         "matters; on a wet "
+         "road it decides the outcome: the questionable x20 grip of the burst tyre is what spins "
+         "the car.\n";
   }
   return t;
 }
@@ -257,7 +286,8 @@ const std::map<std::string, std::string>& set_titles() {
       {"paper", "The paper's cases, driver braking (MODEL.md section 12)"},
       {"paper-nobrake", "The paper's cases without braking"},
       {"wet", "Beyond the paper: a wet road (friction 0.5 on all tyres)"},
-      {"friction", "Beyond the paper: the burst tyre's twentyfold friction (ratio_friction 1 against 20)"}};
+      {"friction",
+       "Beyond the paper: the burst tyre's twentyfold friction (ratio_friction 1 against 20)"}};
   return t;
 }
 
@@ -272,8 +302,8 @@ std::vector<ReproCase> reproduction_cases() {
       for (const auto& c : paper_controllers()) {
         std::vector<std::string> sets = {std::string("blowout.wheel=") + w};
         if (!brake) sets = concat(sets, kNoBrake);
-        cs.push_back({lower(w) + (brake ? "-brake-" : "-nobrake-") + c.id, brake ? "paper" : "paper-nobrake",
-                      c.label, concat(sets, c.sets)});
+        cs.push_back({lower(w) + (brake ? "-brake-" : "-nobrake-") + c.id,
+                      brake ? "paper" : "paper-nobrake", c.label, concat(sets, c.sets)});
       }
   for (const char* w : {"FL", "RL"}) {
     const std::vector<std::string> base = concat({std::string("blowout.wheel=") + w}, kWet);
@@ -288,8 +318,10 @@ std::vector<ReproCase> reproduction_cases() {
       std::vector<std::string> base = {std::string("blowout.wheel=") + w, kFrictionRatio1};
       if (wet) base = concat(base, kWet);
       const std::string id = std::string(wet ? "wet-" : "") + "mu1-" + lower(w);
-      cs.push_back({id + "-none", "friction", "no control, friction x1", concat(base, {"controller.type=none"})});
-      cs.push_back({id + "-smc", "friction", "paper SMC, friction x1", concat(base, {"controller.type=smc"})});
+      cs.push_back({id + "-none", "friction", "no control, friction x1",
+                    concat(base, {"controller.type=none"})});
+      cs.push_back({id + "-smc", "friction", "paper SMC, friction x1",
+                    concat(base, {"controller.type=smc"})});
     }
   return cs;
 }
@@ -336,13 +368,15 @@ int reproduce(const ReproOptions& opt, std::ostream& progress) {
       }
       const std::lock_guard lock(io);
       const int n = ++done;
-      progress << "[" << (n < 10 && outcomes.size() >= 10 ? " " : "") << n << "/" << outcomes.size() << "] "
-               << o.c->id << ": " << case_label(o.s) << (o.ok ? "" : " FAILED: " + o.error) << "\n"
+      progress << "[" << (n < 10 && outcomes.size() >= 10 ? " " : "") << n << "/" << outcomes.size()
+               << "] " << o.c->id << ": " << case_label(o.s) << (o.ok ? "" : " FAILED: " + o.error)
+               << "\n"
                << std::flush;
     }
   };
   std::vector<std::thread> pool;
-  for (int j = 0; j < std::min<int>(jobs, static_cast<int>(outcomes.size())); ++j) pool.emplace_back(worker);
+  for (int j = 0; j < std::min<int>(jobs, static_cast<int>(outcomes.size())); ++j)
+    pool.emplace_back(worker);
   for (auto& th : pool) th.join();
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 
@@ -372,12 +406,16 @@ int reproduce(const ReproOptions& opt, std::ostream& progress) {
   for (const auto& g : groups) {
     std::vector<const Outcome*> members;
     for (const auto& id : g.cases)
-      if (auto it = by_id.find(id); it != by_id.end() && it->second->ok) members.push_back(it->second);
-    if (members.size() < 2 || members.front()->c->id != g.cases.front()) continue;
-    const std::string set = by_id[g.cases.back()]->c->set;
-    for (std::size_t k = 1; k < members.size(); ++k) {
-      summary["comparisons"].push_back(comparison_json(*members.front(), *members[k]));
-      comparisons_md[set] += comparison_row(*members.front(), *members[k]);
+      if (auto it = by_id.find(id); it != by_id.end() && it->second->ok)
+        members.push_back(it->second);
+    if (members.empty()) continue;
+    const std::string set = members.back()->c->set;
+    for (const auto& [base_id, case_id] : g.pairs) {
+      const auto base = by_id.find(base_id), other = by_id.find(case_id);
+      if (base == by_id.end() || other == by_id.end() || !base->second->ok || !other->second->ok)
+        continue;
+      summary["comparisons"].push_back(comparison_json(*base->second, *other->second));
+      comparisons_md[set] += comparison_row(*base->second, *other->second);
     }
     if (std::find(kFigureGroups.begin(), kFigureGroups.end(), g.id) != kFigureGroups.end() &&
         members.size() == g.cases.size()) {
@@ -389,7 +427,8 @@ int reproduce(const ReproOptions& opt, std::ostream& progress) {
       const bool friction_group = g.id.rfind("friction", 0) == 0;
       json labels = json::array();
       for (const auto* m : members)
-        labels.push_back(m->c->label + (friction_group && m->c->set != "friction" ? ", friction x20" : ""));
+        labels.push_back(m->c->label +
+                         (friction_group && m->c->set != "friction" ? ", friction x20" : ""));
       f["labels"] = labels;
       f["onset_s"] = members.front()->s.blowout.onset_s;
       f["lane_half_width_m"] = kLaneExitDeviation_m;
@@ -398,9 +437,12 @@ int reproduce(const ReproOptions& opt, std::ostream& progress) {
   }
 
   std::string md = "# blowout " + std::string(kVersion) + ": the paper reproduction\n\n";
-  md += "Mo et al. (2013), *Design and simulation of the sliding mode controller for the vehicle blow-out "
-        "process control*, as specified in MODEL.md. 100 km/h, straight road, blow-out at 1.0 s; "
-        "lateral deviation is measured from the lane centre (the car leaves a 3.75 m lane at 0.975 m).\n";
+  md +=
+      "Mo et al. (2013), *Design and simulation of the sliding mode controller for the vehicle "
+      "blow-out "
+      "process control*, as specified in MODEL.md. 100 km/h, straight road, blow-out at 1.0 s; "
+      "lateral deviation is measured from the lane centre (the car leaves a 3.75 m lane at 0.975 "
+      "m).\n";
   std::string index = md;
   for (const auto& set : kSetOrder) {
     std::string rows;
@@ -412,19 +454,22 @@ int reproduce(const ReproOptions& opt, std::ostream& progress) {
     if (!what.empty()) sec += what + "\n";
     sec += table_header() + rows;
     if (!comparisons_md[set].empty())
-      sec += "\nWhat changes against the first case of each group (absolute, then relative):\n\n" +
+      sec += "\nWhat changes from one case to the other (absolute, then relative):\n\n" +
              comparison_header() + comparisons_md[set];
     md += sec;
     index += sec;
     if (opt.plots)
       for (const auto& f : summary["figures"])
-        if (by_id[f["cases"].back().get<std::string>()]->c->set == set) {
+        if (by_id.at(f["cases"].back().get<std::string>())->c->set == set) {
           const std::string name = f["name"];
-          index += "\n### " + f["title"].get<std::string>() + "\n\n![" + name + "](figures/" + name + ".png)\n\n![" +
-                   name + " brake torques](figures/" + name + "-torques.png)\n";
+          index += "\n### " + f["title"].get<std::string>() + "\n\n![" + name + "](figures/" +
+                   name + ".png)\n\n![" + name + " brake torques](figures/" + name +
+                   "-torques.png)\n";
         }
   }
-  index += "\nEach case's `timeseries.csv`, `summary.json` and `scenario.resolved.toml` are in `cases/<case>/`.\n";
+  index +=
+      "\nEach case's `timeseries.csv`, `summary.json` and `scenario.resolved.toml` are in "
+      "`cases/<case>/`.\n";
   write_file_atomic(opt.out / "summary.md", md);
   write_file_atomic(opt.out / "summary.json", summary.dump(2) + "\n");
   write_file_atomic(opt.out / "index.md", index);
@@ -435,12 +480,15 @@ int reproduce(const ReproOptions& opt, std::ostream& progress) {
            << (failed ? ", " + std::to_string(failed) + " failed" : std::string()) << "\n";
 
   if (opt.plots) {
-    progress << "drawing figures with " << opt.python << " " << opt.plot_script << "\n" << std::flush;
-    const std::string cmd = "'" + opt.python + "' '" + opt.plot_script + "' '" + opt.out.string() + "'";
+    progress << "drawing figures with " << opt.python << " " << opt.plot_script << "\n"
+             << std::flush;
+    const std::string cmd =
+        "'" + opt.python + "' '" + opt.plot_script + "' '" + opt.out.string() + "'";
     const int rc = std::system(cmd.c_str());
     if (rc != 0)
-      throw std::runtime_error("the figures could not be drawn (" + cmd +
-                               " failed; run tools/install-deps.sh for python3-matplotlib, or pass --no-plots)");
+      throw std::runtime_error(
+          "the figures could not be drawn (" + cmd +
+          " failed; run tools/install-deps.sh for python3-matplotlib, or pass --no-plots)");
   }
   return failed;
 }

@@ -6,6 +6,8 @@ add_executable(blowout_tests
   test_vehicle.cpp
   test_simulator.cpp
   test_scenario.cpp
+  test_controller.cpp
+  test_reproduce.cpp
   test_cli.cpp
 )
 target_link_libraries(blowout_tests PRIVATE blowout_core GTest::gtest_main)

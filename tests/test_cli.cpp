@@ -8,6 +8,8 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "blowout/reproduce.hpp"
+
 using nlohmann::json;
 namespace fs = std::filesystem;
 
@@ -36,7 +38,7 @@ fs::path scratch() {
   return dir;
 }
 
-Cli blowout(const std::string& args) {
+Cli run_cli(const std::string& args) {
   const fs::path o = scratch() / "stdout", e = scratch() / "stderr";
   const std::string cmd = std::string(BLOWOUT_EXE) + " " + args + " >" + o.string() + " 2>" +
                           e.string() + " </dev/null";
@@ -53,7 +55,7 @@ fs::path write(const std::string& name, const std::string& text) {
 }  // namespace
 
 TEST(Cli, RunWithoutArgumentsPrintsThePaperCaseSummary) {
-  const Cli r = blowout("run");
+  const Cli r = run_cli("run");
   EXPECT_EQ(r.code, 0) << r.err;
   EXPECT_NE(r.out.find("FL burst, driver braking, controller none"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("final position x, y            117.37 m, 3.514 m"), std::string::npos)
@@ -66,7 +68,7 @@ TEST(Cli, RunWithoutArgumentsPrintsThePaperCaseSummary) {
 TEST(Cli, RunWritesOutputsAndTheResolvedScenarioRepeatsTheRun) {
   const fs::path out = scratch() / "run1";
   fs::remove_all(out);
-  const Cli r = blowout("run " + (kSource / "scenarios/paper/rl-brake-none.toml").string() +
+  const Cli r = run_cli("run " + (kSource / "scenarios/paper/rl-brake-none.toml").string() +
                         " --out " + out.string() + " --set initial.speed_mps=25 --quiet");
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_EQ(r.out, "");
@@ -100,14 +102,14 @@ TEST(Cli, RunWritesOutputsAndTheResolvedScenarioRepeatsTheRun) {
   const fs::path out2 = scratch() / "run2";
   fs::remove_all(out2);
   ASSERT_EQ(
-      blowout("run " + (out / "scenario.resolved.toml").string() + " -q -o " + out2.string()).code,
+      run_cli("run " + (out / "scenario.resolved.toml").string() + " -q -o " + out2.string()).code,
       0);
   EXPECT_EQ(slurp(out2 / "summary.json"), slurp(out / "summary.json"));
   EXPECT_EQ(slurp(out2 / "timeseries.csv"), csv);
 }
 
 TEST(Cli, CheckValidatesWithoutRunning) {
-  const Cli r = blowout("check " + (kSource / "scenarios/paper/fl-brake-smc.toml").string());
+  const Cli r = run_cli("check " + (kSource / "scenarios/paper/fl-brake-smc.toml").string());
   EXPECT_EQ(r.code, 0);
   EXPECT_NE(r.out.find(": ok (fl-brake-smc: FL burst, driver braking, controller smc)"),
             std::string::npos)
@@ -115,14 +117,14 @@ TEST(Cli, CheckValidatesWithoutRunning) {
 }
 
 TEST(Cli, HelpAndVersion) {
-  const Cli v = blowout("--version");
+  const Cli v = run_cli("--version");
   EXPECT_EQ(v.code, 0);
   EXPECT_EQ(v.out, "blowout 0.1.0\n");
-  const Cli h = blowout("run --help");
+  const Cli h = run_cli("run --help");
   EXPECT_EQ(h.code, 0);
   for (const char* opt : {"--out", "--set", "--quiet", "scenario"})
     EXPECT_NE(h.out.find(opt), std::string::npos) << opt;
-  const Cli top = blowout("--help");
+  const Cli top = run_cli("--help");
   for (const char* cmd : {"run", "check", "defaults"})
     EXPECT_NE(top.out.find(cmd), std::string::npos);
 }
@@ -151,9 +153,14 @@ TEST_P(CliBadInput, OneLineErrorExitTwoNoOutputs) {
   for (std::size_t p; (p = args.find("FILE")) != std::string::npos;) args.replace(p, 4, file);
   // Every `run` also asks for outputs, to show that none are left behind.
   if (args.rfind("run", 0) == 0) args += " --out " + out.string();
-  const Cli r = blowout(args);
+  const Cli r = run_cli(args);
   EXPECT_EQ(r.code, 2) << r.err;
   std::string expected = "blowout: error: " + b.message + "\n";
+  if (const std::size_t p = expected.find("CASES"); p != std::string::npos) {
+    std::string ids;
+    for (const auto& c : blowout::reproduction_cases()) ids += (ids.empty() ? "" : " ") + c.id;
+    expected.replace(p, 5, ids);
+  }
   for (std::size_t p; (p = expected.find("FILE")) != std::string::npos;)
     expected.replace(p, 4, file);
   EXPECT_EQ(r.err, expected);
@@ -216,6 +223,20 @@ INSTANTIATE_TEST_SUITE_P(
         BadInput{
             "set_key", "", "run --set blowout.whel=RL",
             "--set 'blowout.whel=RL': unknown key 'blowout.whel'; did you mean 'blowout.wheel'?"},
+        BadInput{"controller_type", "[controller]\ntype = \"lqr\"\n", "run FILE",
+                 "FILE:2:8: controller.type: unknown value \"lqr\"; allowed: \"none\", \"smc\", "
+                 "\"pid\""},
+        BadInput{"allocation", "[controller]\nallocation = \"left\"\n", "run FILE",
+                 "FILE:2:14: controller.allocation: unknown value \"left\"; allowed: "
+                 "\"opposite_side\", \"both_sides\""},
+        BadInput{"gain_k", "[controller]\ngain_k = 0.0\n", "run FILE",
+                 "FILE:2:10: controller.gain_k: must be > 0 (rad/s^2), got 0"},
+        BadInput{"boundary_layer", "[controller]\nboundary_layer = -0.02\n", "run FILE",
+                 "FILE:2:18: controller.boundary_layer: must be > 0 (rad/s), got -0.02"},
+        BadInput{"lambda", "", "run --set controller.lambda=-2",
+                 "--set 'controller.lambda=-2': controller.lambda: must be >= 0 (1/s), got -2"},
+        BadInput{"reproduce_case", "", "reproduce --out /tmp/blowout-never --only nope",
+                 "--only: unknown case 'nope'; cases: CASES"},
         BadInput{"check_range", "[blowout]\nonset_s = -1\n", "check FILE",
                  "FILE:2:11: blowout.onset_s: must be >= 0 (s), got -1"},
         BadInput{"bad_option", "", "run --speed 3",
@@ -224,7 +245,7 @@ INSTANTIATE_TEST_SUITE_P(
 
 TEST(Cli, UnwritableOutputDirectoryIsAnInputError) {
   const fs::path file = write("plainfile", "x");
-  const Cli r = blowout("run --out " + (file / "sub").string());
+  const Cli r = run_cli("run --out " + (file / "sub").string());
   EXPECT_EQ(r.code, 2);
   EXPECT_EQ(r.err, "blowout: error: " + (file / "sub").string() +
                        ": cannot create output directory: Not a directory\n");
@@ -233,7 +254,7 @@ TEST(Cli, UnwritableOutputDirectoryIsAnInputError) {
 TEST(Cli, NumericalFailureExitsOneAndLeavesNoOutput) {
   const fs::path out = scratch() / "out-numerical";
   fs::remove_all(out);
-  const Cli r = blowout("run --set numerics.rel_tol=1e-300 --set numerics.abs_tol=1e-300 --out " +
+  const Cli r = run_cli("run --set numerics.rel_tol=1e-300 --set numerics.abs_tol=1e-300 --out " +
                         out.string());
   EXPECT_EQ(r.code, 1);
   EXPECT_EQ(r.err.rfind("blowout: error: paper-default: numerical failure at t = ", 0), 0u)

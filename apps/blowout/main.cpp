@@ -95,13 +95,16 @@ int main(int argc, char** argv) {
       "run the paper's study and two sets beyond it (wet road, burst-tyre friction): every "
       "case's outputs, summary.md/json, figures and index.md in DIR");
   reproduce_cmd->add_option("--out,-o", repro.out, "output directory")->required();
-  reproduce_cmd->add_option("--only", repro.only, "run only these cases (ids as in summary.md; repeatable)")
+  reproduce_cmd
+      ->add_option("--only", repro.only, "run only these cases (ids as in summary.md; repeatable)")
       ->allow_extra_args(false);
-  reproduce_cmd->add_option("--jobs,-j", repro.jobs, "threads (default: all cores)")->check(CLI::NonNegativeNumber);
+  reproduce_cmd->add_option("--jobs,-j", repro.jobs, "threads (default: all cores)")
+      ->check(CLI::NonNegativeNumber);
   reproduce_cmd->add_flag("--no-plots", no_plots, "skip the figures (no Python needed)");
   reproduce_cmd->add_option("--python", repro.python, "Python 3 with numpy and matplotlib")
       ->capture_default_str();
-  reproduce_cmd->add_option("--plot-script", repro.plot_script, "the plotting script")->capture_default_str();
+  reproduce_cmd->add_option("--plot-script", repro.plot_script, "the plotting script")
+      ->capture_default_str();
 
   try {
     app.parse(argc, argv);
@@ -120,8 +123,8 @@ int main(int argc, char** argv) {
     if (*reproduce_cmd) {
       repro.plots = !no_plots;
       const int failed = reproduce(repro, std::cerr);
-      std::cout << "report: " << (repro.out / "index.md").string() << " (tables: "
-                << (repro.out / "summary.md").string() << ")\n";
+      std::cout << "report: " << (repro.out / "index.md").string()
+                << " (tables: " << (repro.out / "summary.md").string() << ")\n";
       return failed ? kExitFailure : 0;
     }
     if (*defaults) {

@@ -85,9 +85,9 @@ struct ControllerParams {
   double actuator_time_constant_s = 0.0;  // first-order lag of the control torque; 0: none
   double slip_limit = 0.0;                // ABS-like limit on braking slip; 0: off
   // PID baseline on the yaw-rate error e = r - r_d (yaw-moment demand, N m).
-  double pid_kp_Nms = 250000.0; // N m per rad/s
-  double pid_ki_Nm = 500000.0;  // N m per rad
-  double pid_kd_Nms2 = 0.0;     // N m per rad/s^2
+  double pid_kp_Nms = 250000.0;  // N m per rad/s
+  double pid_ki_Nm = 500000.0;   // N m per rad
+  double pid_kd_Nms2 = 0.0;      // N m per rad/s^2
 };
 
 enum class Method { Dopri5, Rk4 };

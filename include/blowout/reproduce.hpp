@@ -12,9 +12,9 @@ namespace blowout {
 
 // One case of the report: scenario overrides of the paper configuration.
 struct ReproCase {
-  std::string id;     // directory name, e.g. "fl-brake-smc"
-  std::string set;    // report section: "paper", "paper-nobrake", "wet", "friction"
-  std::string label;  // legend text, e.g. "paper SMC"
+  std::string id;                 // directory name, e.g. "fl-brake-smc"
+  std::string set;                // report section: "paper", "paper-nobrake", "wet", "friction"
+  std::string label;              // legend text, e.g. "paper SMC"
   std::vector<std::string> sets;  // `section.key=value` overrides
 };
 

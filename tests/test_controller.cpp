@@ -1,0 +1,250 @@
+// The stability controllers (MODEL.md section 9) and the paper's claims about them.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "blowout/controller.hpp"
+#include "blowout/simulator.hpp"
+
+using namespace blowout;
+
+namespace {
+
+Scenario paper(int wheel, ControllerType type, bool braking = true) {
+  Scenario s;
+  s.blowout.wheel = wheel;
+  s.controller.type = type;
+  if (!braking) {
+    s.brake.front_Nm = s.brake.rear_Nm = 0.0;
+    s.simulation.t_end_s = 8.0;
+  }
+  return s;
+}
+
+void expect_within(double value, double reference, double rel, const char* what) {
+  EXPECT_NEAR(value, reference, rel * std::abs(reference)) << what;
+}
+
+}  // namespace
+
+TEST(Sanity, FrontLeftBurstDriverBrakingPaperSmc) {
+  const Metrics m = simulate(paper(kFL, ControllerType::Smc), {.record = false}).metrics;
+  expect_within(m.y_end_m, 0.351, 0.005, "y_end_m");
+  expect_within(m.psi_end_rad, 0.0165, 0.005, "psi_end_rad");
+  expect_within(m.path_after_blowout_m, 81.82, 0.005, "path_after_blowout_m");
+  expect_within(m.stop_time_s, 6.277, 0.005, "stop_time_s");
+}
+
+TEST(Smc, CutsLateralDeviationFiveTimesAndShortensThePathInEveryBrakingCase) {
+  for (int w : {kFL, kFR, kRL, kRR}) {
+    const Metrics off = simulate(paper(w, ControllerType::None), {.record = false}).metrics;
+    const Metrics on = simulate(paper(w, ControllerType::Smc), {.record = false}).metrics;
+    EXPECT_LE(5.0 * on.max_lateral_deviation_m, off.max_lateral_deviation_m) << w;
+    EXPECT_LT(on.path_after_blowout_m, off.path_after_blowout_m) << w;
+    EXPECT_FALSE(on.lane_exit_time_s.has_value()) << w;
+    EXPECT_TRUE(off.lane_exit_time_s.has_value()) << w;
+  }
+}
+
+TEST(Smc, TorqueOnlyOppositeTheBurstWithinTheLimitZeroBeforeDetectionHeldBetweenSamples) {
+  for (int w : {kFL, kRR}) {
+    Scenario s = paper(w, ControllerType::Smc);
+    s.controller.detect_delay_s = 0.2;
+    s.simulation.output_interval_s = 0.0025;  // four rows per controller sample
+    s.vehicle.brake_torque_max_Nm = 150.0;    // low enough to bind
+    const RunResult r = simulate(s);
+    const double Ts = s.controller.sample_time_s;
+    const double t_on = s.blowout.onset_s + s.controller.detect_delay_s;
+    double peak = 0.0;
+    for (std::size_t k = 0; k < r.samples.size(); ++k) {
+      const Sample& smp = r.samples[k];
+      for (int i = 0; i < kWheels; ++i) {
+        const double tc = smp.hold.Tcontrol[i];
+        EXPECT_GE(tc, 0.0);
+        EXPECT_LE(tc, s.vehicle.brake_torque_max_Nm);
+        EXPECT_LE(smp.d.Tb[i], s.vehicle.brake_torque_max_Nm + 1e-9);
+        if (is_left(i) == is_left(w)) {
+          EXPECT_EQ(tc, 0.0) << "burst side braked at t = " << smp.t;
+        }
+        if (smp.t < t_on - 1e-9) {
+          EXPECT_EQ(tc, 0.0) << "control before detection at t = " << smp.t;
+        }
+        peak = std::max(peak, tc);
+      }
+      // Between two samples the torque does not change.
+      if (k > 0) {
+        const double t_prev = r.samples[k - 1].t;
+        const bool new_sample = std::floor(smp.t / Ts + 1e-9) != std::floor(t_prev / Ts + 1e-9);
+        if (!new_sample) {
+          EXPECT_EQ(smp.hold.Tcontrol, r.samples[k - 1].hold.Tcontrol) << smp.t;
+        }
+      }
+    }
+    EXPECT_DOUBLE_EQ(peak, s.vehicle.brake_torque_max_Nm);  // the limit was reached
+  }
+}
+
+TEST(Smc, BothSidesAllocationBrakesWhicheverSideTheDemandAsks) {
+  Scenario s = paper(kFL, ControllerType::Smc);
+  s.controller.allocation = Allocation::BothSides;
+  s.controller.lambda = 2.0;
+  const RunResult r = simulate(s);
+  double left = 0.0, right = 0.0;
+  for (const Sample& smp : r.samples) {
+    left = std::max(left, smp.hold.Tcontrol[kFL] + smp.hold.Tcontrol[kRL]);
+    right = std::max(right, smp.hold.Tcontrol[kFR] + smp.hold.Tcontrol[kRR]);
+    // Never both sides at once.
+    EXPECT_TRUE(smp.hold.Tcontrol[kFL] + smp.hold.Tcontrol[kRL] == 0.0 ||
+                smp.hold.Tcontrol[kFR] + smp.hold.Tcontrol[kRR] == 0.0);
+  }
+  EXPECT_GT(right, 0.0);
+  EXPECT_GT(left, 0.0);  // the integral surface overshoots and asks for the burst side too
+}
+
+TEST(Smc, DemandFollowsTheLawOfSectionNine) {
+  // One sample by hand: a state with yaw rate and sideslip, straight wheels.
+  Scenario s = paper(kFL, ControllerType::Smc);
+  const Model md(s);
+  Controller c(md, s.controller);
+  StateVec x = md.initial_state();
+  x[st::R] = 0.01;
+  x[st::Vy] = -0.05;
+  StateVec dx;
+  Diagnostics d;
+  derivative(md, x, 1.2, Hold{}, dx, &d);
+  Hold hold;
+  const ControlSignals sig = c.update(1.2, x, d, hold);
+  const double Cf = 4 * 2.5e6 * 0.01, Cr = 4 * 3.25e6 * 0.01, v = x[st::Vx];
+  const double Mhat =
+      1.2 * Cf * (-(x[st::Vy] + 1.2 * 0.01) / v) - 1.4 * Cr * (-(x[st::Vy] - 1.4 * 0.01) / v);
+  const double dM = -Mhat - 2500 * 2.0 * std::clamp(0.01 / 0.02, -1.0, 1.0);
+  EXPECT_TRUE(sig.active);
+  EXPECT_DOUBLE_EQ(sig.r_ref, 0.0);
+  EXPECT_DOUBLE_EQ(sig.s, 0.01);
+  EXPECT_NEAR(sig.dM, dM, 1e-9 * std::abs(dM));
+  ASSERT_LT(dM, 0.0);  // brake the right side
+  const double wf = d.Fz[kFR] / (d.Fz[kFR] + d.Fz[kRR]);
+  const double dF = -dM / (wf * 0.775 + (1 - wf) * 0.775);
+  EXPECT_NEAR(hold.Tcontrol[kFR], wf * dF * 0.3, 1e-9);
+  EXPECT_NEAR(hold.Tcontrol[kRR], (1 - wf) * dF * 0.3, 1e-9);
+  EXPECT_EQ(hold.Tcontrol[kFL], 0.0);
+  EXPECT_EQ(hold.Tcontrol[kRL], 0.0);
+}
+
+TEST(Controller, ReferenceYawRateIsTheBicycleModelWithTheFrictionBound) {
+  const Scenario s;
+  const Model md(s);
+  const Controller c(md, s.controller);
+  const double K = c.understeer_factor();
+  EXPECT_NEAR(K, 1500 / (2.6 * 2.6) * (1.4 / 1e5 - 1.2 / 1.3e5), 1e-15);
+  EXPECT_NEAR(c.reference_yaw_rate(20.0, 0.01), 20 * 0.01 / (2.6 * (1 + K * 400)), 1e-15);
+  EXPECT_NEAR(c.reference_yaw_rate(20.0, 0.5), 0.85 * 0.9 * 9.81 / 20, 1e-15);
+  EXPECT_NEAR(c.reference_yaw_rate(20.0, -0.5), -0.85 * 0.9 * 9.81 / 20, 1e-15);
+  EXPECT_EQ(c.reference_yaw_rate(0.0, 0.0), 0.0);
+}
+
+TEST(Symmetry, ControlledFrontRightMirrorsFrontLeft) {
+  for (ControllerType type : {ControllerType::Smc, ControllerType::Pid})
+    for (int w : {kFL, kRL}) {
+      Scenario a = paper(w, type);
+      a.controller.lambda = 2.0;
+      Scenario b = a;
+      b.blowout.wheel = mirror_wheel(w);
+      const RunResult ra = simulate(a), rb = simulate(b);
+      ASSERT_EQ(ra.samples.size(), rb.samples.size());
+      for (std::size_t k = 0; k < ra.samples.size(); ++k) {
+        const auto &xa = ra.samples[k].x, &xb = rb.samples[k].x;
+        EXPECT_EQ(xa[st::Y], -xb[st::Y]);
+        EXPECT_EQ(xa[st::R], -xb[st::R]);
+        EXPECT_EQ(xa[st::Vx], xb[st::Vx]);
+        for (int i = 0; i < kWheels; ++i)
+          EXPECT_EQ(ra.samples[k].hold.Tcontrol[i], rb.samples[k].hold.Tcontrol[mirror_wheel(i)]);
+      }
+      EXPECT_GT(ra.metrics.peak_brake_torque_control_Nm, 0.0);
+    }
+}
+
+TEST(Smc, NoChatteringInTheFrontLeftBrakingCase) {
+  const Scenario s = paper(kFL, ControllerType::Smc);
+  const RunResult r = simulate(s);
+  const double from = s.blowout.onset_s + 1.0;
+  for (int w : {kFR, kRR}) {
+    int changes = 0, last_sign = 0;
+    double prev = NAN, t_first = NAN, t_last = NAN;
+    for (const Sample& smp : r.samples) {
+      if (smp.t < from) continue;
+      const double tc = smp.hold.Tcontrol[w];
+      if (std::isnan(t_first)) t_first = smp.t;
+      t_last = smp.t;
+      if (!std::isnan(prev) && std::abs(tc - prev) > 1e-6) {
+        const int sign = tc > prev ? 1 : -1;
+        if (last_sign != 0 && sign != last_sign) ++changes;
+        last_sign = sign;
+      }
+      prev = tc;
+    }
+    EXPECT_LT(changes / (t_last - t_first), 3.0)
+        << "increment sign changes per second, wheel " << w;
+  }
+  // With a boundary layer a thousand times thinner the same law does chatter.
+  Scenario thin = s;
+  thin.controller.boundary_layer = 2e-5;
+  const RunResult rt = simulate(thin);
+  int changes = 0, last_sign = 0;
+  double prev = NAN;
+  for (const Sample& smp : rt.samples) {
+    if (smp.t < from) continue;
+    const double tc = smp.hold.Tcontrol[kFR];
+    if (!std::isnan(prev) && std::abs(tc - prev) > 1e-6) {
+      const int sign = tc > prev ? 1 : -1;
+      if (last_sign != 0 && sign != last_sign) ++changes;
+      last_sign = sign;
+    }
+    prev = tc;
+  }
+  EXPECT_GT(changes, 50);
+}
+
+TEST(SlipLimiter, KeepsEveryBrakedWheelBelowTheLimitOnAWetRoad) {
+  Scenario s = paper(kFL, ControllerType::Smc);
+  s.tyre_front.friction = s.tyre_rear.friction = 0.5;
+  // Without the limiter the driver's braking locks wheels.
+  double max_off = 0.0;
+  for (const Sample& smp : simulate(s).samples)
+    for (int i = 0; i < kWheels; ++i) max_off = std::max(max_off, smp.d.sx[i]);
+  EXPECT_GT(max_off, 0.5);
+  s.controller.slip_limit = 0.1;
+  const RunResult r = simulate(s);
+  for (const Sample& smp : r.samples)
+    for (int i = 0; i < kWheels; ++i)
+      if (smp.d.Tb[i] > 0.0 || smp.d.Tdriver[i] > 0.0) {
+        EXPECT_LE(smp.d.sx[i], 0.1 * 1.02) << smp.t << " wheel " << i;
+      }
+}
+
+TEST(Actuator, AppliedTorqueFollowsTheCommandWithAFirstOrderLag) {
+  Scenario s = paper(kFL, ControllerType::Smc);
+  const double tau = 0.05, dt = 0.0025;
+  s.controller.actuator_time_constant_s = tau;
+  s.simulation.output_interval_s = dt;
+  const RunResult r = simulate(s);
+  int checked = 0;
+  for (std::size_t k = 1; k < r.samples.size(); ++k) {
+    const Sample &a = r.samples[k - 1], &b = r.samples[k];
+    // The applied torque is the lag state; across a row the command is held.
+    EXPECT_EQ(b.d.Tcontrol[kFR], b.x[st::Act + kFR]);
+    if (a.hold.Tcontrol != b.hold.Tcontrol || b.t - a.t < dt * 0.999) continue;
+    const double cmd = a.hold.Tcontrol[kFR];
+    const double expected = cmd + (a.x[st::Act + kFR] - cmd) * std::exp(-dt / tau);
+    EXPECT_NEAR(b.x[st::Act + kFR], expected, 1e-6 * std::max(1.0, cmd)) << b.t;
+    checked += std::abs(a.x[st::Act + kFR] - cmd) > 1.0;
+  }
+  EXPECT_GT(checked, 10);
+  EXPECT_FALSE(r.metrics.lane_exit_time_s.has_value());
+}
+
+TEST(Pid, ReducesDeviationLikeTheSmc) {
+  const Metrics off = simulate(paper(kRL, ControllerType::None), {.record = false}).metrics;
+  const Metrics pid = simulate(paper(kRL, ControllerType::Pid), {.record = false}).metrics;
+  EXPECT_LE(5.0 * pid.max_lateral_deviation_m, off.max_lateral_deviation_m);
+}
