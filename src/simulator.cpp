@@ -58,25 +58,26 @@ class Integrator {
         h_fixed_(n.fixed_step_s),
         v_stop_(v_stop) {}
 
-  // Integrates from t to t_next (t is set to t_next). Returns true, with x and t at
-  // the stop instant, when vx falls to v_stop on the way.
-  bool advance(const Rhs& rhs, StateVec& x, double& t, double t_next, RunResult& res) {
-    return method_ == Method::Rk4 ? advance_rk4(rhs, x, t, t_next, res)
-                                  : advance_dopri5(rhs, x, t, t_next, res);
+  // Integrates from t to t_next (t is set to t_next). dxdt holds the derivative at
+  // (x, t) on entry and on return (dopri5 reuses its last stage). Returns true, with x
+  // and t at the stop instant, when vx falls to v_stop on the way.
+  bool advance(const Rhs& rhs, StateVec& x, StateVec& dxdt, double& t, double t_next,
+               RunResult& res) {
+    return method_ == Method::Rk4 ? advance_rk4(rhs, x, dxdt, t, t_next, res)
+                                  : advance_dopri5(rhs, x, dxdt, t, t_next, res);
   }
 
  private:
-  bool advance_dopri5(const Rhs& rhs, StateVec& x, double& t, double t_next, RunResult& res) {
-    // The held inputs may have changed at t: drop the derivative cached by FSAL.
-    controlled_.reset();
+  bool advance_dopri5(const Rhs& rhs, StateVec& x, StateVec& dxdt, double& t, double t_next,
+                      RunResult& res) {
     if (dt_ <= 0.0) dt_ = std::min(1e-3, t_next - t);
     while (!same_time(t, t_next)) {
       const double left = t_next - t;
       const bool clipped = dt_ >= left;
       double h = clipped ? left : dt_;
-      const StateVec x_prev = x;
+      const StateVec x_prev = x, dxdt_prev = dxdt;
       const double t_prev = t;
-      if (controlled_.try_step(rhs, x, t, h) == odeint::fail) {
+      if (controlled_.try_step(rhs, x, dxdt, t, h) == odeint::fail) {
         ++res.rejected;
         if (h < kMinStep_s)
           throw SimulationError("numerical failure at t = " + fmt(t) +
@@ -92,7 +93,7 @@ class Integrator {
       dt_ = clipped ? std::max(dt_, h) : h;
       check_finite(x, t);
       if (x[st::Vx] <= v_stop_) {
-        locate_stop(rhs, x_prev, t_prev, t - t_prev, x, t);
+        locate_stop(rhs, x_prev, dxdt_prev, t_prev, t - t_prev, x, t);
         return true;
       }
     }
@@ -100,19 +101,21 @@ class Integrator {
     return false;
   }
 
-  bool advance_rk4(const Rhs& rhs, StateVec& x, double& t, double t_next, RunResult& res) {
+  bool advance_rk4(const Rhs& rhs, StateVec& x, StateVec& dxdt, double& t, double t_next,
+                   RunResult& res) {
     const double t0 = t;
     const long n = std::max(1L, static_cast<long>(std::ceil((t_next - t0) / h_fixed_ - 1e-9)));
     const double h = (t_next - t0) / n;
     for (long k = 0; k < n; ++k) {
-      const StateVec x_prev = x;
+      const StateVec x_prev = x, dxdt_prev = dxdt;
       const double t_prev = t0 + k * h;
-      rk4_.do_step(rhs, x, t_prev, h);
+      rk4_.do_step(rhs, x, dxdt, t_prev, h);
       t = t0 + (k + 1) * h;
+      rhs(x, dxdt, t);
       ++res.steps;
       check_finite(x, t);
       if (x[st::Vx] <= v_stop_) {
-        locate_stop(rhs, x_prev, t_prev, h, x, t);
+        locate_stop(rhs, x_prev, dxdt_prev, t_prev, h, x, t);
         return true;
       }
     }
@@ -133,10 +136,9 @@ class Integrator {
 
   // vx crossed v_stop within (t0, t0 + H]: find the crossing by the Illinois method on
   // the length of a single step from the saved state.
-  void locate_stop(const Rhs& rhs, const StateVec& x0, double t0, double H, StateVec& x,
-                   double& t) {
-    StateVec dxdt0, trial;
-    rhs(x0, dxdt0, t0);
+  void locate_stop(const Rhs& rhs, const StateVec& x0, const StateVec& dxdt0, double t0, double H,
+                   StateVec& x, double& t) {
+    StateVec trial;
     double a = 0.0, fa = x0[st::Vx] - v_stop_;
     double b = H, fb = x[st::Vx] - v_stop_;
     StateVec xb = x;
@@ -206,31 +208,46 @@ RunResult simulate(const Scenario& sc, const RunOptions& opt) {
 
   StateVec x = md.initial_state();
   double t = 0.0;
-  StateVec dxdt;
+  StateVec dxdt;       // derivative at (x, t) under the current hold
+  bool fresh = false;  // diag below was computed at (x, t) with the current hold
+  Diagnostics diag;
 
-  auto record = [&](double tr) {
+  // Evaluates dxdt at (x, t); with diagnostics when asked.
+  auto evaluate = [&](bool with_diag) {
+    derivative(md, x, t, hold, dxdt, with_diag ? &diag : nullptr);
+    fresh = with_diag;
+  };
+  auto record = [&]() {
     Sample s;
-    s.t = tr;
+    s.t = t;
     s.x = x;
-    derivative(md, x, tr, hold, dxdt, &s.d);
+    if (opt.record) {
+      // Outputs need the derivative's diagnostics; the metrics need only the state.
+      if (!fresh) {
+        StateVec scratch;
+        derivative(md, x, t, hold, scratch, &diag);
+      }
+      s.d = diag;
+    }
     s.hold = hold;
     s.ctrl = signals;
     accumulate(res.metrics, s);
     if (opt.record) res.samples.push_back(s);
-    last_recorded = tr;
+    last_recorded = t;
   };
 
+  evaluate(opt.record);
   bool stopped = x[st::Vx] <= sc.simulation.v_stop_mps;
   while (!stopped) {
-    // Controller sample: measure, update, hold.
+    // Controller sample: measure, update, hold; the derivative changes with the hold.
     if (controlled && same_time(t, k * Ts)) {
-      Diagnostics d;
-      derivative(md, x, t, hold, dxdt, &d);
-      signals = controller.update(t, x, d, hold);
+      if (!fresh) evaluate(true);
+      signals = controller.update(t, x, diag, hold);
+      evaluate(opt.record);
       ++k;
     }
     if (same_time(t, j * dt_out)) {
-      record(t);
+      record();
       ++j;
     }
     if (t >= t_end || same_time(t, t_end)) break;
@@ -241,11 +258,12 @@ RunResult simulate(const Scenario& sc, const RunOptions& opt) {
     while (ib < bps.size() && (bps[ib] <= t || same_time(bps[ib], t))) ++ib;
     if (ib < bps.size()) t_next = std::min(t_next, bps[ib]);
 
-    stopped = integ.advance(rhs, x, t, t_next, res);
+    stopped = integ.advance(rhs, x, dxdt, t, t_next, res);
+    fresh = false;
   }
 
   // The final instant, unless it was just recorded.
-  if (!same_time(t, last_recorded)) record(t);
+  if (!same_time(t, last_recorded)) record();
   Metrics& m = res.metrics;
   m.stop_time_s = t;
   m.stopped = stopped;

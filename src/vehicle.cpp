@@ -58,6 +58,8 @@ Model::Model(const Scenario& s) : sc_(&s) {
 
   const TyreState front = tyre_from(s.tyre_front), rear = tyre_from(s.tyre_rear);
   nominal = {front, front, rear, rear};
+  for (int i = 0; i < kWheels; ++i) nominal_coeffs[i] = brush_coeffs(nominal[i]);
+  brake_full = {s.brake.front_Nm, s.brake.front_Nm, s.brake.rear_Nm, s.brake.rear_Nm};
 
   // Blow-out ramp, section 7: q(t) = q0 + (ratio - 1) q0 p(t).
   const auto& b = s.blowout;
@@ -82,10 +84,9 @@ double Model::blowout_progress(double t) const {
   return std::clamp((t - sc_->blowout.onset_s) / sc_->blowout.duration_s, 0.0, 1.0);
 }
 
-TyreState Model::tyre(int wheel, double t) const {
+TyreState Model::tyre_at(int wheel, double p) const {
   TyreState q = nominal[wheel];
   if (wheel != burst_wheel) return q;
-  const double p = blowout_progress(t);
   q.ktx += burst_slope_.ktx * p;
   q.kty += burst_slope_.kty * p;
   q.a += burst_slope_.a * p;
@@ -108,9 +109,12 @@ double Model::steer(double t) const {
   return d1 + (d2 - d1) * (t - t1) / (t2 - t1);
 }
 
+double Model::brake_fraction(double t) const {
+  return ramp(t, sc_->brake.start_s, sc_->brake.ramp_s);
+}
+
 double Model::driver_brake(int wheel, double t) const {
-  const auto& b = sc_->brake;
-  return (is_front(wheel) ? b.front_Nm : b.rear_Nm) * ramp(t, b.start_s, b.ramp_s);
+  return brake_full[wheel] * brake_fraction(t);
 }
 
 PerWheel<double> Model::loads(double ax, double ay) const {
@@ -148,53 +152,96 @@ void derivative(const Model& md, const StateVec& x, double t, const Hold& hold, 
                 Diagnostics* diag) {
   const double psi = x[st::Psi], vx = x[st::Vx], vy = x[st::Vy], r = x[st::R];
 
-  // Inputs at time t: steering, tyre parameters (blow-out ramp), brake torques.
+  // Inputs at time t: steering, tyre parameters (blow-out ramp), brake ramp.
   const double delta = md.steer(t);
-  const double cd = std::cos(delta), sd = std::sin(delta);
+  const double cd = delta == 0.0 ? 1.0 : std::cos(delta), sd = delta == 0.0 ? 0.0 : std::sin(delta);
+  const double progress = md.blowout_progress(t);
   PerWheel<TyreState> tyre;
-  for (int i = 0; i < kWheels; ++i) tyre[i] = md.tyre(i, t);
+  PerWheel<BrushCoeffs> bc;
+  for (int i = 0; i < kWheels; ++i) {
+    tyre[i] = md.tyre_at(i, progress);
+    bc[i] = i == md.burst_wheel && progress > 0.0 ? brush_coeffs(tyre[i]) : md.nominal_coeffs[i];
+  }
+  const double brake = md.brake_fraction(t);
 
   // Wheel-frame velocities and slips, eqs (13)-(14).
   PerWheel<double> sx, sy, c, s;
+  PerWheel<BrushSlip> slip;
   for (int i = 0; i < kWheels; ++i) {
     c[i] = is_front(i) ? cd : 1.0;
     s[i] = is_front(i) ? sd : 0.0;
     const double vxi = vx - r * md.yw[i], vyi = vy + r * md.xw[i];
     const double u = vxi * c[i] + vyi * s[i];
     const double w = -vxi * s[i] + vyi * c[i];
-    const double den = std::max(std::abs(u), md.v_eps);
-    sx[i] = (u - x[st::Omega + i] * tyre[i].R) / den;
-    sy[i] = w / den;
+    const double inv_den = 1.0 / std::max(std::abs(u), md.v_eps);
+    sx[i] = (u - x[st::Omega + i] * tyre[i].R) * inv_den;
+    sy[i] = w * inv_den;
+    slip[i] = brush_slip(bc[i], sx[i], sy[i]);
   }
 
-  // Loads and forces, eqs (11)-(12) and (15)-(18): the algebraic loop between the
-  // accelerations and the loads is iterated to a fixed point.
-  PerWheel<double> fz = md.loads(0.0, 0.0), Fx{}, Fy{}, fbx{}, fby{};
-  double ax = 0.0, ay = 0.0;
+  // Loads and forces, eqs (11)-(12) and (15)-(18). The loads depend on the CG
+  // accelerations, which depend on the forces, which depend on the loads: the loop is
+  // solved by Newton's method on (ax, ay), from (0, 0), until the loads the forces give
+  // agree with the loads they were computed at.
+  PerWheel<double> fz, Fx{}, Fy{}, fbx{}, fby{}, dfbx{}, dfby{};
+  double ax = 0.0, ay = 0.0;      // the guess the loads are computed from
+  double ax_f = 0.0, ay_f = 0.0;  // the accelerations the forces give
   const double tol = md.load_tol * md.m * md.g;
   int iter = 0;
   for (; iter < 100; ++iter) {
+    fz = md.loads(ax, ay);
+    bool load_free = true;  // every patch adheres: the forces do not depend on the loads
     for (int i = 0; i < kWheels; ++i) {
-      const TyreForce f = brush_force(tyre[i], sx[i], sy[i], fz[i]);
+      const TyreForce f = brush_at_load(slip[i], fz[i]);
       Fx[i] = f.Fx;
       Fy[i] = f.Fy;
       fbx[i] = f.Fx * c[i] - f.Fy * s[i];
       fby[i] = f.Fx * s[i] + f.Fy * c[i];
+      dfbx[i] = f.dFx_dFz * c[i] - f.dFy_dFz * s[i];
+      dfby[i] = f.dFx_dFz * s[i] + f.dFy_dFz * c[i];
+      load_free = load_free && fz[i] > 0.0 && f.dFx_dFz == 0.0 && f.dFy_dFz == 0.0;
     }
-    ax = pair_sum(fbx) / md.m;
-    ay = pair_sum(fby) / md.m;
-    const PerWheel<double> fz_new = md.loads(ax, ay);
+    ax_f = pair_sum(fbx) / md.m;
+    ay_f = pair_sum(fby) / md.m;
+    const PerWheel<double> fz_f = md.loads(ax_f, ay_f);
     double change = 0.0;
-    for (int i = 0; i < kWheels; ++i) change = std::max(change, std::abs(fz_new[i] - fz[i]));
-    if (change <= tol) break;
-    fz = fz_new;
+    for (int i = 0; i < kWheels; ++i) {
+      change = std::max(change, std::abs(fz_f[i] - fz[i]));
+      load_free = load_free && brush_adheres(slip[i], fz_f[i]);
+    }
+    if (change <= tol || load_free) {
+      // Converged; or the forces at the new loads are those just computed.
+      if (load_free) fz = fz_f;
+      break;
+    }
+    // Newton step on r(a) = A(a) - a, with A(a) the accelerations the forces give.
+    PerWheel<double> gx_ax, gx_ay, gy_ax, gy_ay;
+    for (int i = 0; i < kWheels; ++i) {
+      gx_ax[i] = dfbx[i] * md.fz_ax[i];
+      gx_ay[i] = dfbx[i] * md.fz_ay[i];
+      gy_ax[i] = dfby[i] * md.fz_ax[i];
+      gy_ay[i] = dfby[i] * md.fz_ay[i];
+    }
+    const double j11 = pair_sum(gx_ax) / md.m - 1.0, j12 = pair_sum(gx_ay) / md.m;
+    const double j21 = pair_sum(gy_ax) / md.m, j22 = pair_sum(gy_ay) / md.m - 1.0;
+    const double rx = ax_f - ax, ry = ay_f - ay;
+    const double det = j11 * j22 - j12 * j21;
+    if (std::abs(det) > 1e-6) {
+      ax -= (j22 * rx - j12 * ry) / det;
+      ay -= (j11 * ry - j21 * rx) / det;
+    } else {  // fall back to a fixed-point step
+      ax = ax_f;
+      ay = ay_f;
+    }
   }
+  ax = ax_f;
+  ay = ay_f;
 
   // Brake torques, section 3: driver + control, limited, regularised near lock; the
   // optional slip limiter backs the torque off as the braking slip nears its limit.
   PerWheel<double> tb, tdrv, tctl;
   for (int i = 0; i < kWheels; ++i) {
-    tdrv[i] = md.driver_brake(i, t);
+    tdrv[i] = md.brake_full[i] * brake;
     tctl[i] = md.act_tau > 0.0 ? x[st::Act + i] : hold.Tcontrol[i];
     double cmd = std::clamp(tdrv[i] + tctl[i], 0.0, md.Tmax);
     if (md.slip_limit > 0.0) {

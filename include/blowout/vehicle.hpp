@@ -58,13 +58,17 @@ class Model {
 
   const Scenario& scenario() const { return *sc_; }
   // Parameters of wheel i's tyre at time t (the blow-out ramp, section 7).
-  TyreState tyre(int wheel, double t) const;
+  TyreState tyre(int wheel, double t) const { return tyre_at(wheel, blowout_progress(t)); }
+  // The same at blow-out progress p.
+  TyreState tyre_at(int wheel, double p) const;
   // Blow-out progress p(t) in [0, 1] (0 when no tyre bursts).
   double blowout_progress(double t) const;
   // Front steer angle at time t (section 8).
   double steer(double t) const;
   // Driver brake torque on wheel i at time t (section 8).
   double driver_brake(int wheel, double t) const;
+  // The driver's brake ramp at time t, 0 to 1.
+  double brake_fraction(double t) const;
   // Vertical loads for given CG accelerations, eqs (15)-(18).
   PerWheel<double> loads(double ax, double ay) const;
   // Times where an input has a kink (the integrator must not step across them).
@@ -77,6 +81,8 @@ class Model {
   PerWheel<double> xw, yw;                   // wheel positions from the CG, m
   PerWheel<double> fz_static, fz_ax, fz_ay;  // Fz = static + fz_ax ax + fz_ay ay
   PerWheel<TyreState> nominal;
+  PerWheel<BrushCoeffs> nominal_coeffs;
+  PerWheel<double> brake_full;  // driver torque per wheel once the ramp is complete, N m
   int burst_wheel;
   double v_eps, omega_eps, load_tol, act_tau, slip_limit;
   double path_start_s;  // path_m integrates from here (onset, or 0 without blow-out)
