@@ -1,5 +1,7 @@
 #include "blowout/vehicle.hpp"
 
+#include "blowout/simulator.hpp"
+
 #include <algorithm>
 #include <cmath>
 
@@ -22,6 +24,8 @@ double ramp(double t, double start, double duration) {
   if (duration <= 0.0 || t >= start + duration) return 1.0;
   return (t - start) / duration;
 }
+
+constexpr int kMaxLoadIterations = 100;
 
 // Sums left and right of each axle first: swapping the sides gives the same bits, so a
 // mirrored case (FR burst for FL) is the exact mirror image in floating point too.
@@ -188,7 +192,7 @@ void derivative(const Model& md, const StateVec& x, double t, const Hold& hold, 
   double ax_f = 0.0, ay_f = 0.0;  // the accelerations the forces give
   const double tol = md.load_tol * md.m * md.g;
   int iter = 0;
-  for (; iter < 100; ++iter) {
+  for (; iter < kMaxLoadIterations; ++iter) {
     fz = md.loads(ax, ay);
     bool load_free = true;  // every patch adheres: the forces do not depend on the loads
     for (int i = 0; i < kWheels; ++i) {
@@ -234,6 +238,9 @@ void derivative(const Model& md, const StateVec& x, double t, const Hold& hold, 
       ay = ay_f;
     }
   }
+  if (iter == kMaxLoadIterations)  // a cold path: never seen, but never silent
+    throw SimulationError("numerical failure at t = " + std::to_string(t) +
+                          " s: the load-transfer loop did not converge");
   ax = ax_f;
   ay = ay_f;
 

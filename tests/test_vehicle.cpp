@@ -67,6 +67,25 @@ TEST(Loads, LoopSolutionReproducesTheAccelerationsItUsed) {
   EXPECT_NEAR(dx[st::Vx], d.ax + x[st::R] * x[st::Vy], 1e-12);
 }
 
+TEST(Loads, LoopConvergesWhenTheCarSpins) {
+  // FL burst on a wet road: the car spins with every tyre sliding, where a plain
+  // fixed-point iteration of the loop does not converge.
+  Scenario s;
+  s.tyre_front.friction = s.tyre_rear.friction = 0.5;
+  const RunResult r = simulate(s);
+  EXPECT_GT(std::abs(r.metrics.psi_end_rad), 1.5);  // it spins
+  int worst = 0;
+  for (const Sample& smp : r.samples) worst = std::max(worst, smp.d.load_iterations);
+  EXPECT_LE(worst, 12);
+  // And the answer is the integrator's, not the loop's: RK4 agrees.
+  Scenario rk = s;
+  rk.numerics.method = Method::Rk4;
+  rk.numerics.fixed_step_s = 2e-5;
+  const Metrics m = simulate(rk, {.record = false}).metrics;
+  EXPECT_NEAR(m.peak_yaw_rate_radps, r.metrics.peak_yaw_rate_radps, 1e-4);
+  EXPECT_NEAR(m.y_end_m, r.metrics.y_end_m, 1e-4);
+}
+
 TEST(Vehicle, StraightLineAtConstantSpeedWithoutInputs) {
   Scenario s = no_blowout_no_brake();
   s.simulation.t_end_s = 5.0;
