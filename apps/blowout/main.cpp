@@ -1,5 +1,7 @@
 // The blowout command line: parses, calls the library, reports. Exit codes: 0 success,
 // 1 a run failed numerically, 2 bad input (scenario, option, output directory).
+#include <unistd.h>
+
 #include <CLI/CLI.hpp>
 #include <cstdio>
 #include <filesystem>
@@ -11,6 +13,7 @@
 #include "blowout/reproduce.hpp"
 #include "blowout/scenario.hpp"
 #include "blowout/simulator.hpp"
+#include "blowout/sweep.hpp"
 #include "blowout/version.hpp"
 
 namespace fs = std::filesystem;
@@ -106,6 +109,32 @@ int main(int argc, char** argv) {
   reproduce_cmd->add_option("--plot-script", repro.plot_script, "the plotting script")
       ->capture_default_str();
 
+  SweepOptions sweep;
+  std::string shard;
+  CLI::App* sweep_cmd = app.add_subcommand(
+      "sweep",
+      "run a parameter sweep: grids and random draws of any scenario key over a base "
+      "scenario; one row a case in DIR/results.csv");
+  sweep_cmd->add_option("sweep", sweep.file, "sweep file (TOML), see scenarios/sweeps/")
+      ->required();
+  sweep_cmd->add_option("--out,-o", sweep.out, "output directory")->required();
+  sweep_cmd->add_option("--jobs,-j", sweep.jobs, "threads (default: all cores)")
+      ->check(CLI::NonNegativeNumber);
+  sweep_cmd->add_option(
+      "--shard", shard,
+      "run only part I of N (1 <= I <= N), e.g. --shard ${SLURM_ARRAY_TASK_ID}/8; "
+      "join the parts with blowout merge");
+  sweep_cmd->add_flag("--resume", sweep.resume,
+                      "continue an interrupted sweep in DIR, without redoing done cases");
+  sweep_cmd->add_flag("--save-timeseries", sweep.save_timeseries,
+                      "also write each case's outputs to DIR/cases/<case>/");
+
+  std::string merge_out;
+  std::vector<std::string> merge_in;
+  CLI::App* merge_cmd = app.add_subcommand("merge", "join the results of a sweep's shards");
+  merge_cmd->add_option("--out,-o", merge_out, "output directory")->required();
+  merge_cmd->add_option("shards", merge_in, "the shards' output directories")->required();
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -126,6 +155,24 @@ int main(int argc, char** argv) {
       std::cout << "report: " << (repro.out / "index.md").string()
                 << " (tables: " << (repro.out / "summary.md").string() << ")\n";
       return failed ? kExitFailure : 0;
+    }
+    if (*sweep_cmd) {
+      if (!shard.empty()) parse_shard(shard, sweep.shard_index, sweep.shard_count);
+      sweep.progress_bar = isatty(STDERR_FILENO);
+      const SweepReport r = run_sweep(sweep, std::cerr);
+      std::cout << r.in_shard << " cases"
+                << (sweep.shard_count > 1 ? " in shard " + shard : std::string()) << " of "
+                << r.total << ": " << r.ok << " ok, " << r.failed << " failed"
+                << (r.skipped ? ", " + std::to_string(r.skipped) + " done before" : std::string())
+                << "; results in " << (sweep.out / "results.csv").string() << "\n";
+      return 0;
+    }
+    if (*merge_cmd) {
+      std::vector<fs::path> dirs(merge_in.begin(), merge_in.end());
+      const long n = merge_sweeps(dirs, merge_out);
+      std::cout << n << " cases merged into " << (fs::path(merge_out) / "results.csv").string()
+                << "\n";
+      return 0;
     }
     if (*defaults) {
       std::cout << resolved_toml(Scenario{});
