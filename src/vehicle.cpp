@@ -1,9 +1,9 @@
 #include "blowout/vehicle.hpp"
 
-#include "blowout/simulator.hpp"
-
 #include <algorithm>
 #include <cmath>
+
+#include "blowout/simulator.hpp"
 
 namespace blowout {
 
@@ -153,7 +153,7 @@ StateVec Model::initial_state() const {
 }
 
 void derivative(const Model& md, const StateVec& x, double t, const Hold& hold, StateVec& dxdt,
-                Diagnostics* diag) {
+                Diagnostics* diag, LoadGuess* guess) {
   const double psi = x[st::Psi], vx = x[st::Vx], vy = x[st::Vy], r = x[st::R];
 
   // Inputs at time t: steering, tyre parameters (blow-out ramp), brake ramp.
@@ -243,6 +243,7 @@ void derivative(const Model& md, const StateVec& x, double t, const Hold& hold, 
                           " s: the load-transfer loop did not converge");
   ax = ax_f;
   ay = ay_f;
+  if (guess) *guess = {ax, ay};
 
   // Brake torques, section 3: driver + control, limited, regularised near lock; the
   // optional slip limiter backs the torque off as the braking slip nears its limit.

@@ -92,8 +92,16 @@ class Model {
   TyreState burst_slope_{};  // q_burst - q_nominal for the burst wheel
 };
 
-// dx/dt at (x, t) under the held inputs; fills diag when it is not null.
+// A starting point for the load-transfer loop: the accelerations of the previous
+// evaluation. The integrator keeps one per run; the answer is the same to the loop's
+// tolerance with or without it, it only saves iterations.
+struct LoadGuess {
+  double ax = 0.0, ay = 0.0;
+};
+
+// dx/dt at (x, t) under the held inputs; fills diag when it is not null; starts the
+// load loop from *guess and updates it when guess is not null (else from rest).
 void derivative(const Model& model, const StateVec& x, double t, const Hold& hold, StateVec& dxdt,
-                Diagnostics* diag = nullptr);
+                Diagnostics* diag = nullptr, LoadGuess* guess = nullptr);
 
 }  // namespace blowout
