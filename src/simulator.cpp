@@ -181,7 +181,12 @@ class Integrator {
       const double c = (a * fb - b * fa) / (fb - fa);
       single_step(rhs, x0, dxdt0, t0, c, trial);
       const double fc = trial[st::Vx] - v_stop_;
-      if (fc <= 0.0) {
+      if (std::abs(fc) < 1e-12) {  // converged, on either side
+        b = c;
+        xb = trial;
+        break;
+      }
+      if (fc < 0.0) {
         b = c;
         fb = fc;
         xb = trial;
@@ -193,7 +198,6 @@ class Integrator {
         if (side == 1) fb /= 2;
         side = 1;
       }
-      if (std::abs(fc) < 1e-12) break;
     }
     x = xb;
     t = t0 + b;

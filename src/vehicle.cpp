@@ -75,8 +75,12 @@ Model::Model(const Scenario& s) : sc_(&s) {
                     q0.mu_y * (b.ratio_friction - 1),    q0.R * (b.ratio_radius - 1)};
   }
 
+  inv_m = 1.0 / m;
+  inv_Iz = 1.0 / Iz;
+  inv_Iw = 1.0 / Iw;
   v_eps = s.numerics.slip_speed_floor_mps;
   omega_eps = s.numerics.lock_speed_omega_radps;
+  inv_omega_eps = 1.0 / omega_eps;
   load_tol = s.numerics.load_transfer_tol;
   act_tau = s.controller.type == ControllerType::None ? 0.0 : s.controller.actuator_time_constant_s;
   slip_limit = s.controller.slip_limit;
@@ -185,10 +189,11 @@ void derivative(const Model& md, const StateVec& x, double t, const Hold& hold, 
 
   // Loads and forces, eqs (11)-(12) and (15)-(18). The loads depend on the CG
   // accelerations, which depend on the forces, which depend on the loads: the loop is
-  // solved by Newton's method on (ax, ay), from (0, 0), until the loads the forces give
-  // agree with the loads they were computed at.
+  // solved by Newton's method on (ax, ay), from the guess (else from rest), until the
+  // loads the forces give agree with the loads they were computed at.
   PerWheel<double> fz, Fx{}, Fy{}, fbx{}, fby{}, dfbx{}, dfby{};
-  double ax = 0.0, ay = 0.0;      // the guess the loads are computed from
+  double ax = guess ? guess->ax : 0.0;  // the accelerations the loads are computed from
+  double ay = guess ? guess->ay : 0.0;
   double ax_f = 0.0, ay_f = 0.0;  // the accelerations the forces give
   const double tol = md.load_tol * md.m * md.g;
   int iter = 0;
@@ -205,8 +210,8 @@ void derivative(const Model& md, const StateVec& x, double t, const Hold& hold, 
       dfby[i] = f.dFx_dFz * s[i] + f.dFy_dFz * c[i];
       load_free = load_free && fz[i] > 0.0 && f.dFx_dFz == 0.0 && f.dFy_dFz == 0.0;
     }
-    ax_f = pair_sum(fbx) / md.m;
-    ay_f = pair_sum(fby) / md.m;
+    ax_f = pair_sum(fbx) * md.inv_m;
+    ay_f = pair_sum(fby) * md.inv_m;
     const PerWheel<double> fz_f = md.loads(ax_f, ay_f);
     double change = 0.0;
     for (int i = 0; i < kWheels; ++i) {
@@ -226,8 +231,8 @@ void derivative(const Model& md, const StateVec& x, double t, const Hold& hold, 
       gy_ax[i] = dfby[i] * md.fz_ax[i];
       gy_ay[i] = dfby[i] * md.fz_ay[i];
     }
-    const double j11 = pair_sum(gx_ax) / md.m - 1.0, j12 = pair_sum(gx_ay) / md.m;
-    const double j21 = pair_sum(gy_ax) / md.m, j22 = pair_sum(gy_ay) / md.m - 1.0;
+    const double j11 = pair_sum(gx_ax) * md.inv_m - 1.0, j12 = pair_sum(gx_ay) * md.inv_m;
+    const double j21 = pair_sum(gy_ax) * md.inv_m, j22 = pair_sum(gy_ay) * md.inv_m - 1.0;
     const double rx = ax_f - ax, ry = ay_f - ay;
     const double det = j11 * j22 - j12 * j21;
     if (std::abs(det) > 1e-6) {
@@ -268,11 +273,11 @@ void derivative(const Model& md, const StateVec& x, double t, const Hold& hold, 
   dxdt[st::Psi] = r;
   dxdt[st::Vx] = ax + r * vy;
   dxdt[st::Vy] = ay - r * vx;
-  dxdt[st::R] = mz / md.Iz;
+  dxdt[st::R] = mz * md.inv_Iz;
   for (int i = 0; i < kWheels; ++i) {
     const double omega = x[st::Omega + i];
-    const double tb_eff = tb[i] * std::clamp(omega / md.omega_eps, -1.0, 1.0);
-    dxdt[st::Omega + i] = (-tyre[i].R * Fx[i] - tb_eff) / md.Iw;
+    const double tb_eff = tb[i] * std::clamp(omega * md.inv_omega_eps, -1.0, 1.0);
+    dxdt[st::Omega + i] = (-tyre[i].R * Fx[i] - tb_eff) * md.inv_Iw;
   }
   dxdt[st::Path] = t >= md.path_start_s ? std::sqrt(vx * vx + vy * vy) : 0.0;
   for (int i = 0; i < kWheels; ++i)

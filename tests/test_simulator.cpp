@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <numbers>
+#include <vector>
 
 #include "blowout/simulator.hpp"
 
@@ -66,21 +67,39 @@ TEST(Convergence, HalvingTheToleranceKeepsThePrintedMetrics) {
   }
 }
 
-TEST(Convergence, FixedStepRk4ConvergesToTheAdaptiveSolution) {
+TEST(Convergence, FixedStepRk4AgreesWithTheAdaptiveSolution) {
   Scenario s;
   s.numerics.rel_tol = s.numerics.abs_tol = 1e-12;
   const Metrics ref = simulate(s, {.record = false}).metrics;
-  double prev_err = INFINITY;
-  for (double h : {4e-4, 2e-4, 1e-4}) {
+  // Steps small enough for the wheel spin near the stop (4e-4 s is not).
+  for (double h : {2e-4, 1e-4, 5e-5}) {
     Scenario r = s;
     r.numerics.method = Method::Rk4;
     r.numerics.fixed_step_s = h;
     const Metrics m = simulate(r, {.record = false}).metrics;
-    const double err =
-        std::abs(m.y_end_m - ref.y_end_m) + std::abs(m.stop_time_s - ref.stop_time_s);
-    EXPECT_LT(err, prev_err) << "h = " << h;
-    prev_err = err;
-    if (h == 1e-4) expect_same_printed(m, ref);
+    expect_same_printed(m, ref);
+    EXPECT_NEAR(m.y_end_m, ref.y_end_m, 1e-8) << "h = " << h;
+  }
+}
+
+TEST(Convergence, FixedStepRk4IsFourthOrder) {
+  // Without braking the speed stays high and the wheel spin is not stiff: the error of
+  // the fixed-step method shows its order, about 16 times smaller per halving of h.
+  Scenario s;
+  s.brake.front_Nm = s.brake.rear_Nm = 0.0;
+  s.simulation.t_end_s = 4.0;
+  s.numerics.rel_tol = s.numerics.abs_tol = 1e-13;
+  const Metrics ref = simulate(s, {.record = false}).metrics;
+  std::vector<double> err;
+  for (double h : {5e-3, 2.5e-3, 1.25e-3}) {
+    Scenario r = s;
+    r.numerics.method = Method::Rk4;
+    r.numerics.fixed_step_s = h;
+    err.push_back(std::abs(simulate(r, {.record = false}).metrics.y_end_m - ref.y_end_m));
+  }
+  for (std::size_t k = 1; k < err.size(); ++k) {
+    EXPECT_GT(err[k - 1] / err[k], 8.0) << k;
+    EXPECT_LT(err[k - 1] / err[k], 32.0) << k;
   }
 }
 
@@ -94,6 +113,22 @@ TEST(Simulator, StopIsLocatedWithinTheStep) {
   const Sample& before = r.samples[r.samples.size() - 2];
   EXPECT_GT(before.x[st::Vx], 0.5);
   EXPECT_LT(last.t - before.t, 0.01 + 1e-12);
+}
+
+TEST(Simulator, StopIsLocatedPreciselyWhateverTheToleranceOrCase) {
+  // The crossing may fall on either side of the root-finder's bracket: in every case the
+  // final state is at v_stop.
+  for (double tol : {1e-6, 1e-8, 1e-10, 1e-12})
+    for (double ratio : {1.0, 20.0})
+      for (int wheel : {kFL, kRL}) {
+        Scenario s;
+        s.blowout.wheel = wheel;
+        s.blowout.ratio_friction = ratio;
+        s.numerics.rel_tol = s.numerics.abs_tol = tol;
+        const RunResult r = simulate(s);
+        ASSERT_TRUE(r.metrics.stopped);
+        EXPECT_NEAR(r.samples.back().x[st::Vx], 0.5, 1e-9) << "tol " << tol << " ratio " << ratio;
+      }
 }
 
 TEST(Simulator, OutputSamplesEveryIntervalPlusTheFinalInstant) {

@@ -96,8 +96,8 @@ struct NumericsParams {
   double slip_speed_floor_mps = 1.0;    // v_eps, MODEL.md section 4
   double lock_speed_omega_radps = 1.0;  // omega_eps, MODEL.md section 3
   Method method = Method::Dopri5;       // dopri5: adaptive; rk4: fixed step
-  double rel_tol = 1e-8;                // dopri5 relative tolerance
-  double abs_tol = 1e-8;                // dopri5 absolute tolerance
+  double rel_tol = 1e-6;                // dopri5 relative tolerance
+  double abs_tol = 1e-6;                // dopri5 absolute tolerance
   double fixed_step_s = 1e-4;           // rk4 step
   double load_transfer_tol = 1e-10;     // relative tolerance of the load loop (section 6)
 };

@@ -84,7 +84,8 @@ class Model {
   PerWheel<BrushCoeffs> nominal_coeffs;
   PerWheel<double> brake_full;  // driver torque per wheel once the ramp is complete, N m
   int burst_wheel;
-  double v_eps, omega_eps, load_tol, act_tau, slip_limit;
+  double inv_m, inv_Iz, inv_Iw;  // reciprocals: the derivative multiplies
+  double v_eps, omega_eps, inv_omega_eps, load_tol, act_tau, slip_limit;
   double path_start_s;  // path_m integrates from here (onset, or 0 without blow-out)
 
  private:

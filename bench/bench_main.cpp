@@ -1,0 +1,95 @@
+// Benchmarks: the derivative, one brush-tyre evaluation, whole paper runs (single and
+// multi-threaded). Numbers and the machine they came from: docs/performance.md.
+#include <benchmark/benchmark.h>
+
+#include "blowout/simulator.hpp"
+#include "blowout/tyre.hpp"
+#include "blowout/vehicle.hpp"
+
+using namespace blowout;
+
+namespace {
+
+Scenario paper_smc() {
+  Scenario s;
+  s.controller.type = ControllerType::Smc;
+  return s;
+}
+
+// The state of the paper SMC case at time t (while braking: three tyres sliding).
+StateVec state_at(const Scenario& s, double t, Hold& hold) {
+  const RunResult r = simulate(s);
+  for (const Sample& smp : r.samples)
+    if (smp.t >= t - 1e-9) {
+      hold = smp.hold;
+      return smp.x;
+    }
+  return r.samples.back().x;
+}
+
+void BM_BrushTyre(benchmark::State& state) {
+  const BrushCoeffs c = brush_coeffs(TyreState{4.0e6, 2.5e6, 0.10, 0.9, 0.9, 0.30});
+  double sx = 0.05, sy = 0.01, fz = 4000.0;
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(sx);
+    benchmark::DoNotOptimize(fz);
+    const TyreForce f = brush_force(c, sx, sy, fz);
+    benchmark::DoNotOptimize(f);
+  }
+}
+BENCHMARK(BM_BrushTyre);
+
+// range(0): time of the state, s (0.5: straight run, every patch adhering; 3.0:
+// braking after the blow-out, three tyres sliding and the load loop iterating).
+void BM_Derivative(benchmark::State& state) {
+  const Scenario s = paper_smc();
+  const Model md(s);
+  Hold hold;
+  const double t = state.range(0) / 10.0;
+  StateVec x = state_at(s, t, hold), dxdt;
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(x);
+    derivative(md, x, t, hold, dxdt);
+    benchmark::DoNotOptimize(dxdt);
+  }
+}
+BENCHMARK(BM_Derivative)->Arg(5)->Arg(30);
+
+// A whole paper run from the initial state to the stop; reports the real-time factor
+// (simulated seconds per wall-clock second) and the integrator's steps.
+void run_case(benchmark::State& state, const Scenario& s) {
+  double simulated = 0.0;
+  long steps = 0, rejected = 0;
+  for (auto _ : state) {
+    const RunResult r = simulate(s, {.record = false});
+    simulated += r.metrics.stop_time_s;
+    steps = r.steps;
+    rejected = r.rejected;
+    benchmark::DoNotOptimize(r.metrics);
+  }
+  state.counters["realtime_factor"] = benchmark::Counter(simulated, benchmark::Counter::kIsRate);
+  state.counters["runs_per_s"] =
+      benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
+  state.counters["steps"] = static_cast<double>(steps);
+  state.counters["rejected"] = static_cast<double>(rejected);
+}
+
+void BM_PaperRunSmc(benchmark::State& state) {
+  run_case(state, paper_smc());
+}
+BENCHMARK(BM_PaperRunSmc)->Unit(benchmark::kMillisecond)->UseRealTime()->ThreadRange(1, 2);
+
+void BM_PaperRunNoControl(benchmark::State& state) {
+  run_case(state, Scenario{});
+}
+BENCHMARK(BM_PaperRunNoControl)->Unit(benchmark::kMillisecond);
+
+// The same run at other tolerances (range(0) = -log10 of rel_tol = abs_tol).
+void BM_PaperRunSmcTolerance(benchmark::State& state) {
+  Scenario s = paper_smc();
+  s.numerics.rel_tol = s.numerics.abs_tol = std::pow(10.0, -static_cast<double>(state.range(0)));
+  run_case(state, s);
+}
+BENCHMARK(BM_PaperRunSmcTolerance)->Arg(6)->Arg(7)->Arg(10)->Unit(benchmark::kMillisecond);
+
+}  // namespace
