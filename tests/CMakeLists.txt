@@ -8,6 +8,7 @@ add_executable(blowout_tests
   test_scenario.cpp
   test_controller.cpp
   test_reproduce.cpp
+  test_sweep.cpp
   test_cli.cpp
 )
 target_link_libraries(blowout_tests PRIVATE blowout_core GTest::gtest_main)
