@@ -90,6 +90,6 @@ void BM_PaperRunSmcTolerance(benchmark::State& state) {
   s.numerics.rel_tol = s.numerics.abs_tol = std::pow(10.0, -static_cast<double>(state.range(0)));
   run_case(state, s);
 }
-BENCHMARK(BM_PaperRunSmcTolerance)->Arg(6)->Arg(7)->Arg(10)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_PaperRunSmcTolerance)->Arg(6)->Arg(7)->Arg(8)->Arg(10)->Unit(benchmark::kMillisecond);
 
 }  // namespace
