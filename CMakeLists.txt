@@ -32,8 +32,8 @@ add_library(blowout_core
 )
 target_include_directories(blowout_core PUBLIC include ${CMAKE_CURRENT_BINARY_DIR}/generated)
 target_link_libraries(blowout_core
-  PUBLIC Boost::headers
-  PRIVATE tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json Threads::Threads)
+  PUBLIC Boost::headers nlohmann_json::nlohmann_json
+  PRIVATE tomlplusplus::tomlplusplus Threads::Threads)
 
 add_executable(blowout apps/blowout/main.cpp)
 target_link_libraries(blowout PRIVATE blowout_core CLI11::CLI11 nlohmann_json::nlohmann_json)

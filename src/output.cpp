@@ -6,8 +6,9 @@
 #include <cmath>
 #include <cstdio>
 #include <fstream>
-#include <nlohmann/json.hpp>
 #include <numbers>
+#include <optional>
+#include <type_traits>
 
 #include "blowout/scenario.hpp"
 #include "blowout/version.hpp"
@@ -84,24 +85,24 @@ std::string timeseries_csv(const std::vector<Sample>& samples) {
   return out;
 }
 
+nlohmann::ordered_json metrics_json(const Metrics& m) {
+  nlohmann::ordered_json j;
+  for_each_metric(m, [&j](const char* name, const auto& v) {
+    if constexpr (std::is_same_v<std::decay_t<decltype(v)>, std::optional<double>>)
+      j[name] = v ? nlohmann::ordered_json(*v) : nlohmann::ordered_json(nullptr);
+    else
+      j[name] = v;
+  });
+  return j;
+}
+
 std::string summary_json(const Scenario& s, const Metrics& m) {
   nlohmann::ordered_json j;
   j["scenario"] = s.name;
   j["version"] = kVersion;
   j["burst_wheel"] = wheel_name(s.blowout.wheel);
   j["controller"] = controller_name(s.controller.type);
-  j["stop_time_s"] = m.stop_time_s;
-  j["stopped"] = m.stopped;
-  j["x_end_m"] = m.x_end_m;
-  j["y_end_m"] = m.y_end_m;
-  j["psi_end_rad"] = m.psi_end_rad;
-  j["max_lateral_deviation_m"] = m.max_lateral_deviation_m;
-  j["lane_exit_time_s"] = m.lane_exit_time_s ? nlohmann::ordered_json(*m.lane_exit_time_s)
-                                             : nlohmann::ordered_json(nullptr);
-  j["peak_yaw_rate_radps"] = m.peak_yaw_rate_radps;
-  j["peak_sideslip_rad"] = m.peak_sideslip_rad;
-  j["path_after_blowout_m"] = m.path_after_blowout_m;
-  j["peak_brake_torque_control_Nm"] = m.peak_brake_torque_control_Nm;
+  j.update(metrics_json(m));
   return j.dump(2) + "\n";
 }
 

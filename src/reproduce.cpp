@@ -128,22 +128,6 @@ struct Outcome {
   std::string error;
 };
 
-json metrics_json(const Metrics& m) {
-  json j;
-  j["stop_time_s"] = m.stop_time_s;
-  j["stopped"] = m.stopped;
-  j["x_end_m"] = m.x_end_m;
-  j["y_end_m"] = m.y_end_m;
-  j["psi_end_rad"] = m.psi_end_rad;
-  j["max_lateral_deviation_m"] = m.max_lateral_deviation_m;
-  j["lane_exit_time_s"] = m.lane_exit_time_s ? json(*m.lane_exit_time_s) : json(nullptr);
-  j["peak_yaw_rate_radps"] = m.peak_yaw_rate_radps;
-  j["peak_sideslip_rad"] = m.peak_sideslip_rad;
-  j["path_after_blowout_m"] = m.path_after_blowout_m;
-  j["peak_brake_torque_control_Nm"] = m.peak_brake_torque_control_Nm;
-  return j;
-}
-
 std::string table_header() {
   return "| case | controller | max lateral deviation (m) | lane exit (s) | final heading (deg) | "
          "peak yaw rate (deg/s) | peak sideslip (deg) | path after blow-out (m) | stop time (s) | "

@@ -16,6 +16,7 @@
 #include <set>
 #include <sstream>
 #include <thread>
+#include <type_traits>
 
 #include "blowout/output.hpp"
 #include "blowout/scenario.hpp"
@@ -29,19 +30,6 @@ namespace fs = std::filesystem;
 using json = nlohmann::ordered_json;
 
 namespace {
-
-// The metric columns of results.csv, in order (MODEL.md section 13).
-const std::vector<std::string> kMetricColumns = {"stop_time_s",
-                                                 "stopped",
-                                                 "x_end_m",
-                                                 "y_end_m",
-                                                 "psi_end_rad",
-                                                 "max_lateral_deviation_m",
-                                                 "lane_exit_time_s",
-                                                 "peak_yaw_rate_radps",
-                                                 "peak_sideslip_rad",
-                                                 "path_after_blowout_m",
-                                                 "peak_brake_torque_control_Nm"};
 
 std::string shortest(double v) {
   char buf[32];
@@ -386,20 +374,28 @@ void add(std::string& row, const std::string& field) {
 std::string header(const Sweep& sw) {
   std::string h = "case";
   for (const auto& c : sw.columns()) add(h, csv_field(c));
-  for (const auto& m : kMetricColumns) add(h, m);
+  for_each_metric(Metrics{}, [&h](const char* name, const auto&) { add(h, name); });
   return h + ",status,error";
 }
 
+std::size_t metric_count() {
+  std::size_t n = 0;
+  for_each_metric(Metrics{}, [&n](const char*, const auto&) { ++n; });
+  return n;
+}
+
+// The metric cells of a row: numbers in full precision, an absent lane exit empty.
 std::string metrics_cells(const Metrics& m) {
   std::string s;
-  add(s, shortest(m.stop_time_s));
-  add(s, m.stopped ? "true" : "false");
-  for (double v : {m.x_end_m, m.y_end_m, m.psi_end_rad, m.max_lateral_deviation_m})
-    add(s, shortest(v));
-  add(s, m.lane_exit_time_s ? shortest(*m.lane_exit_time_s) : std::string());
-  for (double v : {m.peak_yaw_rate_radps, m.peak_sideslip_rad, m.path_after_blowout_m,
-                   m.peak_brake_torque_control_Nm})
-    add(s, shortest(v));
+  for_each_metric(m, [&s](const char*, const auto& v) {
+    using T = std::decay_t<decltype(v)>;
+    if constexpr (std::is_same_v<T, bool>)
+      add(s, v ? "true" : "false");
+    else if constexpr (std::is_same_v<T, std::optional<double>>)
+      add(s, v ? shortest(*v) : std::string());
+    else
+      add(s, shortest(v));
+  });
   return s;
 }
 
@@ -573,7 +569,7 @@ SweepReport run_sweep(const SweepOptions& opt, std::ostream& progress) {
         ok = true;
       } catch (const std::exception& e) {
         error = e.what();
-        metrics = std::string(kMetricColumns.size(), ',');
+        metrics = std::string(metric_count(), ',');
       }
       for (const auto& c : cells) add(row, csv_field(c));
       // A case that failed before its values were drawn still gets its columns.

@@ -1,58 +1,13 @@
 // The real `blowout` binary: outputs, repeatability, and every bad input's error.
 #include <gtest/gtest.h>
-#include <sys/wait.h>
 
-#include <cstdlib>
-#include <filesystem>
-#include <fstream>
 #include <nlohmann/json.hpp>
-#include <sstream>
 
 #include "blowout/reproduce.hpp"
+#include "cli_helpers.hpp"
 
 using nlohmann::json;
-namespace fs = std::filesystem;
-
-namespace {
-
-const fs::path kSource = BLOWOUT_SOURCE_DIR;
-
-struct Cli {
-  int code;
-  std::string out, err;
-};
-
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
-fs::path scratch() {
-  static const fs::path dir = [] {
-    const fs::path d = fs::temp_directory_path() / ("blowout-cli-" + std::to_string(::getpid()));
-    fs::create_directories(d);
-    return d;
-  }();
-  return dir;
-}
-
-Cli run_cli(const std::string& args) {
-  const fs::path o = scratch() / "stdout", e = scratch() / "stderr";
-  const std::string cmd = std::string(BLOWOUT_EXE) + " " + args + " >" + o.string() + " 2>" +
-                          e.string() + " </dev/null";
-  const int st = std::system(cmd.c_str());
-  return {WIFEXITED(st) ? WEXITSTATUS(st) : -1, slurp(o), slurp(e)};
-}
-
-fs::path write(const std::string& name, const std::string& text) {
-  const fs::path p = scratch() / name;
-  std::ofstream(p) << text;
-  return p;
-}
-
-}  // namespace
+using namespace blowout::testing;
 
 TEST(Cli, RunWithoutArgumentsPrintsThePaperCaseSummary) {
   const Cli r = run_cli("run");

@@ -7,54 +7,15 @@
 #include <unistd.h>
 
 #include <chrono>
-#include <cstdlib>
-#include <filesystem>
-#include <fstream>
 #include <set>
-#include <sstream>
 #include <thread>
+#include <vector>
 
-namespace fs = std::filesystem;
+#include "cli_helpers.hpp"
+
+using namespace blowout::testing;
 
 namespace {
-
-const fs::path kSource = BLOWOUT_SOURCE_DIR;
-
-fs::path scratch() {
-  static const fs::path dir = [] {
-    const fs::path d = fs::temp_directory_path() / ("blowout-sweep-" + std::to_string(::getpid()));
-    fs::remove_all(d);
-    fs::create_directories(d);
-    return d;
-  }();
-  return dir;
-}
-
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
-fs::path write(const std::string& name, const std::string& text) {
-  const fs::path p = scratch() / name;
-  std::ofstream(p) << text;
-  return p;
-}
-
-struct Cli {
-  int code;
-  std::string out, err;
-};
-
-Cli run(const std::string& args) {
-  const fs::path o = scratch() / "stdout", e = scratch() / "stderr";
-  const std::string cmd =
-      std::string(BLOWOUT_EXE) + " " + args + " >" + o.string() + " 2>" + e.string();
-  const int st = std::system(cmd.c_str());
-  return {WIFEXITED(st) ? WEXITSTATUS(st) : -1, slurp(o), slurp(e)};
-}
 
 std::vector<std::string> lines(const std::string& text) {
   std::vector<std::string> v;
@@ -81,7 +42,7 @@ seed = 42
 
 TEST(Sweep, ResultsHaveOneRowACaseWithTheVariedKeysAndMetrics) {
   const fs::path f = write("small.toml", kSmall), out = scratch() / "small";
-  const Cli r = run("sweep " + f.string() + " --out " + out.string() + " --save-timeseries");
+  const Cli r = run_cli("sweep " + f.string() + " --out " + out.string() + " --save-timeseries");
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_EQ(r.out,
             "24 cases of 24: 24 ok, 0 failed; results in " + (out / "results.csv").string() + "\n");
@@ -113,12 +74,15 @@ TEST(Sweep, ResultsHaveOneRowACaseWithTheVariedKeysAndMetrics) {
 
 TEST(Sweep, SameResultsWhateverTheNumberOfThreads) {
   const fs::path f = write("jobs.toml", kSmall);
-  ASSERT_EQ(run("sweep " + f.string() + " --out " + (scratch() / "j1").string() + " --jobs 1").code,
-            0);
-  ASSERT_EQ(run("sweep " + f.string() + " --out " + (scratch() / "j2").string() + " --jobs 2").code,
-            0);
-  ASSERT_EQ(run("sweep " + f.string() + " --out " + (scratch() / "j5").string() + " --jobs 5").code,
-            0);
+  ASSERT_EQ(
+      run_cli("sweep " + f.string() + " --out " + (scratch() / "j1").string() + " --jobs 1").code,
+      0);
+  ASSERT_EQ(
+      run_cli("sweep " + f.string() + " --out " + (scratch() / "j2").string() + " --jobs 2").code,
+      0);
+  ASSERT_EQ(
+      run_cli("sweep " + f.string() + " --out " + (scratch() / "j5").string() + " --jobs 5").code,
+      0);
   const std::string a = slurp(scratch() / "j1" / "results.csv");
   EXPECT_EQ(a, slurp(scratch() / "j2" / "results.csv"));
   EXPECT_EQ(a, slurp(scratch() / "j5" / "results.csv"));
@@ -126,13 +90,13 @@ TEST(Sweep, SameResultsWhateverTheNumberOfThreads) {
 
 TEST(Sweep, ShardsCoverEveryCaseOnceAndMergeBackToTheWhole) {
   const fs::path f = write("shards.toml", kSmall);
-  ASSERT_EQ(run("sweep " + f.string() + " --out " + (scratch() / "whole").string()).code, 0);
+  ASSERT_EQ(run_cli("sweep " + f.string() + " --out " + (scratch() / "whole").string()).code, 0);
   std::multiset<std::string> seen;
   std::string dirs;
   for (int i = 1; i <= 5; ++i) {
     const fs::path d = scratch() / ("shard" + std::to_string(i));
-    const Cli r = run("sweep " + f.string() + " --out " + d.string() + " --shard " +
-                      std::to_string(i) + "/5");
+    const Cli r = run_cli("sweep " + f.string() + " --out " + d.string() + " --shard " +
+                          std::to_string(i) + "/5");
     ASSERT_EQ(r.code, 0) << r.err;
     const auto rows = lines(slurp(d / "results.csv"));
     for (std::size_t k = 1; k < rows.size(); ++k) seen.insert(rows[k].substr(0, rows[k].find(',')));
@@ -140,18 +104,19 @@ TEST(Sweep, ShardsCoverEveryCaseOnceAndMergeBackToTheWhole) {
   }
   EXPECT_EQ(seen.size(), 24u);
   for (int k = 0; k < 24; ++k) EXPECT_EQ(seen.count(std::to_string(k)), 1u) << k;
-  const Cli m = run("merge --out " + (scratch() / "merged").string() + dirs);
+  const Cli m = run_cli("merge --out " + (scratch() / "merged").string() + dirs);
   ASSERT_EQ(m.code, 0) << m.err;
   EXPECT_EQ(slurp(scratch() / "merged" / "results.csv"),
             slurp(scratch() / "whole" / "results.csv"));
   // A shard missing, or given twice, is an error.
   const Cli missing =
-      run("merge --out " + (scratch() / "m2").string() + " " + (scratch() / "shard1").string());
+      run_cli("merge --out " + (scratch() / "m2").string() + " " + (scratch() / "shard1").string());
   EXPECT_EQ(missing.code, 2);
   EXPECT_NE(missing.err.find("19 of 24 cases are missing (first: 1 2 3 4 6)"), std::string::npos)
       << missing.err;
-  const Cli twice = run("merge --out " + (scratch() / "m3").string() + " " +
-                        (scratch() / "shard1").string() + " " + (scratch() / "shard1").string());
+  const Cli twice =
+      run_cli("merge --out " + (scratch() / "m3").string() + " " + (scratch() / "shard1").string() +
+              " " + (scratch() / "shard1").string());
   EXPECT_EQ(twice.code, 2);
   EXPECT_NE(twice.err.find("shard 1/5 given twice"), std::string::npos) << twice.err;
 }
@@ -188,15 +153,16 @@ TEST(Sweep, ResumeAfterAKillGivesTheUninterruptedResults) {
   EXPECT_LT(partial, 401u);
 
   // Without --resume the directory is protected.
-  const Cli again = run("sweep " + f.string() + " --out " + out.string());
+  const Cli again = run_cli("sweep " + f.string() + " --out " + out.string());
   EXPECT_EQ(again.code, 2);
   EXPECT_EQ(again.err,
             "blowout: error: " + (out / "results.csv").string() +
                 ": results exist; pass --resume to continue that sweep, or choose another --out\n");
-  const Cli resumed = run("sweep " + f.string() + " --out " + out.string() + " --resume");
+  const Cli resumed = run_cli("sweep " + f.string() + " --out " + out.string() + " --resume");
   ASSERT_EQ(resumed.code, 0) << resumed.err;
   EXPECT_NE(resumed.out.find(" done before;"), std::string::npos) << resumed.out;
-  const Cli whole = run("sweep " + f.string() + " --out " + (scratch() / "resume-whole").string());
+  const Cli whole =
+      run_cli("sweep " + f.string() + " --out " + (scratch() / "resume-whole").string());
   ASSERT_EQ(whole.code, 0);
   EXPECT_EQ(slurp(out / "results.csv"), slurp(scratch() / "resume-whole" / "results.csv"));
 }
@@ -213,7 +179,7 @@ seed = 9
 "tyre.front.friction" = { normal = [0.9, 2.0] }
 )");
   const fs::path out = scratch() / "failing";
-  const Cli r = run("sweep " + f.string() + " --out " + out.string());
+  const Cli r = run_cli("sweep " + f.string() + " --out " + out.string());
   ASSERT_EQ(r.code, 0) << r.err;
   const auto rows = lines(slurp(out / "results.csv"));
   ASSERT_EQ(rows.size(), 13u);
@@ -243,7 +209,7 @@ class SweepBadInput : public ::testing::TestWithParam<BadSweep> {};
 TEST_P(SweepBadInput, ClearErrorExitTwo) {
   const BadSweep& b = GetParam();
   const fs::path f = write(b.name + ".toml", b.text), out = scratch() / ("bad-" + b.name);
-  const Cli r = run("sweep " + f.string() + " --out " + out.string() + " " + b.args);
+  const Cli r = run_cli("sweep " + f.string() + " --out " + out.string() + " " + b.args);
   EXPECT_EQ(r.code, 2);
   std::string expected = "blowout: error: " + b.message + "\n";
   for (std::size_t p; (p = expected.find("FILE")) != std::string::npos;)

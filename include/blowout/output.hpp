@@ -2,6 +2,7 @@
 // Run outputs: timeseries.csv, summary.json, scenario.resolved.toml, and the printed
 // summary. Files are written to a temporary name and renamed into place.
 #include <filesystem>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
@@ -14,7 +15,11 @@ namespace blowout {
 std::vector<std::string> timeseries_columns();
 std::string timeseries_csv(const std::vector<Sample>& samples);
 
-// summary.json of one run: scenario name, version, and the metrics of MODEL.md 13.
+// The metrics of MODEL.md section 13 as JSON, under their names (lane_exit_time_s is
+// null when the car stays in its lane).
+nlohmann::ordered_json metrics_json(const Metrics& m);
+
+// summary.json of one run: scenario name, version, and the metrics.
 std::string summary_json(const Scenario& s, const Metrics& m);
 
 // A short human-readable table (m, deg, deg/s, s, km/h).

@@ -40,6 +40,23 @@ struct Metrics {
   double peak_brake_torque_control_Nm = 0.0;
 };
 
+// The metrics by name, in MODEL.md's order: f(name, value), value a double, a bool or
+// an optional<double>. The one list behind summary.json, the report and results.csv.
+template <class F>
+void for_each_metric(const Metrics& m, F&& f) {
+  f("stop_time_s", m.stop_time_s);
+  f("stopped", m.stopped);
+  f("x_end_m", m.x_end_m);
+  f("y_end_m", m.y_end_m);
+  f("psi_end_rad", m.psi_end_rad);
+  f("max_lateral_deviation_m", m.max_lateral_deviation_m);
+  f("lane_exit_time_s", m.lane_exit_time_s);
+  f("peak_yaw_rate_radps", m.peak_yaw_rate_radps);
+  f("peak_sideslip_rad", m.peak_sideslip_rad);
+  f("path_after_blowout_m", m.path_after_blowout_m);
+  f("peak_brake_torque_control_Nm", m.peak_brake_torque_control_Nm);
+}
+
 // Half-width a 1.8 m wide car may drift before leaving a 3.75 m lane, m.
 inline constexpr double kLaneExitDeviation_m = 0.975;
 
