@@ -244,7 +244,9 @@ std::string findings(const std::string& set, const std::map<std::string, const O
          "wheels lock; "
          "the burst tyre, with the paper's x20 friction, keeps gripping and yaws the car towards "
          "it. The slip "
-         "limiter keeps every wheel rolling, so the tyres keep their side force.\n";
+         "limiter keeps every wheel rolling, so the tyres keep their side force.\n"
+         "- A spinning car's run ends when its forward speed vx falls to v_stop (MODEL.md's stop), "
+         "while it still slides sideways: its path and stop time are those of that instant.\n";
   } else if (set == "friction") {
     for (const char* road : {"dry", "wet"}) {
       const std::string pre = road == std::string("wet") ? "wet-" : "";
