@@ -3,7 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
-#include "blowout/simulator.hpp"
+#include "blowout/errors.hpp"
 
 namespace blowout {
 

@@ -1,21 +1,14 @@
 #pragma once
 // Scenario files (TOML): loading with validation, command-line overrides, and the
 // resolved echo. One field list (src/scenario.cpp) drives all of them.
-#include <stdexcept>
 #include <string>
 #include <string_view>
 #include <vector>
 
+#include "blowout/errors.hpp"
 #include "blowout/params.hpp"
 
 namespace blowout {
-
-// Bad input: a one-line message naming the file, line and key, what is wrong and
-// what is allowed. The command line prints it and exits with code 2.
-class InputError : public std::runtime_error {
- public:
-  using std::runtime_error::runtime_error;
-};
 
 // Loads a scenario: the paper configuration, overridden by the file (when path is
 // not empty), then by each `section.key=value` expression in order.

@@ -2,21 +2,15 @@
 // Where time advances: the simulator samples the controller, holds its torques,
 // integrates to the next event with Boost.Odeint, records outputs and locates the stop.
 #include <optional>
-#include <stdexcept>
 #include <string>
 #include <vector>
 
 #include "blowout/controller.hpp"
+#include "blowout/errors.hpp"
 #include "blowout/params.hpp"
 #include "blowout/vehicle.hpp"
 
 namespace blowout {
-
-// A run that cannot go on (a state became NaN, the step size collapsed).
-class SimulationError : public std::runtime_error {
- public:
-  using std::runtime_error::runtime_error;
-};
 
 // One recorded instant (every output interval, and the final instant).
 struct Sample {

@@ -47,7 +47,11 @@ struct Diagnostics {
   double delta = 0.0;  // rad, front steer angle
   double ax = 0.0;     // m/s^2, eq (8)
   double ay = 0.0;
-  PerWheel<double> Fz{}, Fx{}, Fy{}, sx{}, sy{}, Tb{}, R{}, Tdriver{}, Tcontrol{};
+  PerWheel<double> Fz{}, Fx{}, Fy{}, sx{}, sy{};  // N, N, N, -, -
+  PerWheel<double> Tb{};        // N m, applied brake torque (limited, lagged, slip-limited)
+  PerWheel<double> R{};         // m, rolling radius
+  PerWheel<double> Tdriver{};   // N m, the driver's torque
+  PerWheel<double> Tcontrol{};  // N m, the control torque applied (after the actuator lag)
   int load_iterations = 0;
 };
 
