@@ -334,7 +334,9 @@ int reproduce(const ReproOptions& opt, std::ostream& progress) {
   prepare_output_dir(opt.out);
 
   // Run the cases on a pool of threads; each writes its own directory.
-  const int jobs = opt.jobs > 0 ? opt.jobs : std::max(1u, std::thread::hardware_concurrency());
+  const int jobs =
+      std::min<int>(opt.jobs > 0 ? opt.jobs : std::max(1u, std::thread::hardware_concurrency()),
+                    static_cast<int>(std::max<std::size_t>(1, outcomes.size())));
   std::atomic<std::size_t> next{0};
   std::atomic<int> done{0};
   std::mutex io;
@@ -355,8 +357,8 @@ int reproduce(const ReproOptions& opt, std::ostream& progress) {
       const std::lock_guard lock(io);
       const int n = ++done;
       progress << "[" << (n < 10 && outcomes.size() >= 10 ? " " : "") << n << "/" << outcomes.size()
-               << "] " << o.c->id << ": " << case_label(o.s) << (o.ok ? "" : " FAILED: " + o.error)
-               << "\n"
+               << "] " << o.c->id << " (" << o.c->set << "): " << o.c->label
+               << (o.ok ? "" : " FAILED: " + o.error) << "\n"
                << std::flush;
     }
   };
@@ -462,7 +464,8 @@ int reproduce(const ReproOptions& opt, std::ostream& progress) {
 
   int failed = 0;
   for (const auto& o : outcomes) failed += !o.ok;
-  progress << outcomes.size() << " cases in " << fmt("%.2f", wall) << " s on " << jobs << " threads"
+  progress << outcomes.size() << " cases in " << fmt("%.2f", wall) << " s on " << jobs
+           << (jobs == 1 ? " thread" : " threads")
            << (failed ? ", " + std::to_string(failed) + " failed" : std::string()) << "\n";
 
   if (opt.plots) {
