@@ -33,16 +33,9 @@ constexpr Range kPositive{0.0, kInf, false, false};
 constexpr Range kNonNegative{0.0, kInf, true, false};
 constexpr Range kSlipLimit{0.0, 1.0, true, false};
 
-// Shortest text that reads back as the same double.
-std::string shortest(double v) {
-  char buf[64];
-  auto [end, ec] = std::to_chars(buf, buf + sizeof buf, v);
-  return std::string(buf, end);
-}
-
 // A double as a TOML float.
 std::string number(double v) {
-  std::string s = shortest(v);
+  std::string s = detail::shortest(v);
   // A TOML float needs a fraction or an exponent.
   if (std::isfinite(v) && s.find_first_of(".e") == std::string::npos) s += ".0";
   return s;
@@ -465,6 +458,12 @@ bool is_key_path(std::string_view k) {
 
 namespace detail {
 
+std::string shortest(double v) {
+  char buf[64];
+  auto [end, ec] = std::to_chars(buf, buf + sizeof buf, v + 0.0);
+  return std::string(buf, end);
+}
+
 std::string location_of(const toml::source_region& src) {
   std::string s = src.path ? *src.path : std::string("<input>");
   if (src.begin.line > 0)
@@ -516,7 +515,7 @@ std::string repr(const toml::node& n) {
     const double v = f->get();
     if (std::isnan(v)) return "nan";
     if (std::isinf(v)) return v > 0 ? "inf" : "-inf";
-    return shortest(v);
+    return detail::shortest(v);
   }
   if (const auto* i = n.as_integer()) return std::to_string(i->get());
   if (const auto* s = n.as_string()) return "\"" + s->get() + "\"";

@@ -37,6 +37,9 @@ std::string location_of(const toml::source_region& src);
 // Edit distance, for "did you mean" hints.
 std::size_t edit_distance(std::string_view a, std::string_view b);
 
+// The shortest text that reads back as the same double ("-0" printed as "0").
+std::string shortest(double v);
+
 // A node's value as a short string, for messages.
 std::string repr(const toml::node& node);
 std::string type_name(const toml::node& node);

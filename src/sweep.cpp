@@ -31,11 +31,7 @@ using json = nlohmann::ordered_json;
 
 namespace {
 
-std::string shortest(double v) {
-  char buf[32];
-  auto [end, ec] = std::to_chars(buf, buf + sizeof buf, v + 0.0);
-  return std::string(buf, end);
-}
+using detail::shortest;
 
 // A CSV field, quoted when it needs to be (RFC 4180).
 std::string csv_field(const std::string& s) {
