@@ -126,6 +126,9 @@ TEST_P(CliBadInput, OneLineErrorExitTwoNoOutputs) {
 INSTANTIATE_TEST_SUITE_P(
     All, CliBadInput,
     ::testing::Values(
+        BadInput{
+            "directory", "", "run " + fs::temp_directory_path().string(),
+            fs::temp_directory_path().string() + ": cannot read scenario file: it is a directory"},
         BadInput{"missing", "", "run " + (fs::temp_directory_path() / "no-such.toml").string(),
                  (fs::temp_directory_path() / "no-such.toml").string() +
                      ": cannot read scenario file: no such file"},
