@@ -544,6 +544,7 @@ SweepReport run_sweep(const SweepOptions& opt, std::ostream& progress) {
     }
   };
 
+  const std::size_t n_columns = sw.columns().size();
   auto worker = [&] {
     for (std::size_t i; (i = next++) < todo.size();) {
       const long k = todo[i];
@@ -569,7 +570,7 @@ SweepReport run_sweep(const SweepOptions& opt, std::ostream& progress) {
       }
       for (const auto& c : cells) add(row, csv_field(c));
       // A case that failed before its values were drawn still gets its columns.
-      for (std::size_t c = cells.size(); c < sw.columns().size(); ++c) row += ",";
+      for (std::size_t c = cells.size(); c < n_columns; ++c) row += ",";
       row += metrics;
       row += ok ? ",ok," : ",failed,";
       row += csv_field(error);

@@ -121,10 +121,6 @@ double Model::brake_fraction(double t) const {
   return ramp(t, sc_->brake.start_s, sc_->brake.ramp_s);
 }
 
-double Model::driver_brake(int wheel, double t) const {
-  return brake_full[wheel] * brake_fraction(t);
-}
-
 PerWheel<double> Model::loads(double ax, double ay) const {
   PerWheel<double> fz;
   for (int i = 0; i < kWheels; ++i) fz[i] = fz_static[i] + fz_ax[i] * ax + fz_ay[i] * ay;

@@ -69,9 +69,7 @@ class Model {
   double blowout_progress(double t) const;
   // Front steer angle at time t (section 8).
   double steer(double t) const;
-  // Driver brake torque on wheel i at time t (section 8).
-  double driver_brake(int wheel, double t) const;
-  // The driver's brake ramp at time t, 0 to 1.
+  // The driver's brake ramp at time t, 0 to 1 (section 8); wheel i gets brake_full[i] times it.
   double brake_fraction(double t) const;
   // Vertical loads for given CG accelerations, eqs (15)-(18).
   PerWheel<double> loads(double ax, double ay) const;
