@@ -67,7 +67,11 @@ constexpr Choice<ControllerType> kControllerChoices[] = {
     {"none", ControllerType::None}, {"smc", ControllerType::Smc}, {"pid", ControllerType::Pid}};
 constexpr Choice<Allocation> kAllocationChoices[] = {{"opposite_side", Allocation::OppositeSide},
                                                      {"both_sides", Allocation::BothSides}};
-constexpr Choice<Method> kMethodChoices[] = {{"dopri5", Method::Dopri5}, {"rk4", Method::Rk4}};
+constexpr Choice<Method> kMethodChoices[] = {{"auto", Method::Auto},
+                                             {"ark3", Method::Ark3},
+                                             {"ark4", Method::Ark4},
+                                             {"dopri5", Method::Dopri5},
+                                             {"rk4", Method::Rk4}};
 
 template <class E, std::size_t N>
 std::string_view name_of(const Choice<E> (&choices)[N], E value) {
@@ -181,9 +185,11 @@ void visit_fields(S& s, V& v) {
   v.real("lock_speed_omega_radps", n.lock_speed_omega_radps, kPositive, "rad/s",
          "omega_eps: brake torque fades in below this wheel speed");
   v.choice("method", n.method, kMethodChoices,
-           "integrator: dopri5 (adaptive, error-controlled) or rk4 (fixed step)");
-  v.real("rel_tol", n.rel_tol, kPositive, "-", "dopri5 relative tolerance");
-  v.real("abs_tol", n.abs_tol, kPositive, "-", "dopri5 absolute tolerance");
+           "integrator: auto (ark3 where the wheel spins are stiff, dopri5 where not), ark3 "
+           "or ark4 (adaptive IMEX, implicit in the wheel spins), dopri5 (adaptive, explicit) "
+           "or rk4 (fixed step); docs/model.md");
+  v.real("rel_tol", n.rel_tol, kPositive, "-", "relative tolerance of the adaptive methods");
+  v.real("abs_tol", n.abs_tol, kPositive, "-", "absolute tolerance of the adaptive methods");
   v.real("fixed_step_s", n.fixed_step_s, kPositive, "s", "rk4 step");
   v.real("load_transfer_tol", n.load_transfer_tol, kPositive, "-",
          "relative tolerance of the load-transfer loop");

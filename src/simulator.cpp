@@ -4,7 +4,10 @@
 #include <boost/numeric/odeint.hpp>
 #include <cmath>
 #include <limits>
+#include <optional>
 #include <sstream>
+
+#include "ark_imex.hpp"
 
 namespace blowout {
 
@@ -57,14 +60,29 @@ bool same_time(double a, double b) {
   return std::abs(a - b) <= 1e-9 * std::max(1.0, std::abs(b));
 }
 
-// The system as Boost.Odeint sees it: the derivative under the current hold, its load
-// loop started where the previous evaluation ended.
+// The system as the integrators see it: the derivative under the current hold, its
+// load loop started where the previous evaluation ended.
 struct Rhs {
   const Model* model;
   const Hold* hold;
   LoadGuess* guess;
+  // The tyre solution of the last evaluation with the Jacobian (ark4's step ends), and
+  // where it was computed.
+  struct Kept {
+    TyreSolution tyres;
+    StateVec x{};
+    double t = -1.0;
+  };
+  Kept* last;
   void operator()(const StateVec& x, StateVec& dxdt, double t) const {
     derivative(*model, x, t, *hold, dxdt, nullptr, guess);
+  }
+  // The same, with the stiff part of the Jacobian; keeps the tyre solution in *last.
+  void operator()(const StateVec& x, StateVec& dxdt, SpinJacobian& jac, double t) const {
+    solve_tyres(*model, x, t, guess, last->tyres);
+    last->x = x;
+    last->t = t;
+    finish_derivative(*model, x, *hold, last->tyres, dxdt, nullptr, &jac);
   }
 };
 
@@ -73,6 +91,17 @@ std::string fmt(double v) {
   os.precision(6);
   os << v;
   return os.str();
+}
+
+[[noreturn]] void throw_step_collapse(double t) {
+  throw SimulationError("numerical failure at t = " + fmt(t) +
+                        " s: the step size collapsed below " + fmt(kMinStep_s) +
+                        " s (try a looser numerics.rel_tol or numerics.method)");
+}
+
+[[noreturn]] void throw_too_many_steps(double t) {
+  throw SimulationError("numerical failure at t = " + fmt(t) + " s: more than " +
+                        std::to_string(kMaxSteps) + " steps");
 }
 
 void check_finite(const StateVec& x, double t) {
@@ -90,20 +119,122 @@ class Integrator {
       : method_(n.method),
         controlled_(ControlledDopri5::error_checker_type(n.abs_tol, n.rel_tol)),
         h_fixed_(n.fixed_step_s),
-        v_stop_(v_stop) {}
+        v_stop_(v_stop),
+        abs_tol_(n.abs_tol),
+        rel_tol_(n.rel_tol) {}
 
-  // Integrates from t to t_next (t is set to t_next). dxdt holds the derivative at
-  // (x, t) on entry and on return (dopri5 reuses its last stage). Returns true, with x
-  // and t at the stop instant, when vx falls to v_stop on the way.
-  bool advance(const Rhs& rhs, StateVec& x, StateVec& dxdt, double& t, double t_next,
-               RunResult& res) {
-    return method_ == Method::Rk4 ? advance_rk4(rhs, x, dxdt, t, t_next, res)
-                                  : advance_dopri5(rhs, x, dxdt, t, t_next, res);
+  // Integrates from t to t_next (t is set to t_next). dxdt and jac hold the derivative
+  // and the stiff part of the Jacobian at (x, t) on entry and on return (dopri5 reuses
+  // its last stage; only ark4 reads jac). Returns true, with x and t at the stop instant,
+  // when vx falls to v_stop on the way.
+  bool advance(const Rhs& rhs, StateVec& x, StateVec& dxdt, SpinJacobian& jac, double& t,
+               double t_next, RunResult& res) {
+    switch (method_) {
+      case Method::Rk4:
+        return advance_rk4(rhs, x, dxdt, jac, t, t_next, res);
+      case Method::Ark3:
+        return advance_ark(imex::kArk324, false, rhs, x, dxdt, jac, t, t_next, res);
+      case Method::Auto:
+        return advance_ark(imex::kArk324, true, rhs, x, dxdt, jac, t, t_next, res);
+      case Method::Ark4:
+        return advance_ark(imex::kArk436, false, rhs, x, dxdt, jac, t, t_next, res);
+      case Method::Dopri5:
+        break;
+    }
+    return advance_dopri5(rhs, x, dxdt, jac, t, t_next, res);
   }
 
  private:
-  bool advance_dopri5(const Rhs& rhs, StateVec& x, StateVec& dxdt, double& t, double t_next,
-                      RunResult& res) {
+  // The largest rate of the stiff part, 1/s: |lambda| of the fastest wheel spin or actuator.
+  static double stiffness(const SpinJacobian& L) {
+    double s = std::abs(L.act_self);
+    for (double v : L.omega) s = std::max(s, std::abs(v));
+    return s;
+  }
+
+  // The weighted error of a step: the largest component of err over
+  // abs_tol + rel_tol * max(|x|, |xn|).
+  double error_norm(const StateVec& err, const StateVec& x, const StateVec& xn) const {
+    double e = 0.0;
+    for (int n = 0; n < st::Size; ++n)
+      e = std::max(
+          e, std::abs(err[n]) / (abs_tol_ + rel_tol_ * std::max(std::abs(x[n]), std::abs(xn[n]))));
+    return e;
+  }
+
+  // The IMEX method ark; with switching (method auto), Dormand-Prince instead for the
+  // steps that are shorter than what is left of the interval (accuracy-bound, where an
+  // order-5 method takes fewer evaluations) and short enough for the wheel spins'
+  // stiffness (|h lambda| <= kExplicitStability on the real axis).
+  template <int S>
+  bool advance_ark(const imex::Tableau<S>& ark, bool switching, const Rhs& rhs, StateVec& x,
+                   StateVec& dxdt, SpinJacobian& jac, double& t, double t_next, RunResult& res) {
+    constexpr double kExplicitStability = 2.0;  // Dormand-Prince is stable to about 3.3
+    if (dt_ <= 0.0) dt_ = std::min(1e-3, t_next - t);
+    while (!same_time(t, t_next)) {
+      const double left = t_next - t;
+      const bool clipped = dt_ >= left;
+      const double h = clipped ? left : dt_;
+      const bool explicit_step = switching && !clipped && h * stiffness(jac) <= kExplicitStability;
+      const int order = explicit_step ? imex::kDopri5.order : ark.order;
+      StateVec xn, err, fn;
+      SpinJacobian jac_n;
+      const LoadGuess guess = *rhs.guess;
+      double e;
+      try {
+        if (explicit_step)
+          imex::explicit_step(rhs, x, dxdt, t, h, xn, fn, jac_n, err);
+        else
+          imex::step(ark, rhs, x, dxdt, jac, t, h, xn, &err);
+        e = error_norm(err, x, xn);
+      } catch (const SimulationError&) {
+        // A stage of a too long step can reach a state the load-transfer loop cannot
+        // solve: a rejected step, unless the step is already as short as it gets.
+        if (h < kMinStep_s) throw;
+        *rhs.guess = guess;
+        e = std::numeric_limits<double>::infinity();
+      }
+      if (!(e <= 1.0)) {  // also when e is NaN
+        ++res.rejected;
+        if (h < kMinStep_s) throw_step_collapse(t);
+        dt_ = h * std::clamp(0.9 * std::pow(e, -1.0 / order), 0.2, 0.9);
+        rejected_ = true;
+        continue;
+      }
+      if (++res.steps > kMaxSteps) throw_too_many_steps(t);
+      check_finite(xn, t + h);
+      // PI step-size control (Gustafsson) for an error of order h^(order).
+      const double log_e = std::log(std::max(e, 1e-4));
+      double fac =
+          std::clamp(0.9 * std::exp((-0.7 * log_e + 0.4 * log_prev_err_) / order), 0.2, 5.0);
+      if (rejected_) fac = std::min(fac, 1.0);
+      rejected_ = false;
+      log_prev_err_ = log_e;
+      // A clipped step says little about the step the dynamics allow: keep the old one.
+      dt_ = clipped ? std::max(dt_, h * fac) : h * fac;
+      if (xn[st::Vx] <= v_stop_) {
+        double t_stop;
+        locate_stop(rhs, x, dxdt, jac, t, h, xn, t_stop, explicit_step);
+        x = xn;
+        t = t_stop;
+        rhs(x, dxdt, jac, t);
+        return true;
+      }
+      x = xn;
+      t += h;
+      if (explicit_step) {  // its last stage is the derivative at the new state
+        dxdt = fn;
+        jac = jac_n;
+      } else {
+        rhs(x, dxdt, jac, t);
+      }
+    }
+    t = t_next;
+    return false;
+  }
+
+  bool advance_dopri5(const Rhs& rhs, StateVec& x, StateVec& dxdt, const SpinJacobian& jac,
+                      double& t, double t_next, RunResult& res) {
     if (dt_ <= 0.0) dt_ = std::min(1e-3, t_next - t);
     while (!same_time(t, t_next)) {
       const double left = t_next - t;
@@ -111,23 +242,31 @@ class Integrator {
       double h = clipped ? left : dt_;
       const StateVec x_prev = x, dxdt_prev = dxdt;
       const double t_prev = t;
-      if (controlled_.try_step(rhs, x, dxdt, t, h) == odeint::fail) {
+      const LoadGuess guess = *rhs.guess;
+      bool failed;
+      try {
+        failed = controlled_.try_step(rhs, x, dxdt, t, h) == odeint::fail;
+      } catch (const SimulationError&) {  // as in advance_ark
+        if (h < kMinStep_s) throw;
+        x = x_prev;
+        dxdt = dxdt_prev;
+        t = t_prev;
+        *rhs.guess = guess;
+        dt_ = 0.2 * h;
+        failed = true;
+      }
+      if (failed) {
         ++res.rejected;
-        if (h < kMinStep_s)
-          throw SimulationError("numerical failure at t = " + fmt(t) +
-                                " s: the step size collapsed below " + fmt(kMinStep_s) +
-                                " s (try a looser numerics.rel_tol or numerics.method)");
-        dt_ = h;
+        if (h < kMinStep_s) throw_step_collapse(t);
+        dt_ = std::min(dt_, h);
         continue;
       }
-      if (++res.steps > kMaxSteps)
-        throw SimulationError("numerical failure at t = " + fmt(t) + " s: more than " +
-                              std::to_string(kMaxSteps) + " steps");
+      if (++res.steps > kMaxSteps) throw_too_many_steps(t);
       // A clipped step says little about the step the dynamics allow: keep the old one.
       dt_ = clipped ? std::max(dt_, h) : h;
       check_finite(x, t);
       if (x[st::Vx] <= v_stop_) {
-        locate_stop(rhs, x_prev, dxdt_prev, t_prev, t - t_prev, x, t);
+        locate_stop(rhs, x_prev, dxdt_prev, jac, t_prev, t - t_prev, x, t);
         return true;
       }
     }
@@ -135,8 +274,8 @@ class Integrator {
     return false;
   }
 
-  bool advance_rk4(const Rhs& rhs, StateVec& x, StateVec& dxdt, double& t, double t_next,
-                   RunResult& res) {
+  bool advance_rk4(const Rhs& rhs, StateVec& x, StateVec& dxdt, const SpinJacobian& jac, double& t,
+                   double t_next, RunResult& res) {
     const double t0 = t;
     const long n = std::max(1L, static_cast<long>(std::ceil((t_next - t0) / h_fixed_ - 1e-9)));
     const double h = (t_next - t0) / n;
@@ -149,7 +288,7 @@ class Integrator {
       ++res.steps;
       check_finite(x, t);
       if (x[st::Vx] <= v_stop_) {
-        locate_stop(rhs, x_prev, dxdt_prev, t_prev, h, x, t);
+        locate_stop(rhs, x_prev, dxdt_prev, jac, t_prev, h, x, t);
         return true;
       }
     }
@@ -158,10 +297,19 @@ class Integrator {
   }
 
   // One step of the method from (x0, t0) with the size h, no error control.
-  void single_step(const Rhs& rhs, const StateVec& x0, const StateVec& dxdt0, double t0, double h,
-                   StateVec& out) {
-    if (method_ == Method::Rk4) {
+  void single_step(const Rhs& rhs, const StateVec& x0, const StateVec& dxdt0,
+                   const SpinJacobian& jac0, double t0, double h, StateVec& out,
+                   bool explicit_step) {
+    if (explicit_step) {
+      StateVec fn, err;
+      SpinJacobian jac_n;
+      imex::explicit_step(rhs, x0, dxdt0, t0, h, out, fn, jac_n, err);
+    } else if (method_ == Method::Rk4) {
       rk4_.do_step(rhs, x0, t0, out, h);
+    } else if (method_ == Method::Ark3 || method_ == Method::Auto) {
+      imex::step(imex::kArk324, rhs, x0, dxdt0, jac0, t0, h, out, nullptr);
+    } else if (method_ == Method::Ark4) {
+      imex::step(imex::kArk436, rhs, x0, dxdt0, jac0, t0, h, out, nullptr);
     } else {
       StateVec dxdt_out;
       locate_.do_step(rhs, x0, dxdt0, t0, out, dxdt_out, h);
@@ -170,8 +318,9 @@ class Integrator {
 
   // vx crossed v_stop within (t0, t0 + H]: find the crossing by the Illinois method on
   // the length of a single step from the saved state.
-  void locate_stop(const Rhs& rhs, const StateVec& x0, const StateVec& dxdt0, double t0, double H,
-                   StateVec& x, double& t) {
+  void locate_stop(const Rhs& rhs, const StateVec& x0, const StateVec& dxdt0,
+                   const SpinJacobian& jac0, double t0, double H, StateVec& x, double& t,
+                   bool explicit_step = false) {
     StateVec trial;
     double a = 0.0, fa = x0[st::Vx] - v_stop_;
     double b = H, fb = x[st::Vx] - v_stop_;
@@ -179,7 +328,7 @@ class Integrator {
     int side = 0;
     for (int it = 0; it < 100 && b - a > 1e-13 && fb != 0.0; ++it) {
       const double c = (a * fb - b * fa) / (fb - fa);
-      single_step(rhs, x0, dxdt0, t0, c, trial);
+      single_step(rhs, x0, dxdt0, jac0, t0, c, trial, explicit_step);
       const double fc = trial[st::Vx] - v_stop_;
       if (std::abs(fc) < 1e-12) {  // converged, on either side
         b = c;
@@ -210,6 +359,9 @@ class Integrator {
   double dt_ = 0.0;
   double h_fixed_;
   double v_stop_;
+  double abs_tol_, rel_tol_;
+  double log_prev_err_ = std::log(1e-4);  // ark: log of the last accepted step's error
+  bool rejected_ = false;                 // ark4: the last attempt was rejected
 };
 
 // Running maxima and the final values of MODEL.md section 13.
@@ -233,7 +385,8 @@ RunResult simulate(const Scenario& sc, const RunOptions& opt) {
   ControlSignals signals;
   Integrator integ(sc.numerics, sc.simulation.v_stop_mps);
   LoadGuess guess;
-  const Rhs rhs{&md, &hold, &guess};
+  Rhs::Kept kept;
+  const Rhs rhs{&md, &hold, &guess, &kept};
   RunResult res;
 
   const double t_end = sc.simulation.t_end_s;
@@ -248,23 +401,43 @@ RunResult simulate(const Scenario& sc, const RunOptions& opt) {
   StateVec x = md.initial_state();
   double t = 0.0;
   StateVec dxdt;       // derivative at (x, t) under the current hold
+  SpinJacobian jac;    // the stiff part of the Jacobian there (for ark4)
   bool fresh = false;  // diag below was computed at (x, t) with the current hold
   Diagnostics diag;
 
-  // Evaluates dxdt at (x, t); with diagnostics when asked.
+  // The tyre solution at (x, t): the one the integrator's last evaluation left when it
+  // is there (the hold does not change it), else solved now.
+  auto tyres_here = [&]() -> const TyreSolution& {
+    if (!(kept.t == t && kept.x == x)) {
+      solve_tyres(md, x, t, nullptr, kept.tyres);
+      kept.x = x;
+      kept.t = t;
+    }
+    return kept.tyres;
+  };
+  // Evaluates dxdt at (x, t) under the current hold; with diagnostics when asked.
   auto evaluate = [&](bool with_diag) {
-    derivative(md, x, t, hold, dxdt, with_diag ? &diag : nullptr);
+    finish_derivative(md, x, hold, tyres_here(), dxdt, with_diag ? &diag : nullptr, &jac);
     fresh = with_diag;
   };
+  // The state integrates the whole path (a smooth integrand, whatever the step); the
+  // path since the blow-out is its increase from the onset, where a step always ends.
+  std::optional<double> path_at_onset;
+  auto mark_onset = [&]() {
+    if (!path_at_onset && (t >= md.path_start_s || same_time(t, md.path_start_s)))
+      path_at_onset = x[st::Path];
+  };
+  auto path_since_onset = [&]() { return path_at_onset ? x[st::Path] - *path_at_onset : 0.0; };
   auto record = [&]() {
     Sample s;
     s.t = t;
     s.x = x;
+    s.x[st::Path] = path_since_onset();
     if (opt.record) {
       // Outputs need the derivative's diagnostics; the metrics need only the state.
       if (!fresh) {
         StateVec scratch;
-        derivative(md, x, t, hold, scratch, &diag);
+        finish_derivative(md, x, hold, tyres_here(), scratch, &diag);
       }
       s.d = diag;
     }
@@ -278,6 +451,7 @@ RunResult simulate(const Scenario& sc, const RunOptions& opt) {
   evaluate(opt.record);
   bool stopped = x[st::Vx] <= sc.simulation.v_stop_mps;
   while (!stopped) {
+    mark_onset();
     // Controller sample: measure, update, hold; the derivative changes with the hold.
     if (controlled && same_time(t, k * Ts)) {
       if (!fresh) evaluate(true);
@@ -297,11 +471,12 @@ RunResult simulate(const Scenario& sc, const RunOptions& opt) {
     while (ib < bps.size() && (bps[ib] <= t || same_time(bps[ib], t))) ++ib;
     if (ib < bps.size()) t_next = std::min(t_next, bps[ib]);
 
-    stopped = integ.advance(rhs, x, dxdt, t, t_next, res);
+    stopped = integ.advance(rhs, x, dxdt, jac, t, t_next, res);
     fresh = false;
   }
 
   // The final instant, unless it was just recorded.
+  mark_onset();
   if (!same_time(t, last_recorded)) record();
   Metrics& m = res.metrics;
   m.stop_time_s = t;
@@ -309,7 +484,7 @@ RunResult simulate(const Scenario& sc, const RunOptions& opt) {
   m.x_end_m = x[st::X];
   m.y_end_m = x[st::Y];
   m.psi_end_rad = x[st::Psi];
-  m.path_after_blowout_m = x[st::Path];
+  m.path_after_blowout_m = path_since_onset();
   return res;
 }
 

@@ -33,6 +33,64 @@ double pair_sum(const PerWheel<double>& v) {
   return (v[kFL] + v[kFR]) + (v[kRL] + v[kRR]);
 }
 
+// The stiff part of the Jacobian (see SpinJacobian) from the tyre solution: the brush
+// model's slip derivatives at the converged loads, and the chain rule through the slips
+// (eqs 13-14) and the brake torque (section 3).
+void spin_jacobian(const Model& md, const StateVec& x, const TyreSolution& ts,
+                   const PerWheel<double>& tdrv, const PerWheel<double>& tctl, SpinJacobian& jac) {
+  for (int i = 0; i < kWheels; ++i) {
+    const BrushCoeffs& bc = ts.bc[i];
+    const BrushSlip& slip = ts.slip[i];
+    const double sx = ts.sx[i], sy = ts.sy[i], fz = ts.Fz[i];
+    // dFx/dsx and dFx/dsy of the brush model at the load fz (eqs 11-12).
+    double fx_sx = 0.0, fx_sy = 0.0;
+    if (fz > 0.0) {
+      if (2.0 * slip.q <= fz) {
+        fx_sx = -bc.cx;
+      } else {
+        const double z = fz * slip.inv_q;
+        const double G = z * (1.0 - 0.25 * z);
+        const double K = (1.0 - 0.5 * z) * z * slip.inv_q * slip.inv_q;  // -(dG/dq) / q
+        const double px = bc.cx * sx * bc.inv_mu_x, py = bc.cy * sy * bc.inv_mu_y;
+        fx_sx = -bc.cx * (G - sx * K * bc.cx * bc.inv_mu_x * px);
+        fx_sy = bc.cx * sx * K * bc.cy * bc.inv_mu_y * py;
+      }
+    }
+    // The brake torque T = clamp(Td + Tc, 0, Tmax) * limiter(sx) * lock(omega).
+    const double omega = x[st::Omega + i];
+    const double lock = std::clamp(omega * md.inv_omega_eps, -1.0, 1.0);
+    const double lock_d = std::abs(omega) < md.omega_eps ? md.inv_omega_eps : 0.0;
+    const double sum = tdrv[i] + tctl[i];
+    const double cmd = std::clamp(sum, 0.0, md.Tmax);
+    const double cmd_d = sum > 0.0 && sum < md.Tmax ? 1.0 : 0.0;  // d cmd / d Tc
+    double lim = 1.0, lim_d = 0.0;
+    if (md.slip_limit > 0.0) {
+      const double band = 0.2 * md.slip_limit;
+      const double v = (md.slip_limit - sx) / band;
+      lim = std::clamp(v, 0.0, 1.0);
+      lim_d = v > 0.0 && v < 1.0 ? -1.0 / band : 0.0;
+    }
+    const double R = ts.R[i], inv_den = ts.inv_den[i], u = ts.u[i];
+    // d(omega_dot)/d(sx), d(omega_dot)/d(sy).
+    const double d_sx = (-R * fx_sx - cmd * lim_d * lock) * md.inv_Iw;
+    const double d_sy = -R * fx_sy * md.inv_Iw;
+    // The slips' derivatives with respect to u (forward) and w (lateral wheel speed).
+    const bool floor = std::abs(u) < md.v_eps;  // the slip denominator is v_eps
+    const double sgn = u < 0.0 ? -1.0 : 1.0;
+    const double sx_u = floor ? inv_den : (1.0 - sx * sgn) * inv_den;
+    const double sy_u = floor ? 0.0 : -sy * sgn * inv_den;
+    const double om_u = d_sx * sx_u + d_sy * sy_u, om_w = d_sy * inv_den;
+    // u = vxi c + vyi s, w = -vxi s + vyi c, vxi = vx - r yw, vyi = vy + r xw.
+    const double c = ts.c[i], s = ts.s[i];
+    jac.omega[i] = -d_sx * R * inv_den - cmd * lim * lock_d * md.inv_Iw;
+    jac.vx[i] = om_u * c - om_w * s;
+    jac.vy[i] = om_u * s + om_w * c;
+    jac.r[i] = om_u * (-md.yw[i] * c + md.xw[i] * s) + om_w * (md.yw[i] * s + md.xw[i] * c);
+    jac.act[i] = md.act_tau > 0.0 ? -cmd_d * lim * lock * md.inv_Iw : 0.0;
+  }
+  jac.act_self = md.act_tau > 0.0 ? -1.0 / md.act_tau : 0.0;
+}
+
 }  // namespace
 
 Model::Model(const Scenario& s) : sc_(&s) {
@@ -73,7 +131,12 @@ Model::Model(const Scenario& s) : sc_(&s) {
     burst_slope_ = {q0.ktx * (b.ratio_stiffness_x - 1),  q0.kty * (b.ratio_stiffness_y - 1),
                     q0.a * (b.ratio_contact_length - 1), q0.mu_x * (b.ratio_friction - 1),
                     q0.mu_y * (b.ratio_friction - 1),    q0.R * (b.ratio_radius - 1)};
+    inv_duration_ = 1.0 / b.duration_s;
+    burst_final = tyre_at(burst_wheel, 1.0);
+    burst_final_coeffs = brush_coeffs(burst_final);
   }
+  steer_profile_ = !s.steer.points.empty();
+  steer_angle_ = s.steer.angle_rad;
 
   inv_m = 1.0 / m;
   inv_Iz = 1.0 / Iz;
@@ -83,13 +146,14 @@ Model::Model(const Scenario& s) : sc_(&s) {
   inv_omega_eps = 1.0 / omega_eps;
   load_tol = s.numerics.load_transfer_tol;
   act_tau = s.controller.type == ControllerType::None ? 0.0 : s.controller.actuator_time_constant_s;
+  inv_act_tau = act_tau > 0.0 ? 1.0 / act_tau : 0.0;
   slip_limit = s.controller.slip_limit;
   path_start_s = burst_wheel == kNoWheel ? 0.0 : b.onset_s;
 }
 
 double Model::blowout_progress(double t) const {
   if (burst_wheel == kNoWheel) return 0.0;
-  return std::clamp((t - sc_->blowout.onset_s) / sc_->blowout.duration_s, 0.0, 1.0);
+  return std::clamp((t - sc_->blowout.onset_s) * inv_duration_, 0.0, 1.0);
 }
 
 TyreState Model::tyre_at(int wheel, double p) const {
@@ -104,9 +168,8 @@ TyreState Model::tyre_at(int wheel, double p) const {
   return q;
 }
 
-double Model::steer(double t) const {
+double Model::steer_profile(double t) const {
   const auto& pts = sc_->steer.points;
-  if (pts.empty()) return sc_->steer.angle_rad;
   if (t <= pts.front().first) return pts.front().second;
   if (t >= pts.back().first) return pts.back().second;
   // First point with time > t; the segment is [it - 1, it].
@@ -152,36 +215,51 @@ StateVec Model::initial_state() const {
   return x;
 }
 
-void derivative(const Model& md, const StateVec& x, double t, const Hold& hold, StateVec& dxdt,
-                Diagnostics* diag, LoadGuess* guess) {
+namespace {
+
+// solve_tyres() with the front wheels steered (Steered) or straight (delta = 0: the
+// rotations into the wheel frames drop out).
+template <bool Steered>
+void solve_tyres_impl(const Model& md, const StateVec& x, double t, double delta, LoadGuess* guess,
+                      TyreSolution& ts) {
   const double psi = x[st::Psi], vx = x[st::Vx], vy = x[st::Vy], r = x[st::R];
 
-  // Inputs at time t: steering, tyre parameters (blow-out ramp), brake ramp.
-  const double delta = md.steer(t);
-  const double cd = delta == 0.0 ? 1.0 : std::cos(delta), sd = delta == 0.0 ? 0.0 : std::sin(delta);
+  // Inputs at time t: tyre parameters (blow-out ramp), brake ramp.
+  const double cd = Steered ? std::cos(delta) : 1.0, sd = Steered ? std::sin(delta) : 0.0;
   const double progress = md.blowout_progress(t);
-  PerWheel<TyreState> tyre;
-  PerWheel<BrushCoeffs> bc;
   for (int i = 0; i < kWheels; ++i) {
-    tyre[i] = md.tyre_at(i, progress);
-    bc[i] = i == md.burst_wheel && progress > 0.0 ? brush_coeffs(tyre[i]) : md.nominal_coeffs[i];
+    if (i != md.burst_wheel || progress == 0.0) {
+      ts.bc[i] = md.nominal_coeffs[i];
+      ts.R[i] = md.nominal[i].R;
+    } else if (progress == 1.0) {
+      ts.bc[i] = md.burst_final_coeffs;
+      ts.R[i] = md.burst_final.R;
+    } else {
+      const TyreState q = md.tyre_at(i, progress);
+      ts.bc[i] = brush_coeffs(q);
+      ts.R[i] = q.R;
+    }
   }
-  const double brake = md.brake_fraction(t);
+  ts.delta = delta;
+  ts.brake = md.brake_fraction(t);
 
   // Wheel-frame velocities and slips, eqs (13)-(14).
-  PerWheel<double> sx, sy, c, s;
-  PerWheel<BrushSlip> slip;
+  PerWheel<double> c, s;
   for (int i = 0; i < kWheels; ++i) {
-    c[i] = is_front(i) ? cd : 1.0;
-    s[i] = is_front(i) ? sd : 0.0;
+    c[i] = Steered && is_front(i) ? cd : 1.0;
+    s[i] = Steered && is_front(i) ? sd : 0.0;
     const double vxi = vx - r * md.yw[i], vyi = vy + r * md.xw[i];
-    const double u = vxi * c[i] + vyi * s[i];
-    const double w = -vxi * s[i] + vyi * c[i];
+    const double u = Steered ? vxi * c[i] + vyi * s[i] : vxi;
+    const double w = Steered ? -vxi * s[i] + vyi * c[i] : vyi;
     const double inv_den = 1.0 / std::max(std::abs(u), md.v_eps);
-    sx[i] = (u - x[st::Omega + i] * tyre[i].R) * inv_den;
-    sy[i] = w * inv_den;
-    slip[i] = brush_slip(bc[i], sx[i], sy[i]);
+    ts.u[i] = u;
+    ts.inv_den[i] = inv_den;
+    ts.sx[i] = (u - x[st::Omega + i] * ts.R[i]) * inv_den;
+    ts.sy[i] = w * inv_den;
+    ts.slip[i] = brush_slip(ts.bc[i], ts.sx[i], ts.sy[i]);
   }
+  ts.c = c;
+  ts.s = s;
 
   // Loads and forces, eqs (11)-(12) and (15)-(18). The loads depend on the CG
   // accelerations, which depend on the forces, which depend on the loads: the loop is
@@ -197,13 +275,13 @@ void derivative(const Model& md, const StateVec& x, double t, const Hold& hold, 
     fz = md.loads(ax, ay);
     bool load_free = true;  // every patch adheres: the forces do not depend on the loads
     for (int i = 0; i < kWheels; ++i) {
-      const TyreForce f = brush_at_load(slip[i], fz[i]);
+      const TyreForce f = brush_at_load(ts.slip[i], fz[i]);
       Fx[i] = f.Fx;
       Fy[i] = f.Fy;
-      fbx[i] = f.Fx * c[i] - f.Fy * s[i];
-      fby[i] = f.Fx * s[i] + f.Fy * c[i];
-      dfbx[i] = f.dFx_dFz * c[i] - f.dFy_dFz * s[i];
-      dfby[i] = f.dFx_dFz * s[i] + f.dFy_dFz * c[i];
+      fbx[i] = Steered ? f.Fx * c[i] - f.Fy * s[i] : f.Fx;
+      fby[i] = Steered ? f.Fx * s[i] + f.Fy * c[i] : f.Fy;
+      dfbx[i] = Steered ? f.dFx_dFz * c[i] - f.dFy_dFz * s[i] : f.dFx_dFz;
+      dfby[i] = Steered ? f.dFx_dFz * s[i] + f.dFy_dFz * c[i] : f.dFy_dFz;
       load_free = load_free && fz[i] > 0.0 && f.dFx_dFz == 0.0 && f.dFy_dFz == 0.0;
     }
     ax_f = pair_sum(fbx) * md.inv_m;
@@ -212,7 +290,7 @@ void derivative(const Model& md, const StateVec& x, double t, const Hold& hold, 
     double change = 0.0;
     for (int i = 0; i < kWheels; ++i) {
       change = std::max(change, std::abs(fz_f[i] - fz[i]));
-      load_free = load_free && brush_adheres(slip[i], fz_f[i]);
+      load_free = load_free && brush_adheres(ts.slip[i], fz_f[i]);
     }
     if (change <= tol || load_free) {
       // Converged; or the forces at the new loads are those just computed.
@@ -239,61 +317,91 @@ void derivative(const Model& md, const StateVec& x, double t, const Hold& hold, 
       ay = ay_f;
     }
   }
-  if (iter == kMaxLoadIterations)  // a cold path: never seen, but never silent
+  // Seen only at the trial states of too long steps, which the integrators then reject.
+  if (iter == kMaxLoadIterations)
     throw SimulationError("numerical failure at t = " + std::to_string(t) +
                           " s: the load-transfer loop did not converge");
   ax = ax_f;
   ay = ay_f;
   if (guess) *guess = {ax, ay};
+  ts.ax = ax;
+  ts.ay = ay;
+  ts.Fz = fz;
+  ts.Fx = Fx;
+  ts.Fy = Fy;
+  ts.load_iterations = iter + 1;
+
+  // Equations of motion (1)-(6) and the path: the rows that do not involve the brakes.
+  PerWheel<double> mzw;
+  for (int i = 0; i < kWheels; ++i) mzw[i] = md.xw[i] * fby[i] - md.yw[i] * fbx[i];
+  const double mz = pair_sum(mzw);
+  const double cp = std::cos(psi), sp = std::sin(psi);
+  ts.body = {vx * cp - vy * sp, vx * sp + vy * cp,           r, ax + r * vy, ay - r * vx,
+             mz * md.inv_Iz,    std::sqrt(vx * vx + vy * vy)};
+}
+
+}  // namespace
+
+void solve_tyres(const Model& md, const StateVec& x, double t, LoadGuess* guess, TyreSolution& ts) {
+  const double delta = md.steer(t);
+  if (delta == 0.0)
+    solve_tyres_impl<false>(md, x, t, delta, guess, ts);
+  else
+    solve_tyres_impl<true>(md, x, t, delta, guess, ts);
+}
+
+void finish_derivative(const Model& md, const StateVec& x, const Hold& hold, const TyreSolution& ts,
+                       StateVec& dxdt, Diagnostics* diag, SpinJacobian* jac) {
+  for (int k = 0; k < st::Omega; ++k) dxdt[k] = ts.body[k];
+  dxdt[st::Path] = ts.body[6];
 
   // Brake torques, section 3: driver + control, limited, regularised near lock; the
   // optional slip limiter backs the torque off as the braking slip nears its limit.
   PerWheel<double> tb, tdrv, tctl;
   for (int i = 0; i < kWheels; ++i) {
-    tdrv[i] = md.brake_full[i] * brake;
+    tdrv[i] = md.brake_full[i] * ts.brake;
     tctl[i] = md.act_tau > 0.0 ? x[st::Act + i] : hold.Tcontrol[i];
     double cmd = std::clamp(tdrv[i] + tctl[i], 0.0, md.Tmax);
     if (md.slip_limit > 0.0) {
       const double band = 0.2 * md.slip_limit;
-      cmd *= std::clamp((md.slip_limit - sx[i]) / band, 0.0, 1.0);
+      cmd *= std::clamp((md.slip_limit - ts.sx[i]) / band, 0.0, 1.0);
     }
     tb[i] = cmd;
   }
 
-  // Equations of motion (1)-(7) and the pose.
-  PerWheel<double> mzw;
-  for (int i = 0; i < kWheels; ++i) mzw[i] = md.xw[i] * fby[i] - md.yw[i] * fbx[i];
-  const double mz = pair_sum(mzw);
-  dxdt[st::X] = vx * std::cos(psi) - vy * std::sin(psi);
-  dxdt[st::Y] = vx * std::sin(psi) + vy * std::cos(psi);
-  dxdt[st::Psi] = r;
-  dxdt[st::Vx] = ax + r * vy;
-  dxdt[st::Vy] = ay - r * vx;
-  dxdt[st::R] = mz * md.inv_Iz;
+  // Wheel spins, eq (7), and the actuator lag.
   for (int i = 0; i < kWheels; ++i) {
     const double omega = x[st::Omega + i];
     const double tb_eff = tb[i] * std::clamp(omega * md.inv_omega_eps, -1.0, 1.0);
-    dxdt[st::Omega + i] = (-tyre[i].R * Fx[i] - tb_eff) * md.inv_Iw;
+    dxdt[st::Omega + i] = (-ts.R[i] * ts.Fx[i] - tb_eff) * md.inv_Iw;
   }
-  dxdt[st::Path] = t >= md.path_start_s ? std::sqrt(vx * vx + vy * vy) : 0.0;
   for (int i = 0; i < kWheels; ++i)
-    dxdt[st::Act + i] = md.act_tau > 0.0 ? (hold.Tcontrol[i] - x[st::Act + i]) / md.act_tau : 0.0;
+    dxdt[st::Act + i] = (hold.Tcontrol[i] - x[st::Act + i]) * md.inv_act_tau;
+
+  if (jac) spin_jacobian(md, x, ts, tdrv, tctl, *jac);
 
   if (diag) {
-    diag->delta = delta;
-    diag->ax = ax;
-    diag->ay = ay;
-    diag->Fz = fz;
-    diag->Fx = Fx;
-    diag->Fy = Fy;
-    diag->sx = sx;
-    diag->sy = sy;
+    diag->delta = ts.delta;
+    diag->ax = ts.ax;
+    diag->ay = ts.ay;
+    diag->Fz = ts.Fz;
+    diag->Fx = ts.Fx;
+    diag->Fy = ts.Fy;
+    diag->sx = ts.sx;
+    diag->sy = ts.sy;
     diag->Tb = tb;
     diag->Tdriver = tdrv;
     diag->Tcontrol = tctl;
-    for (int i = 0; i < kWheels; ++i) diag->R[i] = tyre[i].R;
-    diag->load_iterations = iter + 1;
+    diag->R = ts.R;
+    diag->load_iterations = ts.load_iterations;
   }
+}
+
+void derivative(const Model& md, const StateVec& x, double t, const Hold& hold, StateVec& dxdt,
+                Diagnostics* diag, LoadGuess* guess, SpinJacobian* jac) {
+  TyreSolution ts;
+  solve_tyres(md, x, t, guess, ts);
+  finish_derivative(md, x, hold, ts, dxdt, diag, jac);
 }
 
 }  // namespace blowout

@@ -5,6 +5,7 @@ add_executable(blowout_tests
   test_tyre.cpp
   test_vehicle.cpp
   test_simulator.cpp
+  test_imex.cpp
   test_scenario.cpp
   test_controller.cpp
   test_reproduce.cpp

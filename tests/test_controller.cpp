@@ -227,6 +227,7 @@ TEST(Actuator, AppliedTorqueFollowsTheCommandWithAFirstOrderLag) {
   const double tau = 0.05, dt = 0.0025;
   s.controller.actuator_time_constant_s = tau;
   s.simulation.output_interval_s = dt;
+  s.numerics.rel_tol = s.numerics.abs_tol = 1e-8;  // for the exponential to 1e-6 N m
   const RunResult r = simulate(s);
   int checked = 0;
   for (std::size_t k = 1; k < r.samples.size(); ++k) {

@@ -227,3 +227,81 @@ TEST(Symmetry, FrontRightBurstMirrorsFrontLeft) {
 TEST(Symmetry, RearRightBurstMirrorsRearLeft) {
   expect_mirror(kRL, ControllerType::None);
 }
+
+namespace {
+
+// Central differences of the spin accelerations with respect to one state variable.
+double spin_fd(const Model& md, StateVec x, double t, const Hold& hold, int wheel, int var) {
+  const double e = 1e-6 * std::max(1.0, std::abs(x[var]));
+  StateVec dp, dm;
+  x[var] += e;
+  derivative(md, x, t, hold, dp);
+  x[var] -= 2 * e;
+  derivative(md, x, t, hold, dm);
+  return (dp[st::Omega + wheel] - dm[st::Omega + wheel]) / (2 * e);
+}
+
+void expect_spin_jacobian_matches(const Scenario& s, const StateVec& x, double t,
+                                  const Hold& hold) {
+  const Model md(s);
+  StateVec dx;
+  SpinJacobian jac;
+  derivative(md, x, t, hold, dx, nullptr, nullptr, &jac);
+  for (int i = 0; i < kWheels; ++i) {
+    const double scale = std::abs(jac.omega[i]);  // the stiff eigenvalue, 1/s
+    EXPECT_GT(scale, 10.0) << "wheel " << i;
+    EXPECT_NEAR(jac.omega[i], spin_fd(md, x, t, hold, i, st::Omega + i), 1e-6 * scale) << i;
+    EXPECT_NEAR(jac.vx[i], spin_fd(md, x, t, hold, i, st::Vx), 1e-6 * scale) << i;
+    EXPECT_NEAR(jac.vy[i], spin_fd(md, x, t, hold, i, st::Vy), 1e-6 * scale) << i;
+    EXPECT_NEAR(jac.r[i], spin_fd(md, x, t, hold, i, st::R), 1e-6 * scale) << i;
+    if (s.controller.actuator_time_constant_s > 0.0) {
+      EXPECT_NEAR(jac.act[i], spin_fd(md, x, t, hold, i, st::Act + i), 1e-7) << i;
+    }
+  }
+}
+
+}  // namespace
+
+TEST(SpinJacobian, MatchesFiniteDifferencesWithoutLoadTransfer) {
+  // With the CG on the ground the loads do not move, so the partial derivatives of the
+  // spin accelerations are exact: adhering and sliding patches, steering, a burst tyre.
+  Scenario s;
+  s.vehicle.cg_height_m = 0.0;
+  s.steer.angle_rad = 0.03;
+  const Model md(s);
+  StateVec x = md.initial_state();
+  x[st::Vy] = 0.4;
+  x[st::R] = 0.15;
+  x[st::Omega + kFL] *= 0.999;  // small slip: the patch adheres
+  x[st::Omega + kFR] *= 0.9;    // braking: sliding
+  x[st::Omega + kRL] *= 1.05;   // driving slip
+  x[st::Omega + kRR] *= 0.97;
+  expect_spin_jacobian_matches(s, x, 1.3, Hold{});  // during the blow-out ramp, braking off
+  expect_spin_jacobian_matches(s, x, 2.5, Hold{});  // after it, driver braking on
+}
+
+TEST(SpinJacobian, CoversTheSlipFloorLockAndLimiter) {
+  Scenario s;
+  s.vehicle.cg_height_m = 0.0;
+  s.controller.type = ControllerType::Smc;
+  s.controller.actuator_time_constant_s = 0.02;
+  const Model md(s);
+  StateVec x = md.initial_state();
+  x[st::Vx] = 0.8;  // below the slip-speed floor v_eps = 1 m/s
+  x[st::Vy] = 0.05;
+  x[st::Omega + kFL] = 0.5;   // below omega_eps: the lock regularisation acts
+  x[st::Omega + kFR] = 2.55;  // near free rolling
+  x[st::Omega + kRL] = 2.41;
+  x[st::Omega + kRR] = -0.3;  // turning backwards, locked
+  for (int i = 0; i < kWheels; ++i) x[st::Act + i] = 200.0 * (i + 1);
+  Hold hold;
+  hold.Tcontrol = {100.0, 200.0, 300.0, 400.0};
+  expect_spin_jacobian_matches(s, x, 3.0, hold);
+
+  // The slip limiter's band (braking slip between 0.08 and 0.1), at speed.
+  s.controller.slip_limit = 0.1;
+  x[st::Vx] = 20.0;
+  for (int i = 0; i < kWheels; ++i) x[st::Omega + i] = 20.0 * (1 - 0.09) / 0.3;
+  x[st::Omega + kFL] = 20.0 * (1 - 0.085) / 0.3;
+  expect_spin_jacobian_matches(s, x, 0.5, hold);
+}

@@ -90,14 +90,14 @@ struct ControllerParams {
   double pid_kd_Nms2 = 0.0;      // N m per rad/s^2
 };
 
-enum class Method { Dopri5, Rk4 };
+enum class Method { Auto, Ark3, Ark4, Dopri5, Rk4 };
 
 struct NumericsParams {
   double slip_speed_floor_mps = 1.0;    // v_eps, MODEL.md section 4
   double lock_speed_omega_radps = 1.0;  // omega_eps, MODEL.md section 3
-  Method method = Method::Dopri5;       // dopri5: adaptive; rk4: fixed step
-  double rel_tol = 1e-6;                // dopri5 relative tolerance
-  double abs_tol = 1e-6;                // dopri5 absolute tolerance
+  Method method = Method::Auto;         // auto, ark3, ark4, dopri5: adaptive; rk4: fixed
+  double rel_tol = 2e-5;                // relative tolerance of the adaptive methods
+  double abs_tol = 1e-6;                // absolute tolerance of the adaptive methods
   double fixed_step_s = 1e-4;           // rk4 step
   double load_transfer_tol = 1e-10;     // relative tolerance of the load loop (section 6)
 };

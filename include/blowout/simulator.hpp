@@ -15,7 +15,7 @@ namespace blowout {
 // One recorded instant (every output interval, and the final instant).
 struct Sample {
   double t = 0.0;
-  StateVec x{};
+  StateVec x{};  // the state; x[st::Path] is the path since the blow-out onset
   Diagnostics d;
   Hold hold;  // the commanded control torques held at t
   ControlSignals ctrl;
