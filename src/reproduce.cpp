@@ -108,10 +108,15 @@ const std::vector<std::string> kFigureGroups = {"fl-brake",        "rl-brake",  
                                                 "rl-nobrake",      "wet-fl",         "wet-rl",
                                                 "friction-dry-fl", "friction-wet-fl"};
 
+// printf-formatted; a value that rounds to zero is shown without a sign ("0.00", not
+// "-0.00": the sign of a heading of 1e-6 deg says nothing).
 std::string fmt(const char* f, double v) {
   char buf[64];
   std::snprintf(buf, sizeof buf, f, v);
-  return buf;
+  std::string out = buf;
+  if (out.size() > 1 && out[0] == '-' && out.find_first_not_of("0.", 1) == std::string::npos)
+    out.erase(0, 1);
+  return out;
 }
 
 // Relative change in percent, as text.

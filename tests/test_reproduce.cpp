@@ -102,3 +102,21 @@ TEST(Reproduce, UnknownCaseIsAnInputError) {
   }
   EXPECT_FALSE(fs::exists(o.out));
 }
+
+TEST(Reproduce, HeadingsThatRoundToZeroHaveNoSign) {
+  // The no-brake runs with a controller end with headings of a few 1e-6 deg, of either
+  // sign; the summary shows them as 0.00, never -0.00.
+  ReproOptions o;
+  o.out = fs::temp_directory_path() / "blowout-test-zero-sign";
+  fs::remove_all(o.out);
+  o.only = {"fl-nobrake-smc-int", "fr-nobrake-smc-int", "rl-nobrake-pid", "rr-nobrake-pid"};
+  o.plots = false;
+  o.jobs = 1;
+  std::ostringstream progress;
+  ASSERT_EQ(reproduce(o, progress), 0);
+  std::ifstream in(o.out / "summary.md");
+  const std::string md((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  EXPECT_NE(md.find("| 0.00 |"), std::string::npos);
+  EXPECT_EQ(md.find("-0.00 "), std::string::npos);
+  fs::remove_all(o.out);
+}
