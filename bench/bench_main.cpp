@@ -84,12 +84,44 @@ void BM_PaperRunNoControl(benchmark::State& state) {
 }
 BENCHMARK(BM_PaperRunNoControl)->Unit(benchmark::kMillisecond);
 
-// The same run at other tolerances (range(0) = -log10 of rel_tol = abs_tol).
-void BM_PaperRunSmcTolerance(benchmark::State& state) {
+// The paper SMC run with each adaptive method, at the default tolerances and at the
+// tolerances each needs for the same accuracy (range(0) indexes kMethodCases).
+struct MethodCase {
+  const char* label;
+  Method method;
+  double rel_tol, abs_tol;
+};
+constexpr MethodCase kMethodCases[] = {{"auto (default)", Method::Auto, 2e-5, 1e-6},
+                                       {"ark3", Method::Ark3, 2e-5, 1e-6},
+                                       {"ark4", Method::Ark4, 2e-5, 1e-6},
+                                       {"dopri5 at the default", Method::Dopri5, 2e-5, 1e-6},
+                                       {"dopri5 at 1e-6", Method::Dopri5, 1e-6, 1e-6}};
+
+void BM_PaperRunSmcMethod(benchmark::State& state) {
+  const MethodCase& c = kMethodCases[state.range(0)];
   Scenario s = paper_smc();
-  s.numerics.rel_tol = s.numerics.abs_tol = std::pow(10.0, -static_cast<double>(state.range(0)));
+  s.numerics.method = c.method;
+  s.numerics.rel_tol = c.rel_tol;
+  s.numerics.abs_tol = c.abs_tol;
+  state.SetLabel(c.label);
   run_case(state, s);
 }
-BENCHMARK(BM_PaperRunSmcTolerance)->Arg(6)->Arg(7)->Arg(8)->Arg(10)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_PaperRunSmcMethod)->DenseRange(0, 4)->Unit(benchmark::kMillisecond);
+
+// The default method at other tolerances (range(0) = -log10 of rel_tol; abs_tol is
+// rel_tol / 20, as in the defaults).
+void BM_PaperRunSmcTolerance(benchmark::State& state) {
+  Scenario s = paper_smc();
+  s.numerics.rel_tol = std::pow(10.0, -static_cast<double>(state.range(0)));
+  s.numerics.abs_tol = s.numerics.rel_tol / 20;
+  run_case(state, s);
+}
+BENCHMARK(BM_PaperRunSmcTolerance)
+    ->Arg(5)
+    ->Arg(6)
+    ->Arg(7)
+    ->Arg(8)
+    ->Arg(10)
+    ->Unit(benchmark::kMillisecond);
 
 }  // namespace
