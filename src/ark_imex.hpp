@@ -1,8 +1,9 @@
 #pragma once
-// The additive Runge-Kutta IMEX method ARK4(3)6L[2]SA of Kennedy and Carpenter
-// (Appl. Numer. Math. 44, 2003, 139-181): six stages, order 4 with an embedded order-3
-// error estimate; the implicit part is an L-stable, stiffly accurate ESDIRK with an
-// explicit first stage and gamma = 1/4.
+// The additive Runge-Kutta IMEX methods ARK3(2)4L[2]SA and ARK4(3)6L[2]SA of Kennedy
+// and Carpenter (Appl. Numer. Math. 44, 2003, 139-181): four and six stages, order 3 and
+// 4 with embedded estimates of order 2 and 3; the implicit parts are L-stable, stiffly
+// accurate ESDIRKs with an explicit first stage. And the explicit Dormand-Prince 5(4)
+// pair, for the non-stiff steps of numerics.method = "auto" (src/simulator.cpp).
 //
 // The split used here is f(x) = [f(x) - L (x - x_n)] + L (x - x_n), where L is the
 // stiff part of the Jacobian at the step's start (SpinJacobian: the wheel spins against

@@ -66,7 +66,7 @@ struct Rhs {
   const Model* model;
   const Hold* hold;
   LoadGuess* guess;
-  // The tyre solution of the last evaluation with the Jacobian (ark4's step ends), and
+  // The tyre solution of the last evaluation with the Jacobian (the IMEX steps' ends), and
   // where it was computed.
   struct Kept {
     TyreSolution tyres;
@@ -125,7 +125,7 @@ class Integrator {
 
   // Integrates from t to t_next (t is set to t_next). dxdt and jac hold the derivative
   // and the stiff part of the Jacobian at (x, t) on entry and on return (dopri5 reuses
-  // its last stage; only ark4 reads jac). Returns true, with x and t at the stop instant,
+  // its last stage; auto, ark3 and ark4 read jac). Returns true, with x and t at the stop instant,
   // when vx falls to v_stop on the way.
   bool advance(const Rhs& rhs, StateVec& x, StateVec& dxdt, SpinJacobian& jac, double& t,
                double t_next, RunResult& res) {
@@ -360,8 +360,8 @@ class Integrator {
   double h_fixed_;
   double v_stop_;
   double abs_tol_, rel_tol_;
-  double log_prev_err_ = std::log(1e-4);  // ark: log of the last accepted step's error
-  bool rejected_ = false;                 // ark4: the last attempt was rejected
+  double log_prev_err_ = std::log(1e-4);  // auto, ark: log of the last accepted step's error
+  bool rejected_ = false;                 // auto, ark: the last attempt was rejected
 };
 
 // Running maxima and the final values of MODEL.md section 13.
@@ -401,7 +401,7 @@ RunResult simulate(const Scenario& sc, const RunOptions& opt) {
   StateVec x = md.initial_state();
   double t = 0.0;
   StateVec dxdt;       // derivative at (x, t) under the current hold
-  SpinJacobian jac;    // the stiff part of the Jacobian there (for ark4)
+  SpinJacobian jac;    // the stiff part of the Jacobian there (for auto, ark3, ark4)
   bool fresh = false;  // diag below was computed at (x, t) with the current hold
   Diagnostics diag;
 
