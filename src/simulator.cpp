@@ -125,8 +125,8 @@ class Integrator {
 
   // Integrates from t to t_next (t is set to t_next). dxdt and jac hold the derivative
   // and the stiff part of the Jacobian at (x, t) on entry and on return (dopri5 reuses
-  // its last stage; auto, ark3 and ark4 read jac). Returns true, with x and t at the stop instant,
-  // when vx falls to v_stop on the way.
+  // its last stage; auto, ark3 and ark4 read jac). Returns true, with x and t at the
+  // stop instant, when vx falls to v_stop on the way.
   bool advance(const Rhs& rhs, StateVec& x, StateVec& dxdt, SpinJacobian& jac, double& t,
                double t_next, RunResult& res) {
     switch (method_) {
