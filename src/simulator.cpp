@@ -406,10 +406,11 @@ RunResult simulate(const Scenario& sc, const RunOptions& opt) {
   Diagnostics diag;
 
   // The tyre solution at (x, t): the one the integrator's last evaluation left when it
-  // is there (the hold does not change it), else solved now.
+  // is there (the hold does not change it), else solved now, its load loop started from
+  // the last evaluation (from rest, Newton may not converge in a spin).
   auto tyres_here = [&]() -> const TyreSolution& {
     if (!(kept.t == t && kept.x == x)) {
-      solve_tyres(md, x, t, nullptr, kept.tyres);
+      solve_tyres(md, x, t, &guess, kept.tyres);
       kept.x = x;
       kept.t = t;
     }

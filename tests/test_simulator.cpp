@@ -162,3 +162,28 @@ TEST(Simulator, PathWithoutBlowoutCountsFromTheStart) {
   EXPECT_NEAR(simulate(s, {.record = false}).metrics.path_after_blowout_m,
               2.0 * s.initial.speed_mps, 1e-8);
 }
+
+TEST(Simulator, ControllerSamplesWarmStartTheLoadLoop) {
+  // A spinning car (a wet rear axle, strong front braking, a burst front tyre with more
+  // grip than the others): at a controller sample the load-transfer loop started from
+  // rest did not converge (4.14 s), started from the last evaluation it does. Dopri5's
+  // last stage leaves no tyre solution behind, so its samples solve the loop afresh.
+  Scenario s;
+  s.controller.type = ControllerType::Smc;
+  s.blowout.onset_s = 1.0658711420303482;
+  s.blowout.ratio_friction = 19.98218870766832;
+  s.controller.actuator_time_constant_s = 0.03481980215662502;
+  s.controller.slip_limit = 0.19861316478470037;
+  s.brake.front_Nm = 1496.5522705951544;
+  s.steer.angle_rad = -0.005032876420488124;
+  s.initial.speed_mps = 26.88098580241852;
+  s.tyre_front.friction = 0.8090699213910946;
+  s.tyre_rear.friction = 0.4828778293793552;
+  s.numerics.method = Method::Dopri5;
+  s.numerics.rel_tol = s.numerics.abs_tol = 1e-6;
+  const Metrics m = simulate(s, {.record = false}).metrics;
+  EXPECT_GT(std::abs(m.psi_end_rad), 1.0);  // it spins
+  s.numerics.method = Method::Auto;
+  s.numerics.rel_tol = s.numerics.abs_tol = 1e-9;
+  EXPECT_NEAR(simulate(s, {.record = false}).metrics.stop_time_s, m.stop_time_s, 1e-4);
+}
