@@ -130,8 +130,10 @@ void step(const Tableau<S>& m, const Rhs& rhs, const StateVec& x, const StateVec
   const Solver solve(L, h * m.gamma);
   for (int s = 1; s < S; ++s) {
     // (I - h gamma L) Z_s = h sum_j (aE_sj f_j + (aI_sj - aE_sj) L Z_j), X_s = x + Z_s.
-    StateVec z{};
-    for (int j = 0; j < s; ++j) {
+    StateVec z;
+    const double a0 = h * m.AE[s][0];
+    for (int n = 0; n < st::Size; ++n) z[n] = a0 * F[0][n];
+    for (int j = 1; j < s; ++j) {
       const double a = h * m.AE[s][j];
       for (int n = 0; n < st::Size; ++n) z[n] += a * F[j][n];
     }

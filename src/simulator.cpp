@@ -155,10 +155,12 @@ class Integrator {
   // The weighted error of a step: the largest component of err over
   // abs_tol + rel_tol * max(|x|, |xn|).
   double error_norm(const StateVec& err, const StateVec& x, const StateVec& xn) const {
-    double e = 0.0;
+    StateVec q;  // the ratios first (the divisions are independent), then their maximum
     for (int n = 0; n < st::Size; ++n)
-      e = std::max(
-          e, std::abs(err[n]) / (abs_tol_ + rel_tol_ * std::max(std::abs(x[n]), std::abs(xn[n]))));
+      q[n] = std::abs(err[n]) / (abs_tol_ + rel_tol_ * std::max(std::abs(x[n]), std::abs(xn[n])));
+    double e = 0.0;
+    for (double v : q)
+      if (!(v <= e)) e = v;  // a NaN wins: the step is rejected
     return e;
   }
 
