@@ -10,6 +10,9 @@ endif()
 
 option(BLOWOUT_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(BLOWOUT_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
+# Off: portable binaries. On: about 8% faster on the development machine (AVX, FMA); the
+# last bits of the results differ (docs/performance.md).
+option(BLOWOUT_NATIVE "Optimise for this machine's CPU (-march=native)" OFF)
 
 find_package(Boost 1.74 REQUIRED)            # Boost.Odeint is header-only
 find_package(tomlplusplus 3 REQUIRED)
@@ -18,6 +21,9 @@ find_package(CLI11 2 REQUIRED)
 find_package(Threads REQUIRED)
 
 add_compile_options(-Wall -Wextra -Wpedantic)
+if(BLOWOUT_NATIVE)
+  add_compile_options(-march=native)
+endif()
 
 configure_file(include/blowout/version.hpp.in ${CMAKE_CURRENT_BINARY_DIR}/generated/blowout/version.hpp @ONLY)
 
