@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "blowout/errors.hpp"
 
@@ -270,6 +271,10 @@ void solve_tyres_impl(const Model& md, const StateVec& x, double t, double delta
   double ay = guess ? guess->ay : 0.0;
   double ax_f = 0.0, ay_f = 0.0;  // the accelerations the forces give
   const double tol = md.load_tol * md.m * md.g;
+  // Where the last Newton step was taken from, and its residual |A(a) - a|^2: a step that
+  // does not reduce the residual is halved back towards it (in a spin, from rest, the
+  // full steps can circle without converging).
+  double ax_from = ax, ay_from = ay, res_from = std::numeric_limits<double>::infinity();
   int iter = 0;
   for (; iter < kMaxLoadIterations; ++iter) {
     fz = md.loads(ax, ay);
@@ -297,6 +302,16 @@ void solve_tyres_impl(const Model& md, const StateVec& x, double t, double delta
       if (load_free) fz = fz_f;
       break;
     }
+    const double rx = ax_f - ax, ry = ay_f - ay;
+    const double res = rx * rx + ry * ry;
+    if (!(res < res_from)) {
+      ax = 0.5 * (ax + ax_from);
+      ay = 0.5 * (ay + ay_from);
+      continue;
+    }
+    ax_from = ax;
+    ay_from = ay;
+    res_from = res;
     // Newton step on r(a) = A(a) - a, with A(a) the accelerations the forces give.
     PerWheel<double> gx_ax, gx_ay, gy_ax, gy_ay;
     for (int i = 0; i < kWheels; ++i) {
@@ -307,7 +322,6 @@ void solve_tyres_impl(const Model& md, const StateVec& x, double t, double delta
     }
     const double j11 = pair_sum(gx_ax) * md.inv_m - 1.0, j12 = pair_sum(gx_ay) * md.inv_m;
     const double j21 = pair_sum(gy_ax) * md.inv_m, j22 = pair_sum(gy_ay) * md.inv_m - 1.0;
-    const double rx = ax_f - ax, ry = ay_f - ay;
     const double det = j11 * j22 - j12 * j21;
     if (std::abs(det) > 1e-6) {
       ax -= (j22 * rx - j12 * ry) / det;

@@ -305,3 +305,36 @@ TEST(SpinJacobian, CoversTheSlipFloorLockAndLimiter) {
   x[st::Omega + kFL] = 20.0 * (1 - 0.085) / 0.3;
   expect_spin_jacobian_matches(s, x, 0.5, hold);
 }
+
+TEST(Loads, NewtonFromRestConvergesInASpin) {
+  // A spinning car at 4.14 s of a case where the full Newton steps from rest circled
+  // without converging; halving the steps that do not reduce the residual converges, to
+  // the loads of the warm-started solution.
+  Scenario s;
+  s.controller.type = ControllerType::Smc;
+  s.blowout.onset_s = 1.0658711420303482;
+  s.blowout.ratio_friction = 19.98218870766832;
+  s.controller.actuator_time_constant_s = 0.03481980215662502;
+  s.controller.slip_limit = 0.19861316478470037;
+  s.brake.front_Nm = 1496.5522705951544;
+  s.steer.angle_rad = -0.005032876420488124;
+  s.initial.speed_mps = 26.88098580241852;
+  s.tyre_front.friction = 0.8090699213910946;
+  s.tyre_rear.friction = 0.4828778293793552;
+  s.numerics.method = Method::Dopri5;
+  s.numerics.rel_tol = s.numerics.abs_tol = 1e-6;
+  const RunResult r = simulate(s);
+  const Model md(s);
+  int checked = 0;
+  for (const Sample& smp : r.samples) {
+    if (smp.t < 4.0 || smp.t > 4.3) continue;
+    StateVec cold, warm;
+    Diagnostics dc, dw;
+    derivative(md, smp.x, smp.t, smp.hold, cold, &dc);  // from rest
+    LoadGuess g{smp.d.ax, smp.d.ay};
+    derivative(md, smp.x, smp.t, smp.hold, warm, &dw, &g);
+    for (int i = 0; i < kWheels; ++i) EXPECT_NEAR(dc.Fz[i], dw.Fz[i], 1e-6 * md.m * md.g) << smp.t;
+    ++checked;
+  }
+  EXPECT_GT(checked, 20);
+}
