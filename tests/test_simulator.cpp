@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "blowout/simulator.hpp"
+#include "test_cases.hpp"
 
 using namespace blowout;
 
@@ -164,26 +165,14 @@ TEST(Simulator, PathWithoutBlowoutCountsFromTheStart) {
 }
 
 TEST(Simulator, ControllerSamplesWarmStartTheLoadLoop) {
-  // A spinning car (a wet rear axle, strong front braking, a burst front tyre with more
-  // grip than the others): at a controller sample the load-transfer loop started from
-  // rest did not converge (4.14 s), started from the last evaluation it does. Dopri5's
-  // last stage leaves no tyre solution behind, so its samples solve the loop afresh.
-  Scenario s;
-  s.controller.type = ControllerType::Smc;
-  s.blowout.onset_s = 1.0658711420303482;
-  s.blowout.ratio_friction = 19.98218870766832;
-  s.controller.actuator_time_constant_s = 0.03481980215662502;
-  s.controller.slip_limit = 0.19861316478470037;
-  s.brake.front_Nm = 1496.5522705951544;
-  s.steer.angle_rad = -0.005032876420488124;
-  s.initial.speed_mps = 26.88098580241852;
-  s.tyre_front.friction = 0.8090699213910946;
-  s.tyre_rear.friction = 0.4828778293793552;
-  s.numerics.method = Method::Dopri5;
-  s.numerics.rel_tol = s.numerics.abs_tol = 1e-6;
+  // Dopri5's last stage leaves no tyre solution behind, so at each controller sample the
+  // load-transfer loop is solved afresh: from the last evaluation's accelerations. From
+  // rest it does not converge at 4.17 s of this case (4.4 g sideways); the run finishes,
+  // and agrees with auto.
+  Scenario s = test::sliding_off_case();
   const Metrics m = simulate(s, {.record = false}).metrics;
-  EXPECT_GT(std::abs(m.psi_end_rad), 1.0);  // it spins
+  EXPECT_GT(m.max_lateral_deviation_m, 5.0);  // off the road
   s.numerics.method = Method::Auto;
-  s.numerics.rel_tol = s.numerics.abs_tol = 1e-9;
-  EXPECT_NEAR(simulate(s, {.record = false}).metrics.stop_time_s, m.stop_time_s, 1e-4);
+  EXPECT_NEAR(simulate(s, {.record = false}).metrics.max_lateral_deviation_m,
+              m.max_lateral_deviation_m, 1e-6 * m.max_lateral_deviation_m);
 }

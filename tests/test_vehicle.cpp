@@ -6,6 +6,7 @@
 
 #include "blowout/simulator.hpp"
 #include "blowout/vehicle.hpp"
+#include "test_cases.hpp"
 
 using namespace blowout;
 
@@ -310,19 +311,7 @@ TEST(Loads, NewtonFromRestConvergesInASpin) {
   // A spinning car at 4.14 s of a case where the full Newton steps from rest circled
   // without converging; halving the steps that do not reduce the residual converges, to
   // the loads of the warm-started solution.
-  Scenario s;
-  s.controller.type = ControllerType::Smc;
-  s.blowout.onset_s = 1.0658711420303482;
-  s.blowout.ratio_friction = 19.98218870766832;
-  s.controller.actuator_time_constant_s = 0.03481980215662502;
-  s.controller.slip_limit = 0.19861316478470037;
-  s.brake.front_Nm = 1496.5522705951544;
-  s.steer.angle_rad = -0.005032876420488124;
-  s.initial.speed_mps = 26.88098580241852;
-  s.tyre_front.friction = 0.8090699213910946;
-  s.tyre_rear.friction = 0.4828778293793552;
-  s.numerics.method = Method::Dopri5;
-  s.numerics.rel_tol = s.numerics.abs_tol = 1e-6;
+  Scenario s = test::spinning_case();
   const RunResult r = simulate(s);
   const Model md(s);
   int checked = 0;
