@@ -5,19 +5,17 @@
 
 namespace blowout {
 
-Controller::Controller(const Model& model, const ControllerParams& params)
+Controller::Controller(const Model& model, const ControllerParams& params,
+                       const BlowoutParams& blowout)
     : md_(&model), p_(params) {
-  // Axle cornering stiffnesses of the nominal tyres: two tyres of 2 kty a0^2 each.
-  const TyreState& f = model.nominal[kFL];
-  const TyreState& r = model.nominal[kRL];
-  Cf_ = 2.0 * (2.0 * f.kty * f.a * f.a);
-  Cr_ = 2.0 * (2.0 * r.kty * r.a * r.a);
-  K_ = model.m / (model.L * model.L) * (model.lr / Cf_ - model.lf / Cr_);
-  mu0_ = std::min(f.mu_y, r.mu_y);
-  const auto& b = model.scenario().blowout;
+  // The nominal linear model's axle cornering stiffnesses and friction.
+  Cf_ = model.Cf;
+  Cr_ = model.Cr;
+  K_ = model.K_understeer;
+  mu0_ = model.mu_ref;
   // Opposite-side allocation needs to know the burst tyre: without one it never acts.
-  if (b.wheel != kNoWheel)
-    active_from_ = b.onset_s + p_.detect_delay_s;
+  if (blowout.wheel != kNoWheel)
+    active_from_ = blowout.onset_s + p_.detect_delay_s;
   else
     active_from_ = p_.allocation == Allocation::BothSides ? p_.detect_delay_s : INFINITY;
 }

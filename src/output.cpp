@@ -76,7 +76,7 @@ std::string timeseries_csv(const std::vector<Sample>& samples) {
         out += ',';
         put(out, v);
       }
-    for (double v : {s.ctrl.r_ref, s.ctrl.s, s.ctrl.dM, x[st::Path]}) {
+    for (double v : {s.ctrl.r_ref, s.ctrl.s, s.ctrl.dM, s.path_m}) {
       out += ',';
       put(out, v);
     }

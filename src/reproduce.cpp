@@ -55,7 +55,7 @@ const std::vector<std::string> kNoBrake = {"driver.brake.front_Nm=0", "driver.br
                                            "simulation.t_end_s=8"};
 // Slip limit of the wet-road set: below the slip at which the locked wheels lose their
 // side force, above the slip the driver's braking needs on mu = 0.5 (docs/controller.md).
-const std::string kSlipLimit = "controller.slip_limit=0.1";
+const std::string kWetSlipLimit = "controller.slip_limit=0.1";
 const std::string kFrictionRatio1 = "blowout.ratio_friction=1";
 
 std::string lower(std::string s) {
@@ -302,7 +302,7 @@ std::vector<ReproCase> reproduction_cases() {
     cs.push_back({id + "-none", "wet", "no control", concat(base, {"controller.type=none"})});
     cs.push_back({id + "-smc", "wet", "paper SMC", concat(base, {"controller.type=smc"})});
     cs.push_back({id + "-smc-abs", "wet", "paper SMC + slip limiter 0.1",
-                  concat(base, {"controller.type=smc", kSlipLimit})});
+                  concat(base, {"controller.type=smc", kWetSlipLimit})});
   }
   for (const bool wet : {false, true})
     for (const char* w : {"FL", "RL"}) {

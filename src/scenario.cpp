@@ -10,28 +10,14 @@
 #include <span>
 #include <sstream>
 
+#include "blowout/presets.hpp"
+#include "blowout/tyre_files.hpp"
 #include "blowout/version.hpp"
 #include "scenario_toml.hpp"
 
 namespace blowout {
 
 namespace {
-
-constexpr double kInf = std::numeric_limits<double>::infinity();
-
-// The allowed interval of a number.
-struct Range {
-  double lo, hi;
-  bool lo_incl, hi_incl;
-  bool contains(double v) const {
-    return (lo_incl ? v >= lo : v > lo) && (hi_incl ? v <= hi : v < hi);
-  }
-  std::string describe() const;
-};
-constexpr Range kAnyNumber{-kInf, kInf, false, false};
-constexpr Range kPositive{0.0, kInf, false, false};
-constexpr Range kNonNegative{0.0, kInf, true, false};
-constexpr Range kSlipLimit{0.0, 1.0, true, false};
 
 // A double as a TOML float.
 std::string number(double v) {
@@ -48,151 +34,11 @@ std::string plain(double v) {
   return buf;
 }
 
-std::string Range::describe() const {
-  if (lo == -kInf && hi == kInf) return "a finite number";
-  if (hi == kInf) return std::string(lo_incl ? ">= " : "> ") + plain(lo);
-  if (lo == -kInf) return std::string(hi_incl ? "<= " : "< ") + plain(hi);
-  return std::string("in ") + (lo_incl ? "[" : "(") + plain(lo) + ", " + plain(hi) +
-         (hi_incl ? "]" : ")");
-}
-
-template <class E>
-struct Choice {
-  std::string_view name;
-  E value;
-};
-constexpr Choice<int> kWheelChoices[] = {
-    {"FL", kFL}, {"FR", kFR}, {"RL", kRL}, {"RR", kRR}, {"none", kNoWheel}};
-constexpr Choice<ControllerType> kControllerChoices[] = {
-    {"none", ControllerType::None}, {"smc", ControllerType::Smc}, {"pid", ControllerType::Pid}};
-constexpr Choice<Allocation> kAllocationChoices[] = {{"opposite_side", Allocation::OppositeSide},
-                                                     {"both_sides", Allocation::BothSides}};
-constexpr Choice<Method> kMethodChoices[] = {{"auto", Method::Auto},
-                                             {"ark3", Method::Ark3},
-                                             {"ark4", Method::Ark4},
-                                             {"dopri5", Method::Dopri5},
-                                             {"rk4", Method::Rk4}};
-
-template <class E, std::size_t N>
-std::string_view name_of(const Choice<E> (&choices)[N], E value) {
-  for (const auto& c : choices)
-    if (c.value == value) return c.name;
-  return "?";
-}
-
-template <class E, std::size_t N>
-std::string allowed(const Choice<E> (&choices)[N]) {
-  std::string s;
-  for (const auto& c : choices) s += (s.empty() ? "\"" : ", \"") + std::string(c.name) + "\"";
-  return s;
-}
-
 // The schema: every section and key of a scenario file, in file order, with its unit,
-// allowed values and meaning. Loading, validation, the resolved echo and the list of
-// valid keys all walk this one list.
+// allowed values and meaning (the field lists beside the fields, params.hpp).
 template <class S, class V>
 void visit_fields(S& s, V& v) {
-  v.section("", "");
-  v.text("name", s.name, "short name of the scenario (default: the file name)");
-  v.text("description", s.description, "what the scenario is for");
-
-  v.section("simulation", "length of the run and output sampling");
-  v.real("t_end_s", s.simulation.t_end_s, kPositive, "s",
-         "end of the run if the car has not stopped");
-  v.real("v_stop_mps", s.simulation.v_stop_mps, kNonNegative, "m/s",
-         "the run ends when vx first falls to this speed");
-  v.real("output_interval_s", s.simulation.output_interval_s, kPositive, "s",
-         "time between rows of timeseries.csv (and the samples of the metrics)");
-
-  v.section("initial", "initial state: straight ahead, wheels rolling freely");
-  v.real("speed_mps", s.initial.speed_mps, kPositive, "m/s", "initial forward speed");
-
-  v.section("vehicle", "body and wheels");
-  auto& veh = s.vehicle;
-  v.real("mass_kg", veh.mass_kg, kPositive, "kg", "vehicle mass m");
-  v.real("yaw_inertia_kgm2", veh.yaw_inertia_kgm2, kPositive, "kg m^2", "yaw inertia Iz");
-  v.real("cg_to_front_axle_m", veh.cg_to_front_axle_m, kPositive, "m", "CG to front axle Lf");
-  v.real("cg_to_rear_axle_m", veh.cg_to_rear_axle_m, kPositive, "m", "CG to rear axle Lr");
-  v.real("track_front_m", veh.track_front_m, kPositive, "m", "front track Tf");
-  v.real("track_rear_m", veh.track_rear_m, kPositive, "m", "rear track Tr");
-  v.real("cg_height_m", veh.cg_height_m, kPositive, "m", "CG height h");
-  v.real("wheel_inertia_kgm2", veh.wheel_inertia_kgm2, kPositive, "kg m^2",
-         "spin inertia Iw of each wheel");
-  v.real("brake_torque_max_Nm", veh.brake_torque_max_Nm, kPositive, "N m",
-         "brake torque limit T_max per wheel");
-  v.real("gravity_mps2", veh.gravity_mps2, kPositive, "m/s^2", "gravity g");
-
-  auto tyre = [&v](auto& t) {
-    v.real("rolling_radius_m", t.rolling_radius_m, kPositive, "m", "rolling radius R0");
-    v.real("half_contact_length_m", t.half_contact_length_m, kPositive, "m",
-           "half contact length a0");
-    v.real("tread_stiffness_x_Npm2", t.tread_stiffness_x_Npm2, kPositive, "N/m^2",
-           "longitudinal tread stiffness ktx0 (C_kappa = 2 ktx a^2)");
-    v.real("tread_stiffness_y_Npm2", t.tread_stiffness_y_Npm2, kPositive, "N/m^2",
-           "lateral tread stiffness kty0 (C_alpha = 2 kty a^2)");
-    v.real("friction", t.friction, kPositive, "-", "tyre-road friction mu0 (mu_x = mu_y)");
-  };
-  v.section("tyre.front", "both front tyres (nominal)");
-  tyre(s.tyre_front);
-  v.section("tyre.rear", "both rear tyres (nominal)");
-  tyre(s.tyre_rear);
-
-  v.section("blowout", "the burst tyre's parameters ramp linearly to ratio * nominal");
-  auto& b = s.blowout;
-  v.choice("wheel", b.wheel, kWheelChoices, "burst tyre");
-  v.real("onset_s", b.onset_s, kNonNegative, "s", "blow-out onset t0");
-  v.real("duration_s", b.duration_s, kPositive, "s", "length of the parameter ramp");
-  v.real("ratio_stiffness_x", b.ratio_stiffness_x, kPositive, "-", "ktx burst / nominal");
-  v.real("ratio_stiffness_y", b.ratio_stiffness_y, kPositive, "-", "kty burst / nominal");
-  v.real("ratio_radius", b.ratio_radius, kPositive, "-", "rolling radius burst / nominal");
-  v.real("ratio_contact_length", b.ratio_contact_length, kPositive, "-",
-         "contact length burst / nominal");
-  v.real("ratio_friction", b.ratio_friction, kPositive, "-",
-         "friction burst / nominal (the paper's x20)");
-
-  v.section("driver.brake", "driver brake torque: a ramp from start_s, then held");
-  v.real("start_s", s.brake.start_s, kNonNegative, "s", "start of braking");
-  v.real("ramp_s", s.brake.ramp_s, kNonNegative, "s", "ramp time to full torque (0: a step)");
-  v.real("front_Nm", s.brake.front_Nm, kNonNegative, "N m", "torque on each front wheel");
-  v.real("rear_Nm", s.brake.rear_Nm, kNonNegative, "N m", "torque on each rear wheel");
-
-  v.section("driver.steer", "front steer angle (positive left)");
-  v.steer("angle_rad", "points", s.steer);
-
-  v.section("controller", "stability controller, sampled with a zero-order hold");
-  auto& c = s.controller;
-  v.choice("type", c.type, kControllerChoices, "control law");
-  v.real("sample_time_s", c.sample_time_s, kPositive, "s", "sample period Ts");
-  v.real("gain_k", c.gain_k, kPositive, "rad/s^2", "SMC switching gain k");
-  v.real("boundary_layer", c.boundary_layer, kPositive, "rad/s", "SMC boundary layer Phi");
-  v.real("lambda", c.lambda, kNonNegative, "1/s", "SMC integral weight (s = e + lambda E)");
-  v.real("detect_delay_s", c.detect_delay_s, kNonNegative, "s",
-         "control starts at blow-out onset + this");
-  v.choice("allocation", c.allocation, kAllocationChoices,
-           "which wheels brake: the side opposite the burst tyre, or either side");
-  v.real("actuator_time_constant_s", c.actuator_time_constant_s, kNonNegative, "s",
-         "first-order lag of the control brake torque (0: none)");
-  v.real("slip_limit", c.slip_limit, kSlipLimit, "-",
-         "ABS-like limit on the braking slip of every wheel (0: off)");
-  v.real("pid_kp_Nms", c.pid_kp_Nms, kNonNegative, "N m s/rad", "PID proportional gain");
-  v.real("pid_ki_Nm", c.pid_ki_Nm, kNonNegative, "N m/rad", "PID integral gain");
-  v.real("pid_kd_Nms2", c.pid_kd_Nms2, kNonNegative, "N m s^2/rad", "PID derivative gain");
-
-  v.section("numerics", "integration and regularisation");
-  auto& n = s.numerics;
-  v.real("slip_speed_floor_mps", n.slip_speed_floor_mps, kPositive, "m/s",
-         "v_eps: slip denominators never fall below this");
-  v.real("lock_speed_omega_radps", n.lock_speed_omega_radps, kPositive, "rad/s",
-         "omega_eps: brake torque fades in below this wheel speed");
-  v.choice("method", n.method, kMethodChoices,
-           "integrator: auto (ark3 where the wheel spins are stiff, dopri5 where not), ark3 "
-           "or ark4 (adaptive IMEX, implicit in the wheel spins), dopri5 (adaptive, explicit) "
-           "or rk4 (fixed step); docs/model.md");
-  v.real("rel_tol", n.rel_tol, kPositive, "-", "relative tolerance of the adaptive methods");
-  v.real("abs_tol", n.abs_tol, kPositive, "-", "absolute tolerance of the adaptive methods");
-  v.real("fixed_step_s", n.fixed_step_s, kPositive, "s", "rk4 step");
-  v.real("load_transfer_tol", n.load_transfer_tol, kPositive, "-",
-         "relative tolerance of the load-transfer loop");
+  Scenario::fields(s, v);
 }
 
 // Collects the schema's sections and leaf keys.
@@ -213,6 +59,10 @@ struct KeyCollector {
   }
   template <class T>
   void real(std::string_view k, T&, Range, std::string_view, std::string_view) {
+    leaves.push_back(full(k));
+  }
+  template <class T>
+  void optional_real(std::string_view k, T&, Range, std::string_view, std::string_view) {
     leaves.push_back(full(k));
   }
   template <class T>
@@ -255,6 +105,14 @@ class Loader {
     if (!range.contains(v))
       fail(key, *n,
            "must be " + range.describe() + " (" + std::string(unit) + "), got " + detail::repr(*n));
+    out = v;
+  }
+
+  void optional_real(std::string_view k, std::optional<double>& out, Range range,
+                     std::string_view unit, std::string_view doc) {
+    if (!find(full(k))) return;
+    double v = 0.0;
+    real(k, v, range, unit, doc);
     out = v;
   }
 
@@ -310,7 +168,6 @@ class Loader {
     }
   }
 
- private:
   std::string full(std::string_view k) const {
     return sec_.empty() ? std::string(k) : sec_ + "." + std::string(k);
   }
@@ -333,9 +190,54 @@ class Loader {
     throw InputError(detail::location(doc_, key, n) + ": " + key + ": " + what);
   }
 
+ private:
   const detail::TomlDoc& doc_;
   std::string sec_;
 };
+
+// A Magic Formula axle: its .tir file read (relative to the folder of the file that
+// names it; from --set, to the working directory), its rolling radius and rolling
+// resistance taken from the file unless the document sets them. A brush axle that
+// names a .tir file in the document is refused (the value would be ignored).
+void resolve_tyre(const detail::TomlDoc& doc, const Loader& loader, const std::string& sec,
+                  TyreParams& t) {
+  const std::string key = sec + ".tir_file";
+  const toml::node* file_node = loader.find(key);
+  if (t.model == TyreModel::Brush) {
+    if (file_node && !t.tir_file.empty())
+      loader.fail(key, *file_node,
+                  "a .tir file is read only by a magic_formula tyre, and " + sec +
+                      ".model is \"brush\" (set " + sec + ".model = \"magic_formula\")");
+    t.tir_file.clear();
+    t.mf.reset();
+    return;
+  }
+  if (t.tir_file.empty()) {
+    const std::string msg = "a magic_formula tyre needs a .tir property file (" + key +
+                            " = \"my-tyre.tir\", or builtin:NAME for a file of data/tyres/)";
+    if (const toml::node* m = loader.find(sec + ".model")) loader.fail(key, *m, msg);
+    throw InputError(key + ": " + msg);
+  }
+  std::string path = t.tir_file;
+  if (file_node && path.rfind("builtin:", 0) != 0 && !std::filesystem::path(path).is_absolute()) {
+    const auto origin = doc.origins.find(key);
+    const bool from_command_line =
+        origin != doc.origins.end() && origin->second.rfind("--set", 0) == 0;
+    const auto& src = file_node->source().path;
+    if (!from_command_line && src && !src->empty())
+      path = (std::filesystem::path(*src).parent_path() / path).lexically_normal().string();
+  }
+  try {
+    t.mf = load_tyre_file(path);
+  } catch (const InputError& e) {
+    if (file_node) loader.fail(key, *file_node, e.what());
+    throw;
+  }
+  // Written back as read, so that the resolved scenario loads from anywhere.
+  if (path.rfind("builtin:", 0) != 0) t.tir_file = std::filesystem::absolute(path).string();
+  if (!loader.find(sec + ".rolling_radius_m") && t.mf) t.rolling_radius_m = t.mf->UNLOADED_RADIUS;
+  if (!loader.find(sec + ".rolling_resistance") && t.mf) t.rolling_resistance = t.mf->QSY1;
+}
 
 // Writes a scenario as TOML, one commented line a key.
 class TomlWriter {
@@ -349,6 +251,11 @@ class TomlWriter {
   void real(std::string_view k, const double& v, Range range, std::string_view unit,
             std::string_view doc) {
     line(k, number(v), std::string(unit) + ", " + range.describe() + ": " + std::string(doc));
+  }
+  void optional_real(std::string_view k, const std::optional<double>& v, Range range,
+                     std::string_view unit, std::string_view doc) {
+    // The writer is handed a resolved scenario: every optional value is set.
+    real(k, v.value_or(0.0), range, unit, doc);
   }
   void text(std::string_view k, const std::string& v, std::string_view doc) {
     line(k, quoted(v), std::string(doc));
@@ -596,10 +503,16 @@ void apply_set(TomlDoc& doc, const std::string& expr) {
 
 Scenario scenario_from(const TomlDoc& doc) {
   check_known_keys(doc, doc.root, "");
-  Scenario s;
-  s.name = doc.default_name;
   Loader loader(doc);
+  // A preset is the starting point; the document's values override it.
+  Preset preset = Preset::Paper;
+  loader.section("vehicle", "");
+  loader.choice("preset", preset, kPresetChoices, "");
+  Scenario s = preset_scenario(preset);
+  s.name = doc.default_name;
   visit_fields(s, loader);
+  resolve_tyre(doc, loader, "tyre.front", s.tyre_front);
+  resolve_tyre(doc, loader, "tyre.rear", s.tyre_rear);
   return s;
 }
 
@@ -619,7 +532,9 @@ std::string resolved_toml(const Scenario& s) {
   TomlWriter w;
   w.out << "# Scenario resolved by blowout " << kVersion
         << ": every parameter as used. SI units; see docs/conventions.md.\n";
-  visit_fields(s, w);
+  Scenario r = s;
+  r.vehicle.roll_stiffness_front_share = roll_front_share(s.vehicle);
+  visit_fields(r, w);
   return w.out.str();
 }
 
@@ -628,7 +543,7 @@ std::vector<std::string> scenario_keys() {
 }
 
 std::string_view wheel_name(int wheel) {
-  return name_of(kWheelChoices, wheel);
+  return name_of(BlowoutParams::kWheelChoices, wheel);
 }
 std::string_view controller_name(ControllerType t) {
   return name_of(kControllerChoices, t);

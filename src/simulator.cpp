@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "ark_imex.hpp"
+#include "blowout/inputs.hpp"
 
 namespace blowout {
 
@@ -64,6 +65,7 @@ bool same_time(double a, double b) {
 // load loop started where the previous evaluation ended.
 struct Rhs {
   const Model* model;
+  const OpenLoopInputs* inputs;
   const Hold* hold;
   LoadGuess* guess;
   // The tyre solution of the last evaluation with the Jacobian (the IMEX steps' ends), and
@@ -75,14 +77,18 @@ struct Rhs {
   };
   Kept* last;
   void operator()(const StateVec& x, StateVec& dxdt, double t) const {
-    derivative(*model, x, t, *hold, dxdt, nullptr, guess);
+    const Inputs in = inputs->at(t, hold->Tcontrol);
+    TyreSolution ts;
+    solve_tyres(*model, in, x, *guess, ts, false);
+    finish_derivative(*model, in, x, ts, dxdt);
   }
   // The same, with the stiff part of the Jacobian; keeps the tyre solution in *last.
   void operator()(const StateVec& x, StateVec& dxdt, SpinJacobian& jac, double t) const {
-    solve_tyres(*model, x, t, guess, last->tyres);
+    const Inputs in = inputs->at(t, hold->Tcontrol);
+    solve_tyres(*model, in, x, *guess, last->tyres, true);
     last->x = x;
     last->t = t;
-    finish_derivative(*model, x, *hold, last->tyres, dxdt, nullptr, &jac);
+    finish_derivative(*model, in, x, last->tyres, dxdt, nullptr, &jac);
   }
 };
 
@@ -382,25 +388,26 @@ void accumulate(Metrics& m, const Sample& s) {
 
 RunResult simulate(const Scenario& sc, const RunOptions& opt) {
   const Model md(sc);
-  Controller controller(md, sc.controller);
+  const OpenLoopInputs inputs(sc);
+  Controller controller(md, sc.controller, sc.blowout);
   Hold hold;
   ControlSignals signals;
   Integrator integ(sc.numerics, sc.simulation.v_stop_mps);
   LoadGuess guess;
   Rhs::Kept kept;
-  const Rhs rhs{&md, &hold, &guess, &kept};
+  const Rhs rhs{&md, &inputs, &hold, &guess, &kept};
   RunResult res;
 
   const double t_end = sc.simulation.t_end_s;
   const double dt_out = sc.simulation.output_interval_s;
   const bool controlled = sc.controller.type != ControllerType::None;
   const double Ts = sc.controller.sample_time_s;
-  const std::vector<double> bps = md.breakpoints();
+  const std::vector<double> bps = inputs.breakpoints();
   std::size_t ib = 0;
   long k = 0, j = 0;  // next controller sample, next output sample
   double last_recorded = -kInf;
 
-  StateVec x = md.initial_state();
+  StateVec x = initial_state(md, sc.initial.speed_mps);
   double t = 0.0;
   StateVec dxdt;       // derivative at (x, t) under the current hold
   SpinJacobian jac;    // the stiff part of the Jacobian there (for auto, ark3, ark4)
@@ -412,7 +419,7 @@ RunResult simulate(const Scenario& sc, const RunOptions& opt) {
   // the last evaluation (from rest, Newton may not converge in a spin).
   auto tyres_here = [&]() -> const TyreSolution& {
     if (!(kept.t == t && kept.x == x)) {
-      solve_tyres(md, x, t, &guess, kept.tyres);
+      solve_tyres(md, inputs.at(t, hold.Tcontrol), x, guess, kept.tyres, true);
       kept.x = x;
       kept.t = t;
     }
@@ -420,14 +427,17 @@ RunResult simulate(const Scenario& sc, const RunOptions& opt) {
   };
   // Evaluates dxdt at (x, t) under the current hold; with diagnostics when asked.
   auto evaluate = [&](bool with_diag) {
-    finish_derivative(md, x, hold, tyres_here(), dxdt, with_diag ? &diag : nullptr, &jac);
+    const TyreSolution& ts = tyres_here();
+    finish_derivative(md, inputs.at(t, hold.Tcontrol), x, ts, dxdt, with_diag ? &diag : nullptr,
+                      &jac);
     fresh = with_diag;
   };
   // The state integrates the whole path (a smooth integrand, whatever the step); the
   // path since the blow-out is its increase from the onset, where a step always ends.
   std::optional<double> path_at_onset;
+  const double path_start_s = sc.blowout.wheel == kNoWheel ? 0.0 : sc.blowout.onset_s;
   auto mark_onset = [&]() {
-    if (!path_at_onset && (t >= md.path_start_s || same_time(t, md.path_start_s)))
+    if (!path_at_onset && (t >= path_start_s || same_time(t, path_start_s)))
       path_at_onset = x[st::Path];
   };
   auto path_since_onset = [&]() { return path_at_onset ? x[st::Path] - *path_at_onset : 0.0; };
@@ -435,12 +445,13 @@ RunResult simulate(const Scenario& sc, const RunOptions& opt) {
     Sample s;
     s.t = t;
     s.x = x;
-    s.x[st::Path] = path_since_onset();
+    s.path_m = path_since_onset();
     if (opt.record) {
       // Outputs need the derivative's diagnostics; the metrics need only the state.
       if (!fresh) {
         StateVec scratch;
-        finish_derivative(md, x, hold, tyres_here(), scratch, &diag);
+        const TyreSolution& ts = tyres_here();
+        finish_derivative(md, inputs.at(t, hold.Tcontrol), x, ts, scratch, &diag);
       }
       s.d = diag;
     }

@@ -7,6 +7,11 @@
 
 namespace blowout {
 
+// The controller's output, held between samples (zero-order hold).
+struct Hold {
+  PerWheel<double> Tcontrol{};  // N m, commanded control brake torque per wheel
+};
+
 // What a controller reports at a sample, besides the torques it sets.
 struct ControlSignals {
   bool active = false;
@@ -17,7 +22,8 @@ struct ControlSignals {
 
 class Controller {
  public:
-  Controller(const Model& model, const ControllerParams& params);
+  // The known-onset controller of the paper: it is told which tyre bursts and when.
+  Controller(const Model& model, const ControllerParams& params, const BlowoutParams& blowout);
 
   // The reference yaw rate of the linear bicycle model, with the friction bound.
   double reference_yaw_rate(double vx, double delta) const;

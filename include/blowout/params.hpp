@@ -1,27 +1,58 @@
 #pragma once
-// Scenario parameters. Every default below is the paper configuration of MODEL.md
-// (sections 7, 8, 11, 12); this is the only place in C++ where those numbers live.
-// All values are SI. The scenario-file key of each field is its name; the field list
-// that drives loading, validation and the resolved echo is in src/scenario.cpp.
+// Scenario parameters. Every default below is the paper configuration (docs/model.md);
+// this is the only place in C++ where those numbers live. All values are SI.
+//
+// Each struct lists its fields once, beside them: `fields(self, v)` calls
+// v.real(key, member, range, unit, doc), v.text(...), v.choice(...) per field, in file
+// order. The scenario file's key of a field is its section (scenario.cpp) and that key.
+// Loading, validation, the resolved echo, `blowout defaults` and the key list all walk
+// these lists (fields.hpp).
+#include <memory>
+#include <optional>
 #include <string>
 #include <utility>
 #include <vector>
 
+#include "blowout/fields.hpp"
 #include "blowout/types.hpp"
 
 namespace blowout {
+
+struct MagicFormulaCoeffs;  // magic_formula.hpp
 
 struct SimulationParams {
   double t_end_s = 15.0;            // s, > 0: end of the run if the car has not stopped
   double v_stop_mps = 0.5;          // m/s, >= 0: the run ends when vx first falls to this
   double output_interval_s = 0.01;  // s, > 0: time between rows of timeseries.csv
+
+  template <class S, class V>
+  static void fields(S& s, V& v) {
+    v.real("t_end_s", s.t_end_s, kPositive, "s", "end of the run if the car has not stopped");
+    v.real("v_stop_mps", s.v_stop_mps, kNonNegative, "m/s",
+           "the run ends when vx first falls to this speed");
+    v.real("output_interval_s", s.output_interval_s, kPositive, "s",
+           "time between rows of timeseries.csv (and the samples of the metrics)");
+  }
 };
 
 struct InitialParams {
   double speed_mps = 100.0 / 3.6;  // m/s, > 0: initial forward speed, wheels free rolling
+
+  template <class S, class V>
+  static void fields(S& s, V& v) {
+    v.real("speed_mps", s.speed_mps, kPositive, "m/s", "initial forward speed");
+  }
 };
 
+// A named car (vehicle.preset): its body, wheels and tyres (docs/presets.md).
+enum class Preset { Paper, FordEscort, Bmw320i, VwVanagon };
+inline constexpr Choice<Preset> kPresetChoices[] = {{"paper", Preset::Paper},
+                                                    {"ford_escort", Preset::FordEscort},
+                                                    {"bmw_320i", Preset::Bmw320i},
+                                                    {"vw_vanagon", Preset::VwVanagon}};
+
 struct VehicleParams {
+  Preset preset = Preset::Paper;        // the car the other values start from
   double mass_kg = 1500.0;              // m
   double yaw_inertia_kgm2 = 2500.0;     // Iz
   double cg_to_front_axle_m = 1.20;     // Lf
@@ -32,35 +63,123 @@ struct VehicleParams {
   double wheel_inertia_kgm2 = 1.0;      // Iw, spin inertia of each wheel
   double brake_torque_max_Nm = 3000.0;  // T_max, per wheel
   double gravity_mps2 = 9.81;           // g
+  double drag_area_m2 = 0.0;            // CdA (0: no drag, the paper)
+  double air_density_kgpm3 = 1.2;       // rho
+  // Front share of the lateral load transfer, in [0, 1]; unset: Lr / L (the paper's).
+  std::optional<double> roll_stiffness_front_share;
+
+  template <class S, class V>
+  static void fields(S& s, V& v) {
+    v.choice("preset", s.preset, kPresetChoices,
+             "the car every other value starts from (docs/presets.md); keys given here win");
+    v.real("mass_kg", s.mass_kg, kPositive, "kg", "vehicle mass m");
+    v.real("yaw_inertia_kgm2", s.yaw_inertia_kgm2, kPositive, "kg m^2", "yaw inertia Iz");
+    v.real("cg_to_front_axle_m", s.cg_to_front_axle_m, kPositive, "m", "CG to front axle Lf");
+    v.real("cg_to_rear_axle_m", s.cg_to_rear_axle_m, kPositive, "m", "CG to rear axle Lr");
+    v.real("track_front_m", s.track_front_m, kPositive, "m", "front track Tf");
+    v.real("track_rear_m", s.track_rear_m, kPositive, "m", "rear track Tr");
+    v.real("cg_height_m", s.cg_height_m, kPositive, "m", "CG height h");
+    v.real("wheel_inertia_kgm2", s.wheel_inertia_kgm2, kPositive, "kg m^2",
+           "spin inertia Iw of each wheel");
+    v.real("brake_torque_max_Nm", s.brake_torque_max_Nm, kPositive, "N m",
+           "brake torque limit T_max per wheel");
+    v.real("gravity_mps2", s.gravity_mps2, kPositive, "m/s^2", "gravity g");
+    v.real("drag_area_m2", s.drag_area_m2, kNonNegative, "m^2",
+           "aerodynamic drag area CdA (0: no drag)");
+    v.real("air_density_kgpm3", s.air_density_kgpm3, kPositive, "kg/m^3", "air density rho");
+    v.optional_real("roll_stiffness_front_share", s.roll_stiffness_front_share, kUnitInterval, "-",
+                    "front axle's share of the lateral load transfer (default Lr / L)");
+  }
 };
 
-// One axle's tyres (both tyres of an axle share these values).
+enum class TyreModel { Brush, MagicFormula };
+inline constexpr Choice<TyreModel> kTyreModelChoices[] = {
+    {"brush", TyreModel::Brush}, {"magic_formula", TyreModel::MagicFormula}};
+
+// One axle's tyres (both tyres of an axle share these values). The brush keys are
+// used by the brush model; a Magic Formula tyre takes its coefficients from a .tir file
+// and uses rolling_radius_m and rolling_resistance only where the scenario sets them.
 struct TyreParams {
-  double rolling_radius_m = 0.30;         // R0
-  double half_contact_length_m = 0.10;    // a0
-  double tread_stiffness_x_Npm2 = 4.0e6;  // ktx0, longitudinal, per unit length
-  double tread_stiffness_y_Npm2 = 2.5e6;  // kty0, lateral, per unit length
-  double friction = 0.9;                  // mu0 (mu_x = mu_y)
+  TyreModel model = TyreModel::Brush;
+  std::string tir_file{};                 // Magic Formula: the .tir property file
+  double rolling_radius_m = 0.30;         // R0 (MF: the file's UNLOADED_RADIUS unless set)
+  double half_contact_length_m = 0.10;    // a0 (brush)
+  double tread_stiffness_x_Npm2 = 4.0e6;  // ktx0, longitudinal, per unit length (brush)
+  double tread_stiffness_y_Npm2 = 2.5e6;  // kty0, lateral, per unit length (brush)
+  double friction = 0.9;                  // mu0 (mu_x = mu_y) (brush)
+  double rolling_resistance = 0.0;        // f_r (MF: the file's QSY1 unless set)
+  // The coefficients of tir_file (filled by the scenario loader; set it directly when
+  // building a scenario in C++).
+  std::shared_ptr<const MagicFormulaCoeffs> mf{};
+
+  template <class S, class V>
+  static void fields(S& s, V& v) {
+    v.choice("model", s.model, kTyreModelChoices, "tyre model (docs/model.md)");
+    v.text("tir_file", s.tir_file,
+           "magic_formula: the .tir property file, relative to this file's folder (from "
+           "--set: to the working directory); builtin:NAME for a file shipped in data/tyres/");
+    v.real("rolling_radius_m", s.rolling_radius_m, kPositive, "m",
+           "rolling radius R0 (magic_formula: the file's UNLOADED_RADIUS unless set)");
+    v.real("half_contact_length_m", s.half_contact_length_m, kPositive, "m",
+           "brush: half contact length a0");
+    v.real("tread_stiffness_x_Npm2", s.tread_stiffness_x_Npm2, kPositive, "N/m^2",
+           "brush: longitudinal tread stiffness ktx0 (C_kappa = 2 ktx a^2)");
+    v.real("tread_stiffness_y_Npm2", s.tread_stiffness_y_Npm2, kPositive, "N/m^2",
+           "brush: lateral tread stiffness kty0 (C_alpha = 2 kty a^2)");
+    v.real("friction", s.friction, kPositive, "-", "brush: tyre-road friction mu0 (mu_x = mu_y)");
+    v.real("rolling_resistance", s.rolling_resistance, kNonNegative, "-",
+           "rolling resistance coefficient f_r (magic_formula: the file's QSY1 unless set)");
+  }
 };
 
-// MODEL.md section 7: the burst tyre's parameters ramp linearly to ratio * nominal.
+// The burst tyre's parameters ramp linearly to ratio * nominal (docs/model.md).
 struct BlowoutParams {
-  int wheel = kFL;                    // kFL..kRR, or kNoWheel
-  double onset_s = 1.0;               // t0
-  double duration_s = 0.5;            // length of the ramp
-  double ratio_stiffness_x = 0.08;    // ktx burst / nominal
-  double ratio_stiffness_y = 0.10;    // kty burst / nominal
-  double ratio_radius = 2.0 / 3.0;    // R burst / nominal
-  double ratio_contact_length = 2.0;  // a burst / nominal
-  double ratio_friction = 20.0;       // mu burst / nominal (the paper's x20)
+  int wheel = kFL;                         // kFL..kRR, or kNoWheel
+  double onset_s = 1.0;                    // t0
+  double duration_s = 0.5;                 // length of the ramp
+  double ratio_stiffness_x = 0.08;         // ktx (MF: LKX) burst / nominal
+  double ratio_stiffness_y = 0.10;         // kty (MF: LKY) burst / nominal
+  double ratio_radius = 2.0 / 3.0;         // R burst / nominal
+  double ratio_contact_length = 2.0;       // a burst / nominal (brush only)
+  double ratio_friction = 20.0;            // mu (MF: LMUX, LMUY) burst / nominal (the paper's x20)
+  double ratio_rolling_resistance = 1.0;   // f_r burst / nominal
+
+  static constexpr Choice<int> kWheelChoices[] = {
+      {"FL", kFL}, {"FR", kFR}, {"RL", kRL}, {"RR", kRR}, {"none", kNoWheel}};
+
+  template <class S, class V>
+  static void fields(S& s, V& v) {
+    v.choice("wheel", s.wheel, kWheelChoices, "burst tyre");
+    v.real("onset_s", s.onset_s, kNonNegative, "s", "blow-out onset t0");
+    v.real("duration_s", s.duration_s, kPositive, "s", "length of the parameter ramp");
+    v.real("ratio_stiffness_x", s.ratio_stiffness_x, kPositive, "-",
+           "longitudinal stiffness burst / nominal (brush ktx, magic_formula LKX)");
+    v.real("ratio_stiffness_y", s.ratio_stiffness_y, kPositive, "-",
+           "lateral stiffness burst / nominal (brush kty, magic_formula LKY)");
+    v.real("ratio_radius", s.ratio_radius, kPositive, "-", "rolling radius burst / nominal");
+    v.real("ratio_contact_length", s.ratio_contact_length, kPositive, "-",
+           "contact length burst / nominal (brush only: the Magic Formula has none)");
+    v.real("ratio_friction", s.ratio_friction, kPositive, "-",
+           "friction burst / nominal (the paper's x20; magic_formula LMUX, LMUY)");
+    v.real("ratio_rolling_resistance", s.ratio_rolling_resistance, kPositive, "-",
+           "rolling resistance burst / nominal (published measurements: about 30)");
+  }
 };
 
-// MODEL.md section 8: driver brake torque per wheel, a ramp from start_s.
+// The driver's brake torque per wheel, a ramp from start_s.
 struct DriverBrakeParams {
   double start_s = 1.5;     // t_brake
   double ramp_s = 0.2;      // t_ramp, >= 0 (0: a step)
   double front_Nm = 700.0;  // on each front wheel
   double rear_Nm = 350.0;   // on each rear wheel
+
+  template <class S, class V>
+  static void fields(S& s, V& v) {
+    v.real("start_s", s.start_s, kNonNegative, "s", "start of braking");
+    v.real("ramp_s", s.ramp_s, kNonNegative, "s", "ramp time to full torque (0: a step)");
+    v.real("front_Nm", s.front_Nm, kNonNegative, "N m", "torque on each front wheel");
+    v.real("rear_Nm", s.rear_Nm, kNonNegative, "N m", "torque on each rear wheel");
+  }
 };
 
 // Steering angle of both front wheels: a constant, or a piecewise-linear profile
@@ -68,12 +187,21 @@ struct DriverBrakeParams {
 struct DriverSteerParams {
   double angle_rad = 0.0;
   std::vector<std::pair<double, double>> points;  // (t_s, delta_rad), t increasing
+
+  template <class S, class V>
+  static void fields(S& s, V& v) {
+    v.steer("angle_rad", "points", s);
+  }
 };
 
 enum class ControllerType { None, Smc, Pid };
 enum class Allocation { OppositeSide, BothSides };
+inline constexpr Choice<ControllerType> kControllerChoices[] = {
+    {"none", ControllerType::None}, {"smc", ControllerType::Smc}, {"pid", ControllerType::Pid}};
+inline constexpr Choice<Allocation> kAllocationChoices[] = {
+    {"opposite_side", Allocation::OppositeSide}, {"both_sides", Allocation::BothSides}};
 
-// MODEL.md section 9 (SMC) and the PID baseline.
+// The sliding-mode controller and the PID baseline (docs/controller.md).
 struct ControllerParams {
   ControllerType type = ControllerType::None;
   double sample_time_s = 0.01;   // Ts, zero-order hold
@@ -88,18 +216,72 @@ struct ControllerParams {
   double pid_kp_Nms = 250000.0;  // N m per rad/s
   double pid_ki_Nm = 500000.0;   // N m per rad
   double pid_kd_Nms2 = 0.0;      // N m per rad/s^2
+
+  template <class S, class V>
+  static void fields(S& s, V& v) {
+    v.choice("type", s.type, kControllerChoices, "control law");
+    v.real("sample_time_s", s.sample_time_s, kPositive, "s", "sample period Ts");
+    v.real("gain_k", s.gain_k, kPositive, "rad/s^2", "SMC switching gain k");
+    v.real("boundary_layer", s.boundary_layer, kPositive, "rad/s", "SMC boundary layer Phi");
+    v.real("lambda", s.lambda, kNonNegative, "1/s", "SMC integral weight (s = e + lambda E)");
+    v.real("detect_delay_s", s.detect_delay_s, kNonNegative, "s",
+           "control starts at blow-out onset + this");
+    v.choice("allocation", s.allocation, kAllocationChoices,
+             "which wheels brake: the side opposite the burst tyre, or either side");
+    v.real("actuator_time_constant_s", s.actuator_time_constant_s, kNonNegative, "s",
+           "first-order lag of the control brake torque (0: none)");
+    v.real("slip_limit", s.slip_limit, kSlipLimit, "-",
+           "ABS-like limit on the braking slip of every wheel (0: off)");
+    v.real("pid_kp_Nms", s.pid_kp_Nms, kNonNegative, "N m s/rad", "PID proportional gain");
+    v.real("pid_ki_Nm", s.pid_ki_Nm, kNonNegative, "N m/rad", "PID integral gain");
+    v.real("pid_kd_Nms2", s.pid_kd_Nms2, kNonNegative, "N m s^2/rad", "PID derivative gain");
+  }
+};
+
+// The road (docs/model.md): its friction factor multiplies every tyre's friction.
+struct RoadParams {
+  double friction_factor = 1.0;  // -, > 0 (a wet road: about 0.55)
+
+  template <class S, class V>
+  static void fields(S& s, V& v) {
+    v.real("friction_factor", s.friction_factor, kPositive, "-",
+           "multiplies the friction of every tyre (brush mu, magic_formula LMUX and LMUY); a "
+           "wet road is about 0.55");
+  }
 };
 
 enum class Method { Auto, Ark3, Ark4, Dopri5, Rk4 };
+inline constexpr Choice<Method> kMethodChoices[] = {{"auto", Method::Auto},
+                                                    {"ark3", Method::Ark3},
+                                                    {"ark4", Method::Ark4},
+                                                    {"dopri5", Method::Dopri5},
+                                                    {"rk4", Method::Rk4}};
 
 struct NumericsParams {
-  double slip_speed_floor_mps = 1.0;    // v_eps, MODEL.md section 4
-  double lock_speed_omega_radps = 1.0;  // omega_eps, MODEL.md section 3
+  double slip_speed_floor_mps = 1.0;    // v_eps: slip denominators never fall below this
+  double lock_speed_omega_radps = 1.0;  // omega_eps: brake torque fades in below this
   Method method = Method::Auto;         // auto, ark3, ark4, dopri5: adaptive; rk4: fixed
   double rel_tol = 2e-5;                // relative tolerance of the adaptive methods
   double abs_tol = 1e-6;                // absolute tolerance of the adaptive methods
   double fixed_step_s = 1e-4;           // rk4 step
-  double load_transfer_tol = 1e-10;     // relative tolerance of the load loop (section 6)
+  double load_transfer_tol = 1e-10;     // relative tolerance of the load loop
+
+  template <class S, class V>
+  static void fields(S& s, V& v) {
+    v.real("slip_speed_floor_mps", s.slip_speed_floor_mps, kPositive, "m/s",
+           "v_eps: slip denominators never fall below this");
+    v.real("lock_speed_omega_radps", s.lock_speed_omega_radps, kPositive, "rad/s",
+           "omega_eps: brake torque fades in below this wheel speed");
+    v.choice("method", s.method, kMethodChoices,
+             "integrator: auto (ark3 where the wheel spins are stiff, dopri5 where not), ark3 "
+             "or ark4 (adaptive IMEX, implicit in the wheel spins), dopri5 (adaptive, explicit) "
+             "or rk4 (fixed step); docs/model.md");
+    v.real("rel_tol", s.rel_tol, kPositive, "-", "relative tolerance of the adaptive methods");
+    v.real("abs_tol", s.abs_tol, kPositive, "-", "absolute tolerance of the adaptive methods");
+    v.real("fixed_step_s", s.fixed_step_s, kPositive, "s", "rk4 step");
+    v.real("load_transfer_tol", s.load_transfer_tol, kPositive, "-",
+           "relative tolerance of the load-transfer loop");
+  }
 };
 
 struct Scenario {
@@ -110,11 +292,50 @@ struct Scenario {
   VehicleParams vehicle;
   TyreParams tyre_front;
   TyreParams tyre_rear{.tread_stiffness_y_Npm2 = 3.25e6};
+  RoadParams road;
   BlowoutParams blowout;
   DriverBrakeParams brake;
   DriverSteerParams steer;
   ControllerParams controller;
   NumericsParams numerics;
+
+  // The sections of a scenario file, in file order: v.section(name, doc), then the
+  // section's own field list.
+  template <class S, class V>
+  static void fields(S& s, V& v) {
+    v.section("", "");
+    v.text("name", s.name, "short name of the scenario (default: the file name)");
+    v.text("description", s.description, "what the scenario is for");
+    v.section("simulation", "length of the run and output sampling");
+    SimulationParams::fields(s.simulation, v);
+    v.section("initial", "initial state: straight ahead, wheels rolling freely");
+    InitialParams::fields(s.initial, v);
+    v.section("vehicle", "body and wheels");
+    VehicleParams::fields(s.vehicle, v);
+    v.section("tyre.front", "both front tyres (nominal)");
+    TyreParams::fields(s.tyre_front, v);
+    v.section("tyre.rear", "both rear tyres (nominal)");
+    TyreParams::fields(s.tyre_rear, v);
+    v.section("road", "the road");
+    RoadParams::fields(s.road, v);
+    v.section("blowout", "the burst tyre's parameters ramp linearly to ratio * nominal");
+    BlowoutParams::fields(s.blowout, v);
+    v.section("driver.brake", "driver brake torque: a ramp from start_s, then held");
+    DriverBrakeParams::fields(s.brake, v);
+    v.section("driver.steer", "front steer angle (positive left)");
+    DriverSteerParams::fields(s.steer, v);
+    v.section("controller", "stability controller, sampled with a zero-order hold");
+    ControllerParams::fields(s.controller, v);
+    v.section("numerics", "integration and regularisation");
+    NumericsParams::fields(s.numerics, v);
+  }
 };
+
+// The front axle's share of the lateral load transfer as used: the scenario's, else
+// Lr / L.
+inline double roll_front_share(const VehicleParams& v) {
+  return v.roll_stiffness_front_share.value_or(v.cg_to_rear_axle_m /
+                                               (v.cg_to_front_axle_m + v.cg_to_rear_axle_m));
+}
 
 }  // namespace blowout

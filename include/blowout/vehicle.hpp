@@ -1,21 +1,23 @@
 #pragma once
-// The 7-DOF vehicle: state layout, the precomputed model of a scenario, and the
-// derivative (MODEL.md sections 2-8). The derivative allocates nothing, makes no
-// virtual call and touches no string.
+// The 7-DOF vehicle (docs/model.md): the state layout, the constant Model of a car, the
+// Inputs of one evaluation, and the derivative, a function of (model, inputs, state)
+// that writes into a workspace. The derivative allocates nothing, makes no virtual call
+// and touches no string; the tyre model of each axle is chosen by value (tyre_models.hpp)
+// with one std::visit per evaluation.
 #include <array>
 #include <string_view>
-#include <utility>
+#include <variant>
 #include <vector>
 
 #include "blowout/params.hpp"
+#include "blowout/tyre_models.hpp"
 #include "blowout/types.hpp"
-#include "blowout/tyre.hpp"
 
 namespace blowout {
 
-// Integrated state. Entries 0-9 are MODEL.md section 2; entry 10 is a quadrature
-// (the path length since blow-out, for the metrics); 11-14 are the applied control
-// torques when a brake actuator lag is set (constant otherwise).
+// Integrated state. Entries 0-9 are X, Y, psi, vx, vy, r and the four wheel spins; entry
+// 10 is a quadrature (the path length from t = 0, for the metrics); 11-14 are the
+// applied control torques when a brake actuator lag is set (constant otherwise).
 namespace st {
 inline constexpr int X = 0, Y = 1, Psi = 2, Vx = 3, Vy = 4, R = 5, Omega = 6, Path = 10, Act = 11,
                      Size = 15;
@@ -37,15 +39,20 @@ inline constexpr std::array<std::string_view, st::Size> kStateNames{"x_m",
                                                                     "Tact_rl_Nm",
                                                                     "Tact_rr_Nm"};
 
-// Inputs held constant between controller samples (zero-order hold).
-struct Hold {
-  PerWheel<double> Tcontrol{};  // N m, commanded control brake torque per wheel
+// What the simulator hands the derivative at each evaluation: the driver's and the
+// controller's inputs and the blow-out's progress at that instant.
+struct Inputs {
+  double t = 0.0;                 // s, the instant (named in error messages only)
+  double delta = 0.0;             // rad, front steer angle (both front wheels)
+  double blowout_progress = 0.0;  // 0..1, the burst tyre's parameter ramp
+  PerWheel<double> Tdriver{};     // N m, the driver's brake torque per wheel
+  PerWheel<double> Tcontrol{};    // N m, commanded control torque (held between samples)
 };
 
 // Everything the derivative computes along the way, for outputs and controllers.
 struct Diagnostics {
   double delta = 0.0;  // rad, front steer angle
-  double ax = 0.0;     // m/s^2, eq (8)
+  double ax = 0.0;     // m/s^2, CG acceleration (all external forces / m)
   double ay = 0.0;
   PerWheel<double> Fz{}, Fx{}, Fy{}, sx{}, sy{};  // N, N, N, -, -
   PerWheel<double> Tb{};        // N m, applied brake torque (limited, lagged, slip-limited)
@@ -55,56 +62,47 @@ struct Diagnostics {
   int load_iterations = 0;
 };
 
-// A scenario turned into the numbers the derivative needs. Built once per run.
+// A car: geometry, inertia, the tyres of each axle, the regularisations. Built once
+// from a scenario; self-contained (it keeps no reference to the scenario) and constant.
 class Model {
  public:
   explicit Model(const Scenario& s);
 
-  const Scenario& scenario() const { return *sc_; }
-  // Parameters of wheel i's tyre at time t (the blow-out ramp, section 7).
-  TyreState tyre(int wheel, double t) const { return tyre_at(wheel, blowout_progress(t)); }
-  // The same at blow-out progress p.
-  TyreState tyre_at(int wheel, double p) const;
-  // Blow-out progress p(t) in [0, 1] (0 when no tyre bursts).
-  double blowout_progress(double t) const;
-  // Front steer angle at time t (section 8).
-  double steer(double t) const { return steer_profile_ ? steer_profile(t) : steer_angle_; }
-  // The driver's brake ramp at time t, 0 to 1 (section 8); wheel i gets brake_full[i] times it.
-  double brake_fraction(double t) const;
-  // Vertical loads for given CG accelerations, eqs (15)-(18).
-  PerWheel<double> loads(double ax, double ay) const;
-  // Times where an input has a kink (the integrator must not step across them).
-  std::vector<double> breakpoints() const;
-  // The free-rolling initial state of section 2.
-  StateVec initial_state() const;
+  // Vertical loads for given CG accelerations (docs/model.md, loads).
+  PerWheel<double> loads(double ax, double ay) const {
+    PerWheel<double> fz;
+    for (int i = 0; i < kWheels; ++i) fz[i] = fz_static[i] + fz_ax[i] * ax + fz_ay[i] * ay;
+    return fz;
+  }
 
   // Geometry and inertia, read by the derivative and the controllers.
   double m, Iz, Iw, g, lf, lr, L, tf, tr, Tmax;
   PerWheel<double> xw, yw;                   // wheel positions from the CG, m
   PerWheel<double> fz_static, fz_ax, fz_ay;  // Fz = static + fz_ax ax + fz_ay ay
-  PerWheel<TyreState> nominal;
-  PerWheel<BrushCoeffs> nominal_coeffs;
-  TyreState burst_final{};  // the burst tyre once the ramp is complete
-  BrushCoeffs burst_final_coeffs{};
-  PerWheel<double> brake_full;  // driver torque per wheel once the ramp is complete, N m
-  int burst_wheel;
-  double inv_m, inv_Iz, inv_Iw;  // reciprocals: the derivative multiplies
+  AxleTyre front, rear;                      // the tyre model of each axle
+  int burst_wheel;                           // the wheel whose tyre follows the blow-out ramp
+  double drag;                                // N/(m/s)^2, 0.5 rho CdA
+  double inv_m, inv_Iz, inv_Iw;               // reciprocals: the derivative multiplies
   double v_eps, omega_eps, inv_omega_eps, load_tol, act_tau, inv_act_tau, slip_limit;
-  double path_start_s;  // path_m counts from here (the onset, or 0 without a blow-out)
+  // The nominal linear model the controllers use: axle cornering stiffnesses (N/rad,
+  // two tyres at their static loads), the understeer factor (s^2/m^2) and the tyres'
+  // own friction (not the road's: a controller does not know it).
+  double Cf, Cr, K_understeer, mu_ref;
 
- private:
-  double steer_profile(double t) const;
-
-  const Scenario* sc_;
-  TyreState burst_slope_{};    // q_burst - q_nominal for the burst wheel
-  double inv_duration_ = 0.0;  // 1 / the blow-out's duration
-  bool steer_profile_ = false;
-  double steer_angle_ = 0.0;
+  // Rolling radius of wheel i at blow-out progress p (m).
+  double rolling_radius(int wheel, double p) const;
 };
 
-// A starting point for the load-transfer loop: the accelerations of the previous
-// evaluation. The integrator keeps one per run; the answer is the same to the loop's
-// tolerance with or without it, it only saves iterations.
+// The free-rolling initial state: straight ahead at the speed, wheels rolling.
+StateVec initial_state(const Model& model, double speed_mps);
+
+// The steady-state force of wheel i's tyre at blow-out progress p (as if it burst when
+// `as_burst`), at slips (sx, sy) and load Fz: the function `blowout tyre` tabulates.
+TyreForce wheel_tyre_force(const Model& model, int wheel, double p, bool as_burst, double sx,
+                           double sy, double Fz);
+
+// A starting point for the load-transfer loop: the accelerations of an earlier
+// evaluation. The loop converges from rest too; a good guess saves iterations.
 struct LoadGuess {
   double ax = 0.0, ay = 0.0;
 };
@@ -120,40 +118,43 @@ struct SpinJacobian {
   double act_self = 0.0;  // d(dTact/dt)/dTact = -1/tau (0 without a lag)
 };
 
-// The part of one evaluation of the derivative that does not depend on the held
-// control inputs: the slips, loads and forces of the tyres at (x, t) and the rows of
-// dx/dt of the pose, the body velocities and the path. A controller sample changes the
-// hold, not this: finish_derivative() then gives the new dx/dt without solving the
-// load-transfer loop again.
+// The stage of an evaluation that does not depend on the brake torques: the slips,
+// loads and forces of the tyres at (x, inputs) and the rows of dx/dt of the pose, the
+// body velocities and the path. A controller sample changes the brake torques, not
+// this: finish_derivative() then gives the new dx/dt without solving the load loop again.
 struct TyreSolution {
-  // No default values: solve_tyres() writes every field, and the derivative builds one
-  // per evaluation.
+  // No default values: solve_tyres() writes every field.
   double delta;   // rad, front steer angle
-  double brake;   // the driver's brake ramp, 0 to 1
-  double ax, ay;  // m/s^2, eq (8)
-  PerWheel<double> Fz, Fx, Fy, sx, sy, R;
+  double ax, ay;  // m/s^2
+  PerWheel<double> Fz, Fx, Fy, sx, sy, R, f_r;
   PerWheel<double> c, s;        // cos and sin of each wheel's steer angle
   PerWheel<double> u, inv_den;  // m/s, forward wheel speed; 1 / the slip denominator
-  PerWheel<BrushCoeffs> bc;
-  PerWheel<BrushSlip> slip;
-  std::array<double, 7> body;  // d/dt of X, Y, psi, vx, vy, r, path
+  PerWheel<double> Fx_sx, Fx_sy;  // N: dFx/dsx, dFx/dsy at the loads (when asked for)
+  std::array<double, 7> body;   // d/dt of X, Y, psi, vx, vy, r, path
   int load_iterations;
 };
 
-// Solves the tyres and the load transfer at (x, t) (the guess as in derivative()).
-void solve_tyres(const Model& model, const StateVec& x, double t, LoadGuess* guess,
-                 TyreSolution& out);
-// Completes dx/dt at (x, t) (and diag, jac when not null) from the tyre solution there,
-// under the hold.
-void finish_derivative(const Model& model, const StateVec& x, const Hold& hold,
+// The workspace of derivative(): the tyre stage and the load loop's warm start. Its
+// contents never change the answer beyond the load loop's tolerance.
+struct Data {
+  TyreSolution tyres;
+  LoadGuess guess;
+};
+
+// Solves the tyres and the load transfer at (x, inputs) into out, the load loop started
+// from guess (which it updates). With slopes, also the tyres' slip derivatives that the
+// Jacobian needs.
+void solve_tyres(const Model& model, const Inputs& in, const StateVec& x, LoadGuess& guess,
+                 TyreSolution& out, bool slopes);
+// Completes dx/dt at (x, inputs) from the tyre solution there (and diag, jac when not
+// null; jac needs a solution solved with slopes).
+void finish_derivative(const Model& model, const Inputs& in, const StateVec& x,
                        const TyreSolution& ts, StateVec& dxdt, Diagnostics* diag = nullptr,
                        SpinJacobian* jac = nullptr);
 
-// dx/dt at (x, t) under the held inputs; fills diag when it is not null; starts the
-// load loop from *guess and updates it when guess is not null (else from rest); fills
-// jac, the stiff part of the Jacobian at (x, t), when it is not null.
-void derivative(const Model& model, const StateVec& x, double t, const Hold& hold, StateVec& dxdt,
-                Diagnostics* diag = nullptr, LoadGuess* guess = nullptr,
-                SpinJacobian* jac = nullptr);
+// dx/dt at (x, inputs), through data; fills diag and jac (the stiff part of the
+// Jacobian) when they are not null.
+void derivative(const Model& model, const Inputs& in, const StateVec& x, Data& data,
+                StateVec& dxdt, Diagnostics* diag = nullptr, SpinJacobian* jac = nullptr);
 
 }  // namespace blowout

@@ -1,0 +1,48 @@
+#pragma once
+// The open-loop inputs of a run as functions of time: the driver's steer angle and brake
+// ramp and the blow-out's progress (docs/model.md, driver inputs and blow-out). The
+// simulator turns them, with the held control torques, into the Inputs of each
+// evaluation.
+#include <vector>
+
+#include "blowout/params.hpp"
+#include "blowout/vehicle.hpp"
+
+namespace blowout {
+
+class OpenLoopInputs {
+ public:
+  explicit OpenLoopInputs(const Scenario& s);
+
+  // Front steer angle at time t (a constant, or the profile, held outside it).
+  double steer(double t) const { return points_.empty() ? angle_ : steer_profile(t); }
+  // The driver's brake ramp at time t, 0 to 1.
+  double brake_fraction(double t) const;
+  // Blow-out progress p(t) = clamp((t - t0) / duration, 0, 1) (0 when no tyre bursts).
+  double blowout_progress(double t) const;
+  // The Inputs of an evaluation at t under the held control torques.
+  Inputs at(double t, const PerWheel<double>& Tcontrol) const {
+    Inputs in;
+    in.t = t;
+    in.delta = steer(t);
+    in.blowout_progress = blowout_progress(t);
+    const double b = brake_fraction(t);
+    for (int i = 0; i < kWheels; ++i) in.Tdriver[i] = brake_full_[i] * b;
+    in.Tcontrol = Tcontrol;
+    return in;
+  }
+  // Times where an input has a kink (the integrator must not step across them).
+  std::vector<double> breakpoints() const;
+
+ private:
+  double steer_profile(double t) const;
+
+  double angle_;
+  std::vector<std::pair<double, double>> points_;
+  double brake_start_, brake_ramp_;
+  PerWheel<double> brake_full_;  // N m, the driver's torque per wheel once the ramp is done
+  bool burst_;
+  double onset_, duration_, inv_duration_;
+};
+
+}  // namespace blowout

@@ -1,0 +1,43 @@
+#pragma once
+// The tyre seam: the tyre models an axle can have, chosen by value. The vehicle asks a
+// tyre model only what this concept lists, through one std::visit per evaluation into
+// a template (no virtual call, no allocation):
+//
+//   struct T {
+//     struct Wheel;    // one wheel's coefficients at an instant; has R (rolling radius,
+//                      // m) and f_r (rolling resistance coefficient)
+//     struct Slip;     // the load-independent work at a slip
+//     struct Scratch;  // room for a wheel's coefficients in the middle of a blow-out
+//     T(const TyreParams&, const BlowoutParams&, double road_friction_factor);
+//     // The left or right wheel of the axle at blow-out progress p (0..1; only the
+//     // burst wheel follows the ramp).
+//     Wheel wheel(bool left, bool burst, double p, Scratch&) const;
+//     static Slip slip(const Wheel&, double sx, double sy);
+//     // Fx, Fy on the vehicle (wheel frame, N) and their load derivatives at load Fz.
+//     static TyreForce at_load(const Wheel&, const Slip&, double Fz);
+//     // Whether the forces do not depend on the load at Fz (the load loop is then done).
+//     static bool load_free(const Wheel&, const Slip&, double Fz);
+//     // dFx/dsx and dFx/dsy at (sx, sy, Fz), N (the stiff part of the Jacobian).
+//     static SlipSlopes slopes(const Wheel&, const Slip&, double sx, double sy, double Fz);
+//     double cornering_stiffness(double Fz) const;  // N/rad, one nominal tyre at Fz
+//     double friction() const;  // the tyre's own friction (no road factor), for controllers
+//   };
+//
+// Adding a model: a header under tyres/ with such a struct, its alternative below and
+// its name in params.hpp's TyreModel (the scenario's tyre.*.model).
+#include <variant>
+
+#include "blowout/params.hpp"
+#include "blowout/tyres/brush_tyre.hpp"
+#include "blowout/tyres/magic_formula_tyre.hpp"
+
+namespace blowout {
+
+using AxleTyre = std::variant<BrushTyre, MagicFormulaTyre>;
+
+// The axle's tyre model as the scenario names it. Throws InputError for a Magic Formula
+// tyre without coefficients.
+AxleTyre make_axle_tyre(const TyreParams& tyre, const BlowoutParams& blowout,
+                        double road_friction_factor);
+
+}  // namespace blowout

@@ -1,0 +1,79 @@
+#pragma once
+// The Magic Formula tyre (PAC2002, steady state; magic_formula.hpp) behind the tyre seam
+// (tyre_models.hpp). The blow-out and the road act on its scaling factors: the stiffness
+// ratios on LKX and LKY, the friction ratio and the road's factor on LMUX and LMUY; the
+// radius and rolling resistance ramp like the brush tyre's. The contact-length ratio
+// has no counterpart (the Magic Formula has no contact length).
+#include <memory>
+
+#include "blowout/errors.hpp"
+#include "blowout/magic_formula.hpp"
+#include "blowout/params.hpp"
+#include "blowout/tyres/slip_slopes.hpp"
+
+namespace blowout {
+
+struct MagicFormulaTyre {
+  struct Wheel {
+    const MagicFormulaCoeffs* c;
+    bool mirrored;  // the tyre sits on the side opposite the file's TYRESIDE
+    double R, f_r;
+  };
+  using Slip = MfSlip;
+  using Scratch = MagicFormulaCoeffs;
+
+  MagicFormulaTyre(const TyreParams& p, const BlowoutParams& b, double road_friction_factor)
+      : ratio_kx(b.ratio_stiffness_x), ratio_ky(b.ratio_stiffness_y), ratio_mu(b.ratio_friction) {
+    if (!p.mf)
+      throw InputError(
+          "a magic_formula tyre needs its coefficients (tir_file, or TyreParams::mf in C++)");
+    nominal = std::make_shared<MagicFormulaCoeffs>(*p.mf);
+    nominal->LMUX *= road_friction_factor;
+    nominal->LMUY *= road_friction_factor;
+    own_friction = mf_friction(*p.mf);
+    R = p.rolling_radius_m;
+    R_slope = R * (b.ratio_radius - 1);
+    f_r = p.rolling_resistance;
+    f_r_slope = f_r * (b.ratio_rolling_resistance - 1);
+    burst = std::make_shared<MagicFormulaCoeffs>();
+    ramp(1.0, *burst);
+  }
+
+  // The coefficients of the burst tyre at progress p.
+  void ramp(double p, MagicFormulaCoeffs& out) const {
+    out = *nominal;
+    out.LKX *= 1.0 + (ratio_kx - 1.0) * p;
+    out.LKY *= 1.0 + (ratio_ky - 1.0) * p;
+    out.LMUX *= 1.0 + (ratio_mu - 1.0) * p;
+    out.LMUY *= 1.0 + (ratio_mu - 1.0) * p;
+  }
+
+  Wheel wheel(bool left, bool is_burst, double p, Scratch& scratch) const {
+    const bool mirrored = left != nominal->tyre_side_left;
+    if (!is_burst || p == 0.0) return {nominal.get(), mirrored, R, f_r};
+    if (p == 1.0) return {burst.get(), mirrored, R + R_slope, f_r + f_r_slope};
+    ramp(p, scratch);
+    return {&scratch, mirrored, R + R_slope * p, f_r + f_r_slope * p};
+  }
+  static Slip slip(const Wheel& w, double sx, double sy) {
+    return mf_slip(*w.c, sx, sy, w.mirrored);
+  }
+  static TyreForce at_load(const Wheel& w, const Slip& s, double Fz) {
+    return mf_at_load(*w.c, s, Fz);
+  }
+  static bool load_free(const Wheel&, const Slip&, double) { return false; }
+  static SlipSlopes slopes(const Wheel& w, const Slip&, double sx, double sy, double Fz) {
+    const MfSlipDerivatives d = mf_slip_derivatives(*w.c, sx, sy, Fz, w.mirrored);
+    return {d.Fx_sx, d.Fx_sy};
+  }
+  double cornering_stiffness(double Fz) const { return mf_cornering_stiffness(*nominal, Fz); }
+  double friction() const { return own_friction; }
+
+  // Shared, so that copies of a model stay cheap; never modified after construction.
+  std::shared_ptr<MagicFormulaCoeffs> nominal, burst;
+  double ratio_kx, ratio_ky, ratio_mu;
+  double own_friction;
+  double R, R_slope, f_r, f_r_slope;
+};
+
+}  // namespace blowout

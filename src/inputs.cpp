@@ -1,0 +1,57 @@
+#include "blowout/inputs.hpp"
+
+#include <algorithm>
+
+namespace blowout {
+
+OpenLoopInputs::OpenLoopInputs(const Scenario& s)
+    : angle_(s.steer.angle_rad),
+      points_(s.steer.points),
+      brake_start_(s.brake.start_s),
+      brake_ramp_(s.brake.ramp_s),
+      brake_full_{s.brake.front_Nm, s.brake.front_Nm, s.brake.rear_Nm, s.brake.rear_Nm},
+      burst_(s.blowout.wheel != kNoWheel),
+      onset_(s.blowout.onset_s),
+      duration_(s.blowout.duration_s),
+      inv_duration_(1.0 / s.blowout.duration_s) {}
+
+double OpenLoopInputs::brake_fraction(double t) const {
+  if (t < brake_start_) return 0.0;
+  if (brake_ramp_ <= 0.0 || t >= brake_start_ + brake_ramp_) return 1.0;
+  return (t - brake_start_) / brake_ramp_;
+}
+
+double OpenLoopInputs::blowout_progress(double t) const {
+  if (!burst_) return 0.0;
+  return std::clamp((t - onset_) * inv_duration_, 0.0, 1.0);
+}
+
+double OpenLoopInputs::steer_profile(double t) const {
+  const auto& pts = points_;
+  if (t <= pts.front().first) return pts.front().second;
+  if (t >= pts.back().first) return pts.back().second;
+  // First point with time > t; the segment is [it - 1, it].
+  const auto it = std::upper_bound(pts.begin(), pts.end(), t,
+                                   [](double tt, const auto& p) { return tt < p.first; });
+  const auto& [t1, d1] = *(it - 1);
+  const auto& [t2, d2] = *it;
+  return d1 + (d2 - d1) * (t - t1) / (t2 - t1);
+}
+
+std::vector<double> OpenLoopInputs::breakpoints() const {
+  std::vector<double> bp;
+  if (burst_) {
+    bp.push_back(onset_);
+    bp.push_back(onset_ + duration_);
+  }
+  if (brake_full_[kFL] > 0 || brake_full_[kRL] > 0) {
+    bp.push_back(brake_start_);
+    bp.push_back(brake_start_ + brake_ramp_);
+  }
+  for (const auto& p : points_) bp.push_back(p.first);
+  std::sort(bp.begin(), bp.end());
+  bp.erase(std::unique(bp.begin(), bp.end()), bp.end());
+  return bp;
+}
+
+}  // namespace blowout
