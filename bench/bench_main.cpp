@@ -2,6 +2,7 @@
 // multi-threaded). Numbers and the machine they came from: docs/performance.md.
 #include <benchmark/benchmark.h>
 
+#include "blowout/inputs.hpp"
 #include "blowout/simulator.hpp"
 #include "blowout/tyre.hpp"
 #include "blowout/vehicle.hpp"
@@ -47,9 +48,12 @@ void BM_Derivative(benchmark::State& state) {
   Hold hold;
   const double t = state.range(0) / 10.0;
   StateVec x = state_at(s, t, hold), dxdt;
+  const Inputs in = OpenLoopInputs(s).at(t, hold.Tcontrol);
+  Data data;
   for (auto _ : state) {
     benchmark::DoNotOptimize(x);
-    derivative(md, x, t, hold, dxdt);
+    data.guess = {};  // from rest, as the benchmark did before the workspace
+    derivative(md, in, x, data, dxdt);
     benchmark::DoNotOptimize(dxdt);
   }
 }

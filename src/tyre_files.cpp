@@ -2,10 +2,10 @@
 
 #include <filesystem>
 #include <fstream>
-#include <sstream>
 #include <iostream>
 #include <map>
 #include <mutex>
+#include <sstream>
 
 #include "blowout/errors.hpp"
 #include "blowout/tir.hpp"

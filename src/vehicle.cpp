@@ -114,13 +114,13 @@ Model::Model(const Scenario& s)
   fz_static = {m * g * lr / (2 * L), m * g * lr / (2 * L), m * g * lf / (2 * L),
                m * g * lf / (2 * L)};
   fz_ax = {-m * h / (2 * L), -m * h / (2 * L), m * h / (2 * L), m * h / (2 * L)};
-  if (v.roll_stiffness_front_share) {
-    const double eps = *v.roll_stiffness_front_share;
-    const double f = eps * m * h / tf, r = (1.0 - eps) * m * h / tr;
-    fz_ay = {-f, f, -r, r};
-  } else {  // eps_f = Lr / L, written as the paper writes it
+  const double eps = roll_front_share(v);
+  if (eps == lr / L) {  // the paper's share, written as eqs (15)-(18) write it
     fz_ay = {-m * h * lr / (tf * L), m * h * lr / (tf * L), -m * h * lf / (tr * L),
              m * h * lf / (tr * L)};
+  } else {
+    const double f = eps * m * h / tf, r = (1.0 - eps) * m * h / tr;
+    fz_ay = {-f, f, -r, r};
   }
 
   burst_wheel = s.blowout.wheel;
@@ -138,10 +138,14 @@ Model::Model(const Scenario& s)
 
   // The nominal linear model: two tyres an axle at their static loads.
   const auto [cf, mu_f] = std::visit(
-      [&](const auto& t) { return std::pair{t.cornering_stiffness(fz_static[kFL]), t.friction()}; },
+      [&](const auto& t) {
+        return std::pair{t.cornering_stiffness(fz_static[kFL]), t.friction()};
+      },
       front);
   const auto [cr, mu_r] = std::visit(
-      [&](const auto& t) { return std::pair{t.cornering_stiffness(fz_static[kRL]), t.friction()}; },
+      [&](const auto& t) {
+        return std::pair{t.cornering_stiffness(fz_static[kRL]), t.friction()};
+      },
       rear);
   Cf = 2.0 * cf;
   Cr = 2.0 * cr;

@@ -44,3 +44,22 @@ inline Scenario sliding_off_case() {
 }
 
 }  // namespace blowout::test
+
+#include "blowout/controller.hpp"
+#include "blowout/inputs.hpp"
+#include "blowout/vehicle.hpp"
+
+namespace blowout::test {
+
+// dx/dt of scenario s's car (md) at (x, t) under its open-loop inputs and the hold; the
+// load loop starts from *guess (and updates it) when given, else from rest.
+inline void derivative_at(const Model& md, const Scenario& s, const StateVec& x, double t,
+                          const Hold& hold, StateVec& dx, Diagnostics* diag = nullptr,
+                          LoadGuess* guess = nullptr, SpinJacobian* jac = nullptr) {
+  Data data;
+  if (guess) data.guess = *guess;
+  derivative(md, OpenLoopInputs(s).at(t, hold.Tcontrol), x, data, dx, diag, jac);
+  if (guess) *guess = data.guess;
+}
+
+}  // namespace blowout::test

@@ -5,6 +5,7 @@
 
 #include "blowout/controller.hpp"
 #include "blowout/simulator.hpp"
+#include "test_cases.hpp"
 
 using namespace blowout;
 
@@ -105,13 +106,13 @@ TEST(Smc, DemandFollowsTheLawOfSectionNine) {
   // One sample by hand: a state with yaw rate and sideslip, straight wheels.
   Scenario s = paper(kFL, ControllerType::Smc);
   const Model md(s);
-  Controller c(md, s.controller);
-  StateVec x = md.initial_state();
+  Controller c(md, s.controller, s.blowout);
+  StateVec x = initial_state(md, s.initial.speed_mps);
   x[st::R] = 0.01;
   x[st::Vy] = -0.05;
   StateVec dx;
   Diagnostics d;
-  derivative(md, x, 1.2, Hold{}, dx, &d);
+  test::derivative_at(md, s, x, 1.2, Hold{}, dx, &d);
   Hold hold;
   const ControlSignals sig = c.update(1.2, x, d, hold);
   const double Cf = 4 * 2.5e6 * 0.01, Cr = 4 * 3.25e6 * 0.01, v = x[st::Vx];
@@ -134,7 +135,7 @@ TEST(Smc, DemandFollowsTheLawOfSectionNine) {
 TEST(Controller, ReferenceYawRateIsTheBicycleModelWithTheFrictionBound) {
   const Scenario s;
   const Model md(s);
-  const Controller c(md, s.controller);
+  const Controller c(md, s.controller, s.blowout);
   const double K = c.understeer_factor();
   EXPECT_NEAR(K, 1500 / (2.6 * 2.6) * (1.4 / 1e5 - 1.2 / 1.3e5), 1e-15);
   EXPECT_NEAR(c.reference_yaw_rate(20.0, 0.01), 20 * 0.01 / (2.6 * (1 + K * 400)), 1e-15);

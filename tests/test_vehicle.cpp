@@ -4,6 +4,7 @@
 
 #include <cmath>
 
+#include "blowout/inputs.hpp"
 #include "blowout/simulator.hpp"
 #include "blowout/vehicle.hpp"
 #include "test_cases.hpp"
@@ -44,13 +45,13 @@ TEST(Loads, LoopSolutionReproducesTheAccelerationsItUsed) {
   s.blowout.wheel = kNoWheel;
   s.tyre_front.friction = s.tyre_rear.friction = 0.5;
   const Model md(s);
-  StateVec x = md.initial_state();
+  StateVec x = initial_state(md, s.initial.speed_mps);
   x[st::Vy] = 1.5;
   x[st::R] = 0.3;
   for (int i = 0; i < kWheels; ++i) x[st::Omega + i] *= 0.6;  // strong braking slip
   StateVec dx;
   Diagnostics d;
-  derivative(md, x, 2.0, Hold{}, dx, &d);
+  test::derivative_at(md, s, x, 2.0, Hold{}, dx, &d);
   EXPECT_GT(d.load_iterations, 2);
   const auto fz = md.loads(d.ax, d.ay);
   double fx = 0, fy = 0;
@@ -161,28 +162,33 @@ TEST(Vehicle, SmallSteerMatchesTheLinearBicycleModel) {
 TEST(Blowout, RampReachesBurstValuesAtOnsetPlusDurationAndHolds) {
   const Scenario s;
   const Model md(s);
+  const OpenLoopInputs in(s);
   const auto& b = s.blowout;
-  const TyreState q0 = md.nominal[kFL];
+  const BrushTyre& tyre = std::get<BrushTyre>(md.front);
+  const TyreState q0 = tyre.nominal;
   const double t0 = b.onset_s, t1 = b.onset_s + b.duration_s;
   auto expect_ratio = [&](double t, double p) {
-    const TyreState q = md.tyre(kFL, t);
+    EXPECT_NEAR(in.blowout_progress(t), p, 1e-12);
+    const TyreState q = tyre.state_at(in.blowout_progress(t));
     EXPECT_NEAR(q.ktx, q0.ktx * (1 + (b.ratio_stiffness_x - 1) * p), 1e-9 * q0.ktx);
     EXPECT_NEAR(q.kty, q0.kty * (1 + (b.ratio_stiffness_y - 1) * p), 1e-9 * q0.kty);
     EXPECT_NEAR(q.a, q0.a * (1 + (b.ratio_contact_length - 1) * p), 1e-12);
     EXPECT_NEAR(q.mu_x, q0.mu_x * (1 + (b.ratio_friction - 1) * p), 1e-12);
     EXPECT_NEAR(q.mu_y, q0.mu_y * (1 + (b.ratio_friction - 1) * p), 1e-12);
     EXPECT_NEAR(q.R, q0.R * (1 + (b.ratio_radius - 1) * p), 1e-12);
+    EXPECT_NEAR(md.rolling_radius(kFL, in.blowout_progress(t)), q.R, 1e-15);
   };
   expect_ratio(0.0, 0.0);
   expect_ratio(t0, 0.0);
   expect_ratio(t0 + 0.25 * b.duration_s, 0.25);
   expect_ratio(t1, 1.0);
   expect_ratio(t1 + 3.0, 1.0);
-  EXPECT_NEAR(md.tyre(kFL, t1).R, 0.2, 1e-12);  // the rim on the road
+  EXPECT_NEAR(md.rolling_radius(kFL, 1.0), 0.2, 1e-12);  // the rim on the road
   // The other tyres do not change.
   for (int w : {kFR, kRL, kRR}) {
-    EXPECT_EQ(md.tyre(w, t1).ktx, md.nominal[w].ktx);
-    EXPECT_EQ(md.tyre(w, t1).R, md.nominal[w].R);
+    EXPECT_EQ(md.rolling_radius(w, 1.0), md.rolling_radius(w, 0.0));
+    EXPECT_EQ(wheel_tyre_force(md, w, 1.0, false, 0.05, 0.02, 4000.0).Fx,
+              wheel_tyre_force(md, w, 0.0, false, 0.05, 0.02, 4000.0).Fx);
   }
 }
 
@@ -232,13 +238,14 @@ TEST(Symmetry, RearRightBurstMirrorsRearLeft) {
 namespace {
 
 // Central differences of the spin accelerations with respect to one state variable.
-double spin_fd(const Model& md, StateVec x, double t, const Hold& hold, int wheel, int var) {
+double spin_fd(const Model& md, const Scenario& s, StateVec x, double t, const Hold& hold,
+               int wheel, int var) {
   const double e = 1e-6 * std::max(1.0, std::abs(x[var]));
   StateVec dp, dm;
   x[var] += e;
-  derivative(md, x, t, hold, dp);
+  test::derivative_at(md, s, x, t, hold, dp);
   x[var] -= 2 * e;
-  derivative(md, x, t, hold, dm);
+  test::derivative_at(md, s, x, t, hold, dm);
   return (dp[st::Omega + wheel] - dm[st::Omega + wheel]) / (2 * e);
 }
 
@@ -247,16 +254,16 @@ void expect_spin_jacobian_matches(const Scenario& s, const StateVec& x, double t
   const Model md(s);
   StateVec dx;
   SpinJacobian jac;
-  derivative(md, x, t, hold, dx, nullptr, nullptr, &jac);
+  test::derivative_at(md, s, x, t, hold, dx, nullptr, nullptr, &jac);
   for (int i = 0; i < kWheels; ++i) {
     const double scale = std::abs(jac.omega[i]);  // the stiff eigenvalue, 1/s
     EXPECT_GT(scale, 10.0) << "wheel " << i;
-    EXPECT_NEAR(jac.omega[i], spin_fd(md, x, t, hold, i, st::Omega + i), 1e-6 * scale) << i;
-    EXPECT_NEAR(jac.vx[i], spin_fd(md, x, t, hold, i, st::Vx), 1e-6 * scale) << i;
-    EXPECT_NEAR(jac.vy[i], spin_fd(md, x, t, hold, i, st::Vy), 1e-6 * scale) << i;
-    EXPECT_NEAR(jac.r[i], spin_fd(md, x, t, hold, i, st::R), 1e-6 * scale) << i;
+    EXPECT_NEAR(jac.omega[i], spin_fd(md, s, x, t, hold, i, st::Omega + i), 1e-6 * scale) << i;
+    EXPECT_NEAR(jac.vx[i], spin_fd(md, s, x, t, hold, i, st::Vx), 1e-6 * scale) << i;
+    EXPECT_NEAR(jac.vy[i], spin_fd(md, s, x, t, hold, i, st::Vy), 1e-6 * scale) << i;
+    EXPECT_NEAR(jac.r[i], spin_fd(md, s, x, t, hold, i, st::R), 1e-6 * scale) << i;
     if (s.controller.actuator_time_constant_s > 0.0) {
-      EXPECT_NEAR(jac.act[i], spin_fd(md, x, t, hold, i, st::Act + i), 1e-7) << i;
+      EXPECT_NEAR(jac.act[i], spin_fd(md, s, x, t, hold, i, st::Act + i), 1e-7) << i;
     }
   }
 }
@@ -270,7 +277,7 @@ TEST(SpinJacobian, MatchesFiniteDifferencesWithoutLoadTransfer) {
   s.vehicle.cg_height_m = 0.0;
   s.steer.angle_rad = 0.03;
   const Model md(s);
-  StateVec x = md.initial_state();
+  StateVec x = initial_state(md, s.initial.speed_mps);
   x[st::Vy] = 0.4;
   x[st::R] = 0.15;
   x[st::Omega + kFL] *= 0.999;  // small slip: the patch adheres
@@ -287,7 +294,7 @@ TEST(SpinJacobian, CoversTheSlipFloorLockAndLimiter) {
   s.controller.type = ControllerType::Smc;
   s.controller.actuator_time_constant_s = 0.02;
   const Model md(s);
-  StateVec x = md.initial_state();
+  StateVec x = initial_state(md, s.initial.speed_mps);
   x[st::Vx] = 0.8;  // below the slip-speed floor v_eps = 1 m/s
   x[st::Vy] = 0.05;
   x[st::Omega + kFL] = 0.5;   // below omega_eps: the lock regularisation acts
@@ -319,9 +326,9 @@ TEST(Loads, NewtonFromRestConvergesInASpin) {
     if (smp.t < 4.0 || smp.t > 4.3) continue;
     StateVec cold, warm;
     Diagnostics dc, dw;
-    derivative(md, smp.x, smp.t, smp.hold, cold, &dc);  // from rest
+    test::derivative_at(md, s, smp.x, smp.t, smp.hold, cold, &dc);  // from rest
     LoadGuess g{smp.d.ax, smp.d.ay};
-    derivative(md, smp.x, smp.t, smp.hold, warm, &dw, &g);
+    test::derivative_at(md, s, smp.x, smp.t, smp.hold, warm, &dw, &g);
     for (int i = 0; i < kWheels; ++i) EXPECT_NEAR(dc.Fz[i], dw.Fz[i], 1e-6 * md.m * md.g) << smp.t;
     ++checked;
   }

@@ -7,7 +7,7 @@ exe=${1:-build/blowout}
 {
   cat <<'HEAD'
 # A scenario file showing every key, its unit, its allowed values and its meaning.
-# Every key is optional: a key left out takes the paper configuration (MODEL.md),
+# Every key is optional: a key left out takes the paper configuration (docs/model.md),
 # which is what the values below are. Units are SI; axes ISO 8855 (x forward, y left,
 # z up; yaw and steer positive to the left); see docs/conventions.md.
 #

@@ -134,15 +134,15 @@ struct TyreParams {
 
 // The burst tyre's parameters ramp linearly to ratio * nominal (docs/model.md).
 struct BlowoutParams {
-  int wheel = kFL;                         // kFL..kRR, or kNoWheel
-  double onset_s = 1.0;                    // t0
-  double duration_s = 0.5;                 // length of the ramp
-  double ratio_stiffness_x = 0.08;         // ktx (MF: LKX) burst / nominal
-  double ratio_stiffness_y = 0.10;         // kty (MF: LKY) burst / nominal
-  double ratio_radius = 2.0 / 3.0;         // R burst / nominal
-  double ratio_contact_length = 2.0;       // a burst / nominal (brush only)
-  double ratio_friction = 20.0;            // mu (MF: LMUX, LMUY) burst / nominal (the paper's x20)
-  double ratio_rolling_resistance = 1.0;   // f_r burst / nominal
+  int wheel = kFL;                        // kFL..kRR, or kNoWheel
+  double onset_s = 1.0;                   // t0
+  double duration_s = 0.5;                // length of the ramp
+  double ratio_stiffness_x = 0.08;        // ktx (MF: LKX) burst / nominal
+  double ratio_stiffness_y = 0.10;        // kty (MF: LKY) burst / nominal
+  double ratio_radius = 2.0 / 3.0;        // R burst / nominal
+  double ratio_contact_length = 2.0;      // a burst / nominal (brush only)
+  double ratio_friction = 20.0;           // mu (MF: LMUX, LMUY) burst / nominal (the paper's x20)
+  double ratio_rolling_resistance = 1.0;  // f_r burst / nominal
 
   static constexpr Choice<int> kWheelChoices[] = {
       {"FL", kFL}, {"FR", kFR}, {"RL", kRL}, {"RR", kRR}, {"none", kNoWheel}};

@@ -15,7 +15,7 @@ namespace blowout {
 // One recorded instant (every output interval, and the final instant).
 struct Sample {
   double t = 0.0;
-  StateVec x{};        // the state
+  StateVec x{};         // the state
   double path_m = 0.0;  // m, the path since the blow-out onset (since t = 0 without one)
   Diagnostics d;
   Hold hold;  // the commanded control torques held at t

@@ -10,8 +10,8 @@
 #include <vector>
 
 #include "blowout/params.hpp"
-#include "blowout/tyre_models.hpp"
 #include "blowout/types.hpp"
+#include "blowout/tyre_models.hpp"
 
 namespace blowout {
 
@@ -81,8 +81,8 @@ class Model {
   PerWheel<double> fz_static, fz_ax, fz_ay;  // Fz = static + fz_ax ax + fz_ay ay
   AxleTyre front, rear;                      // the tyre model of each axle
   int burst_wheel;                           // the wheel whose tyre follows the blow-out ramp
-  double drag;                                // N/(m/s)^2, 0.5 rho CdA
-  double inv_m, inv_Iz, inv_Iw;               // reciprocals: the derivative multiplies
+  double drag;                               // N/(m/s)^2, 0.5 rho CdA
+  double inv_m, inv_Iz, inv_Iw;              // reciprocals: the derivative multiplies
   double v_eps, omega_eps, inv_omega_eps, load_tol, act_tau, inv_act_tau, slip_limit;
   // The nominal linear model the controllers use: axle cornering stiffnesses (N/rad,
   // two tyres at their static loads), the understeer factor (s^2/m^2) and the tyres'
@@ -127,10 +127,10 @@ struct TyreSolution {
   double delta;   // rad, front steer angle
   double ax, ay;  // m/s^2
   PerWheel<double> Fz, Fx, Fy, sx, sy, R, f_r;
-  PerWheel<double> c, s;        // cos and sin of each wheel's steer angle
-  PerWheel<double> u, inv_den;  // m/s, forward wheel speed; 1 / the slip denominator
+  PerWheel<double> c, s;          // cos and sin of each wheel's steer angle
+  PerWheel<double> u, inv_den;    // m/s, forward wheel speed; 1 / the slip denominator
   PerWheel<double> Fx_sx, Fx_sy;  // N: dFx/dsx, dFx/dsy at the loads (when asked for)
-  std::array<double, 7> body;   // d/dt of X, Y, psi, vx, vy, r, path
+  std::array<double, 7> body;     // d/dt of X, Y, psi, vx, vy, r, path
   int load_iterations;
 };
 
@@ -154,7 +154,7 @@ void finish_derivative(const Model& model, const Inputs& in, const StateVec& x,
 
 // dx/dt at (x, inputs), through data; fills diag and jac (the stiff part of the
 // Jacobian) when they are not null.
-void derivative(const Model& model, const Inputs& in, const StateVec& x, Data& data,
-                StateVec& dxdt, Diagnostics* diag = nullptr, SpinJacobian* jac = nullptr);
+void derivative(const Model& model, const Inputs& in, const StateVec& x, Data& data, StateVec& dxdt,
+                Diagnostics* diag = nullptr, SpinJacobian* jac = nullptr);
 
 }  // namespace blowout

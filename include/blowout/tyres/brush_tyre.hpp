@@ -17,8 +17,8 @@ struct BrushTyre {
 
   BrushTyre(const TyreParams& p, const BlowoutParams& b, double road_friction_factor) {
     const double mu = p.friction * road_friction_factor;
-    nominal = {p.tread_stiffness_x_Npm2, p.tread_stiffness_y_Npm2, p.half_contact_length_m, mu,
-               mu, p.rolling_radius_m};
+    nominal = {p.tread_stiffness_x_Npm2, p.tread_stiffness_y_Npm2, p.half_contact_length_m, mu, mu,
+               p.rolling_radius_m};
     own_friction = p.friction;
     f_r = p.rolling_resistance;
     // q(p) = q0 + (ratio - 1) q0 p.
@@ -75,8 +75,8 @@ struct BrushTyre {
   }
   double friction() const { return own_friction; }
 
-  TyreState nominal;   // with the road's friction
-  TyreState slope{};   // burst - nominal
+  TyreState nominal;    // with the road's friction
+  TyreState slope{};    // burst - nominal
   double own_friction;  // the tyre's mu, without the road's factor
   double f_r, f_r_slope;
   Wheel nominal_wheel, burst_wheel;
