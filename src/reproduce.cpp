@@ -15,6 +15,7 @@
 #include "blowout/output.hpp"
 #include "blowout/scenario.hpp"
 #include "blowout/version.hpp"
+#include "did_you_mean.hpp"
 
 namespace blowout {
 
@@ -37,7 +38,7 @@ struct ReproGroup {
 struct Controllers {
   const char* id;
   const char* label;
-  std::vector<std::string> sets;
+  std::vector<std::string> overrides;
 };
 
 const std::vector<Controllers>& paper_controllers() {
@@ -294,7 +295,7 @@ std::vector<ReproCase> reproduction_cases() {
         std::vector<std::string> sets = {std::string("blowout.wheel=") + w};
         if (!brake) sets = concat(sets, kNoBrake);
         cs.push_back({lower(w) + (brake ? "-brake-" : "-nobrake-") + c.id,
-                      brake ? "paper" : "paper-nobrake", c.label, concat(sets, c.sets)});
+                      brake ? "paper" : "paper-nobrake", c.label, concat(sets, c.overrides)});
       }
   for (const char* w : {"FL", "RL"}) {
     const std::vector<std::string> base = concat({std::string("blowout.wheel=") + w}, kWet);
@@ -323,9 +324,11 @@ int reproduce(const ReproOptions& opt, std::ostream& progress) {
   std::vector<const ReproCase*> chosen;
   for (const std::string& id : opt.only)
     if (std::none_of(all.begin(), all.end(), [&](const ReproCase& c) { return c.id == id; })) {
-      std::string ids;
-      for (const auto& c : all) ids += " " + c.id;
-      throw InputError("--only: unknown case '" + id + "'; cases:" + ids);
+      std::vector<std::string> ids;
+      std::string list;
+      for (const auto& c : all) ids.push_back(c.id), list += " " + c.id;
+      throw InputError("--only: unknown case '" + id + "'" + detail::did_you_mean(id, ids) +
+                       "; cases:" + list);
     }
   for (const auto& c : all)
     if (opt.only.empty() || std::find(opt.only.begin(), opt.only.end(), c.id) != opt.only.end())
@@ -333,7 +336,7 @@ int reproduce(const ReproOptions& opt, std::ostream& progress) {
   std::vector<Outcome> outcomes(chosen.size());
   for (std::size_t k = 0; k < chosen.size(); ++k) {
     outcomes[k].c = chosen[k];
-    outcomes[k].s = load_scenario("", chosen[k]->sets);
+    outcomes[k].s = load_scenario("", chosen[k]->overrides);
     outcomes[k].s.name = chosen[k]->id;
   }
   prepare_output_dir(opt.out);
@@ -362,7 +365,7 @@ int reproduce(const ReproOptions& opt, std::ostream& progress) {
       const std::lock_guard lock(io);
       const int n = ++done;
       progress << "[" << (n < 10 && outcomes.size() >= 10 ? " " : "") << n << "/" << outcomes.size()
-               << "] " << o.c->id << " (" << o.c->set << "): " << o.c->label
+               << "] " << o.c->id << " (" << o.c->section << "): " << o.c->label
                << (o.ok ? "" : " FAILED: " + o.error) << "\n"
                << std::flush;
     }
@@ -384,10 +387,10 @@ int reproduce(const ReproOptions& opt, std::ostream& progress) {
   for (const auto& o : outcomes) {
     json c;
     c["case"] = o.c->id;
-    c["set"] = o.c->set;
+    c["set"] = o.c->section;
     c["label"] = o.c->label;
     c["description"] = case_label(o.s);
-    c["overrides"] = o.c->sets;
+    c["overrides"] = o.c->overrides;
     c["status"] = o.ok ? "ok" : "failed";
     c["error"] = o.error;
     if (o.ok) c.update(metrics_json(o.m));
@@ -402,7 +405,7 @@ int reproduce(const ReproOptions& opt, std::ostream& progress) {
       if (auto it = by_id.find(id); it != by_id.end() && it->second->ok)
         members.push_back(it->second);
     if (members.empty()) continue;
-    const std::string set = members.back()->c->set;
+    const std::string set = members.back()->c->section;
     for (const auto& [base_id, case_id] : g.pairs) {
       const auto base = by_id.find(base_id), other = by_id.find(case_id);
       if (base == by_id.end() || other == by_id.end() || !base->second->ok || !other->second->ok)
@@ -421,7 +424,7 @@ int reproduce(const ReproOptions& opt, std::ostream& progress) {
       json labels = json::array();
       for (const auto* m : members)
         labels.push_back(m->c->label +
-                         (friction_group && m->c->set != "friction" ? ", friction x20" : ""));
+                         (friction_group && m->c->section != "friction" ? ", friction x20" : ""));
       f["labels"] = labels;
       f["onset_s"] = members.front()->s.blowout.onset_s;
       f["lane_half_width_m"] = kLaneExitDeviation_m;
@@ -440,7 +443,7 @@ int reproduce(const ReproOptions& opt, std::ostream& progress) {
   for (const auto& set : kSetOrder) {
     std::string rows;
     for (const auto& o : outcomes)
-      if (o.c->set == set) rows += table_row(o);
+      if (o.c->section == set) rows += table_row(o);
     if (rows.empty()) continue;
     std::string sec = "\n## " + set_titles().at(set) + "\n\n";
     const std::string what = findings(set, by_id);
@@ -453,7 +456,7 @@ int reproduce(const ReproOptions& opt, std::ostream& progress) {
     index += sec;
     if (opt.plots)
       for (const auto& f : summary["figures"])
-        if (by_id.at(f["cases"].back().get<std::string>())->c->set == set) {
+        if (by_id.at(f["cases"].back().get<std::string>())->c->section == set) {
           const std::string name = f["name"];
           index += "\n### " + f["title"].get<std::string>() + "\n\n![" + name + "](figures/" +
                    name + ".png)\n\n![" + name + " brake torques](figures/" + name +

@@ -22,6 +22,7 @@
 #include "blowout/scenario.hpp"
 #include "blowout/simulator.hpp"
 #include "blowout/version.hpp"
+#include "did_you_mean.hpp"
 #include "scenario_toml.hpp"
 
 namespace blowout {
@@ -166,13 +167,9 @@ std::string slurp(const fs::path& p) {
 void check_key(const std::string& key, const toml::node& n, const char* section) {
   const auto keys = scenario_keys();
   if (std::find(keys.begin(), keys.end(), key) != keys.end()) return;
-  std::string best;
-  std::size_t best_d = std::string::npos;
-  for (const auto& k : keys)
-    if (const std::size_t d = detail::edit_distance(k, key); d < best_d) best_d = d, best = k;
-  std::string msg = std::string("[") + section + "] \"" + key + "\": unknown scenario key";
-  if (best_d <= std::max<std::size_t>(3, key.size() / 4)) msg += "; did you mean \"" + best + "\"?";
-  bad(n, msg + " (keys are written section.key, as in scenarios/example.toml)");
+  bad(n, std::string("[") + section + "] \"" + key + "\": unknown scenario key" +
+             detail::did_you_mean(key, keys) +
+             " (keys are written section.key, as in scenarios/example.toml)");
 }
 
 double number_of(const toml::node& n, const std::string& what) {
@@ -230,12 +227,9 @@ Sweep parse_sweep(const fs::path& file) {
   for (const auto& [k, node] : root) {
     const std::string key(k.str());
     if (std::find(kTop.begin(), kTop.end(), key) != kTop.end()) continue;
-    std::string best = kTop.front();
-    for (const auto& t : kTop)
-      if (detail::edit_distance(t, key) < detail::edit_distance(best, key)) best = t;
     throw InputError(detail::location_of(k.source()) + ": unknown key '" + key +
-                     "' in a sweep file; did you mean '" + best +
-                     "'? (allowed: base, name, description, [scenario], [grid], [random])");
+                     "' in a sweep file" + detail::did_you_mean(key, kTop) +
+                     " (allowed: base, name, description, [scenario], [grid], [random])");
   }
   if (const toml::node* n = root.get("name")) {
     if (!n->is_string()) bad(*n, "name: expected a string");

@@ -10,8 +10,10 @@
 
 #include "blowout/reproduce.hpp"
 #include "blowout/scenario.hpp"
+#include "cli_helpers.hpp"
 
 using namespace blowout;
+using blowout::testing::scratch;
 namespace fs = std::filesystem;
 
 TEST(Reproduce, CaseListCoversThePaperStudyAndValidates) {
@@ -19,7 +21,7 @@ TEST(Reproduce, CaseListCoversThePaperStudyAndValidates) {
   std::set<std::string> ids;
   for (const auto& c : cases) {
     EXPECT_TRUE(ids.insert(c.id).second) << "duplicate " << c.id;
-    EXPECT_NO_THROW(load_scenario("", c.sets)) << c.id;
+    EXPECT_NO_THROW(load_scenario("", c.overrides)) << c.id;
   }
   for (const char* w : {"fl", "fr", "rl", "rr"})
     for (const char* b : {"brake", "nobrake"})
@@ -33,16 +35,15 @@ TEST(Reproduce, CaseListCoversThePaperStudyAndValidates) {
       load_scenario(std::string(BLOWOUT_SOURCE_DIR) + "/scenarios/paper/rl-nobrake-smc.toml");
   for (const auto& c : cases)
     if (c.id == "rl-nobrake-smc") {
-      Scenario s = load_scenario("", c.sets);
+      Scenario s = load_scenario("", c.overrides);
       s.name = fromfile.name;
       EXPECT_EQ(resolved_toml(s), resolved_toml(fromfile));
     }
 }
 
 TEST(Reproduce, ShortenedRunWritesCasesSummariesAndFigures) {
-  const fs::path out = fs::temp_directory_path() / ("blowout-repro-" + std::to_string(::getpid()));
-  fs::remove_all(out);
-  const std::string log = (out.string() + ".log");
+  const fs::path out = scratch() / "repro";
+  const std::string log = (scratch() / "repro.log").string();
   const std::string cmd = std::string(BLOWOUT_EXE) + " reproduce --out " + out.string() +
                           " --only fl-brake-none --only fl-brake-smc --only rl-brake-none"
                           " --jobs 2 >" +
@@ -89,7 +90,7 @@ TEST(Reproduce, ShortenedRunWritesCasesSummariesAndFigures) {
 
 TEST(Reproduce, UnknownCaseIsAnInputError) {
   ReproOptions o;
-  o.out = fs::temp_directory_path() / "blowout-never-written";
+  o.out = scratch() / "never-written";
   o.only = {"fl-brake-nope"};
   std::ostringstream progress;
   try {
@@ -97,7 +98,9 @@ TEST(Reproduce, UnknownCaseIsAnInputError) {
     FAIL();
   } catch (const InputError& e) {
     EXPECT_EQ(std::string(e.what()).rfind(
-                  "--only: unknown case 'fl-brake-nope'; cases: fl-brake-none ", 0),
+                  "--only: unknown case 'fl-brake-nope'; did you mean 'fl-brake-none'?; cases: "
+                  "fl-brake-none ",
+                  0),
               0u);
   }
   EXPECT_FALSE(fs::exists(o.out));
@@ -107,8 +110,7 @@ TEST(Reproduce, HeadingsThatRoundToZeroHaveNoSign) {
   // The no-brake runs with a controller end with headings of a few 1e-6 deg, of either
   // sign; the summary shows them as 0.00, never -0.00.
   ReproOptions o;
-  o.out = fs::temp_directory_path() / "blowout-test-zero-sign";
-  fs::remove_all(o.out);
+  o.out = scratch() / "zero-sign";
   o.only = {"fl-nobrake-smc-int", "fr-nobrake-smc-int", "rl-nobrake-pid", "rr-nobrake-pid"};
   o.plots = false;
   o.jobs = 1;

@@ -226,7 +226,7 @@ INSTANTIATE_TEST_SUITE_P(
                  "base, name, description, [scenario], [grid], [random])"},
         BadSweep{"grid_key", "[grid]\n\"blowout.whel\" = [\"FL\"]\n", "",
                  "FILE:2:18: [grid] \"blowout.whel\": unknown scenario key; did you mean "
-                 "\"blowout.wheel\"? (keys are written section.key, as in scenarios/example.toml)"},
+                 "'blowout.wheel'? (keys are written section.key, as in scenarios/example.toml)"},
         BadSweep{"empty_list", "[grid]\n\"initial.speed_mps\" = []\n", "",
                  "FILE:2:23: [grid] \"initial.speed_mps\": empty list of values"},
         BadSweep{

@@ -1,5 +1,5 @@
 #pragma once
-// The main job: the paper's study (MODEL.md section 12) and two sets beyond it, run as
+// The main job: the paper's study (docs/model.md, section 12) and two sets beyond it, run as
 // one report: every case's outputs, summary tables and figures.
 #include <filesystem>
 #include <iosfwd>
@@ -12,10 +12,10 @@ namespace blowout {
 
 // One case of the report: scenario overrides of the paper configuration.
 struct ReproCase {
-  std::string id;                 // directory name, e.g. "fl-brake-smc"
-  std::string set;                // report section: "paper", "paper-nobrake", "wet", "friction"
-  std::string label;              // legend text, e.g. "paper SMC"
-  std::vector<std::string> sets;  // `section.key=value` overrides
+  std::string id;       // directory name, e.g. "fl-brake-smc"
+  std::string section;  // report section: "paper", "paper-nobrake", "wet", "friction"
+  std::string label;    // legend text, e.g. "paper SMC"
+  std::vector<std::string> overrides;  // scenario overrides, `section.key=value`
 };
 
 // The full case list of `blowout reproduce`, in report order.
