@@ -21,15 +21,54 @@ namespace {
 
 constexpr double kDeg = 180.0 / std::numbers::pi;
 
-// Per-wheel column groups, in CSV order.
-struct WheelColumn {
-  const char* prefix;
-  const char* unit;  // suffix after the wheel, "" for dimensionless
+// A column's name in parts, joined only when the header is written: base, then for a
+// per-wheel column "_" and the wheel, then the unit ("omega" "fl" "_radps").
+struct ColumnName {
+  std::string_view base;
+  std::string_view wheel = {};
+  std::string_view unit = {};
+
+  std::string str() const {
+    std::string n(base);
+    if (!wheel.empty()) n.append("_").append(wheel);
+    return n.append(unit);
+  }
 };
-constexpr WheelColumn kWheelColumns[] = {
-    {"omega", "_radps"}, {"Fz", "_N"},  {"Fx", "_N"},     {"Fy", "_N"}, {"sx", ""},
-    {"sy", ""},          {"Tb", "_Nm"}, {"Tctrl", "_Nm"}, {"R", "_m"},
-};
+
+// The timeseries table: f(name, value) for every column of one sample, in CSV order.
+// The only place a column is named, so none can be named without being filled.
+template <class F>
+void visit_columns(const Sample& s, F&& f) {
+  const auto& x = s.x;
+  const auto& d = s.d;
+  f(ColumnName{"t_s"}, s.t);
+  f(ColumnName{"x_m"}, x[st::X]);
+  f(ColumnName{"y_m"}, x[st::Y]);
+  f(ColumnName{"psi_rad"}, x[st::Psi]);
+  f(ColumnName{"vx_mps"}, x[st::Vx]);
+  f(ColumnName{"vy_mps"}, x[st::Vy]);
+  f(ColumnName{"r_radps"}, x[st::R]);
+  f(ColumnName{"beta_rad"}, std::atan2(x[st::Vy], x[st::Vx]));
+  f(ColumnName{"ax_mps2"}, d.ax);
+  f(ColumnName{"ay_mps2"}, d.ay);
+  f(ColumnName{"delta_rad"}, d.delta);
+  auto wheels = [&f](std::string_view base, std::string_view unit, auto&& value) {
+    for (int w = 0; w < kWheels; ++w) f(ColumnName{base, kWheelSuffix[w], unit}, value(w));
+  };
+  wheels("omega", "_radps", [&](int w) { return x[st::Omega + w]; });
+  wheels("Fz", "_N", [&](int w) { return d.Fz[w]; });
+  wheels("Fx", "_N", [&](int w) { return d.Fx[w]; });
+  wheels("Fy", "_N", [&](int w) { return d.Fy[w]; });
+  wheels("sx", "", [&](int w) { return d.sx[w]; });
+  wheels("sy", "", [&](int w) { return d.sy[w]; });
+  wheels("Tb", "_Nm", [&](int w) { return d.Tb[w]; });
+  wheels("Tctrl", "_Nm", [&](int w) { return s.hold.Tcontrol[w]; });
+  wheels("R", "_m", [&](int w) { return d.R[w]; });
+  f(ColumnName{"r_ref_radps"}, s.ctrl.r_ref);
+  f(ColumnName{"s_smc"}, s.ctrl.s);
+  f(ColumnName{"dM_Nm"}, s.ctrl.dM);
+  f(ColumnName{"path_m"}, x[st::Path]);
+}
 
 void put(std::string& out, double v) {
   v += 0.0;  // no "-0" in the file
@@ -41,12 +80,8 @@ void put(std::string& out, double v) {
 }  // namespace
 
 std::vector<std::string> timeseries_columns() {
-  std::vector<std::string> c = {"t_s",     "x_m",      "y_m",     "psi_rad", "vx_mps",   "vy_mps",
-                                "r_radps", "beta_rad", "ax_mps2", "ay_mps2", "delta_rad"};
-  for (const auto& wc : kWheelColumns)
-    for (auto sfx : kWheelSuffix)
-      c.push_back(std::string(wc.prefix) + "_" + std::string(sfx) + wc.unit);
-  for (const char* extra : {"r_ref_radps", "s_smc", "dM_Nm", "path_m"}) c.push_back(extra);
+  std::vector<std::string> c;
+  visit_columns(Sample{}, [&c](const ColumnName& name, double) { c.push_back(name.str()); });
   return c;
 }
 
@@ -57,29 +92,12 @@ std::string timeseries_csv(const std::vector<Sample>& samples) {
   out += '\n';
   out.reserve(out.size() + samples.size() * cols.size() * 12);
   for (const Sample& s : samples) {
-    const auto& x = s.x;
-    const auto& d = s.d;
-    const double head[] = {s.t,       x[st::X],  x[st::Y], x[st::Psi],
-                           x[st::Vx], x[st::Vy], x[st::R], std::atan2(x[st::Vy], x[st::Vx]),
-                           d.ax,      d.ay,      d.delta};
     bool first = true;
-    for (double v : head) {
+    visit_columns(s, [&](const ColumnName&, double v) {
       if (!first) out += ',';
       first = false;
       put(out, v);
-    }
-    const PerWheel<double> omega = {x[st::Omega], x[st::Omega + 1], x[st::Omega + 2],
-                                    x[st::Omega + 3]};
-    for (const PerWheel<double>* group :
-         {&omega, &d.Fz, &d.Fx, &d.Fy, &d.sx, &d.sy, &d.Tb, &s.hold.Tcontrol, &d.R})
-      for (double v : *group) {
-        out += ',';
-        put(out, v);
-      }
-    for (double v : {s.ctrl.r_ref, s.ctrl.s, s.ctrl.dM, x[st::Path]}) {
-      out += ',';
-      put(out, v);
-    }
+    });
     out += '\n';
   }
   return out;

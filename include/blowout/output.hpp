@@ -15,7 +15,7 @@ namespace blowout {
 std::vector<std::string> timeseries_columns();
 std::string timeseries_csv(const std::vector<Sample>& samples);
 
-// The metrics of MODEL.md section 13 as JSON, under their names (lane_exit_time_s is
+// The metrics of docs/model.md section 13 as JSON, under their names (lane_exit_time_s is
 // null when the car stays in its lane).
 nlohmann::ordered_json metrics_json(const Metrics& m);
 
