@@ -1,5 +1,6 @@
 #pragma once
-// Helpers for the tests that run the real `blowout` binary.
+// Helpers for the tests that run the real `blowout` binary or write files.
+#include <gtest/gtest.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -27,8 +28,8 @@ inline std::string slurp(const fs::path& p) {
   return s.str();
 }
 
-// A fresh directory for this test process, removed when it ends.
-inline fs::path scratch() {
+// This test process's directory, removed when it ends.
+inline const fs::path& process_dir() {
   struct Dir {
     fs::path path = fs::temp_directory_path() / ("blowout-tests-" + std::to_string(::getpid()));
     Dir() {
@@ -42,6 +43,28 @@ inline fs::path scratch() {
   };
   static const Dir dir;
   return dir.path;
+}
+
+// Counts the tests started in this process, repeats (--gtest_repeat) included.
+class TestCounter : public ::testing::EmptyTestEventListener {
+ public:
+  static inline int started = 0;
+  void OnTestStart(const ::testing::TestInfo&) override { ++started; }
+};
+inline const bool kTestCounterInstalled =
+    (::testing::UnitTest::GetInstance()->listeners().Append(new TestCounter), true);
+
+// A fresh directory for the running test: unique to the process and to this run of the
+// test, so parallel processes, tests in one process and repeated runs never share one.
+inline fs::path scratch() {
+  const ::testing::TestInfo* t = ::testing::UnitTest::GetInstance()->current_test_info();
+  std::string name = std::to_string(TestCounter::started);
+  if (t) name += std::string("-") + t->test_suite_name() + "." + t->name();
+  for (char& c : name)
+    if (c == '/') c = '_';  // parameterised tests are named Suite/Test/0
+  const fs::path dir = process_dir() / name;
+  fs::create_directories(dir);
+  return dir;
 }
 
 inline fs::path write(const std::string& name, const std::string& text) {

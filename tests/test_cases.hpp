@@ -1,8 +1,37 @@
 #pragma once
-// Scenarios shared by several test files.
+// Scenarios and checks shared by several test files.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
 #include "blowout/params.hpp"
 
 namespace blowout::test {
+
+// The paper configuration with the given burst tyre and controller; without braking the
+// car coasts and the run ends at 8 s.
+inline Scenario paper(int wheel, ControllerType type, bool braking = true) {
+  Scenario s;
+  s.blowout.wheel = wheel;
+  s.controller.type = type;
+  if (!braking) {
+    s.brake.front_Nm = s.brake.rear_Nm = 0.0;
+    s.simulation.t_end_s = 8.0;
+  }
+  return s;
+}
+
+// The same with the given integration method.
+inline Scenario paper(int wheel, ControllerType type, Method method) {
+  Scenario s = paper(wheel, type);
+  s.numerics.method = method;
+  return s;
+}
+
+// value within a relative tolerance of reference.
+inline void expect_within(double value, double reference, double rel, const char* what) {
+  EXPECT_NEAR(value, reference, rel * std::abs(reference)) << what;
+}
 
 // A spinning car: a wet rear axle, strong front braking, a burst front tyre with twenty
 // times the grip. From a random sweep, where its load-transfer loop, started from rest,

@@ -4,6 +4,7 @@
 #include <nlohmann/json.hpp>
 
 #include "blowout/reproduce.hpp"
+#include "blowout/version.hpp"
 #include "cli_helpers.hpp"
 
 using nlohmann::json;
@@ -45,7 +46,7 @@ TEST(Cli, RunWritesOutputsAndTheResolvedScenarioRepeatsTheRun) {
 
   const json summary = json::parse(slurp(out / "summary.json"));
   EXPECT_EQ(summary["scenario"], "rl-brake-none");
-  EXPECT_EQ(summary["version"], "0.1.0");
+  EXPECT_EQ(summary["version"], blowout::kVersion);
   for (const char* k :
        {"stop_time_s", "stopped", "x_end_m", "y_end_m", "psi_end_rad", "max_lateral_deviation_m",
         "lane_exit_time_s", "peak_yaw_rate_radps", "peak_sideslip_rad", "path_after_blowout_m",
@@ -74,7 +75,7 @@ TEST(Cli, CheckValidatesWithoutRunning) {
 TEST(Cli, HelpAndVersion) {
   const Cli v = run_cli("--version");
   EXPECT_EQ(v.code, 0);
-  EXPECT_EQ(v.out, "blowout 0.1.0\n");
+  EXPECT_EQ(v.out, std::string("blowout ") + blowout::kVersion + "\n");
   const Cli h = run_cli("run --help");
   EXPECT_EQ(h.code, 0);
   for (const char* opt : {"--out", "--set", "--quiet", "scenario"})

@@ -1,31 +1,15 @@
-// The stability controllers (MODEL.md section 9) and the paper's claims about them.
+// The stability controllers (docs/model.md section 9) and the paper's claims about them.
 #include <gtest/gtest.h>
 
 #include <cmath>
 
 #include "blowout/controller.hpp"
 #include "blowout/simulator.hpp"
+#include "test_cases.hpp"
 
 using namespace blowout;
-
-namespace {
-
-Scenario paper(int wheel, ControllerType type, bool braking = true) {
-  Scenario s;
-  s.blowout.wheel = wheel;
-  s.controller.type = type;
-  if (!braking) {
-    s.brake.front_Nm = s.brake.rear_Nm = 0.0;
-    s.simulation.t_end_s = 8.0;
-  }
-  return s;
-}
-
-void expect_within(double value, double reference, double rel, const char* what) {
-  EXPECT_NEAR(value, reference, rel * std::abs(reference)) << what;
-}
-
-}  // namespace
+using test::expect_within;
+using test::paper;
 
 TEST(Sanity, FrontLeftBurstDriverBrakingPaperSmc) {
   const Metrics m = simulate(paper(kFL, ControllerType::Smc), {.record = false}).metrics;

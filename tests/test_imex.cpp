@@ -10,8 +10,10 @@
 
 #include "../src/ark_imex.hpp"
 #include "blowout/simulator.hpp"
+#include "test_cases.hpp"
 
 using namespace blowout;
+using test::paper;
 
 namespace {
 
@@ -114,14 +116,6 @@ void expect_tableau(const imex::Tableau<S>& m) {
   for (double y = 0.01; y < 1e4; y *= 1.5)
     EXPECT_LE(std::abs(stability(m, {0.0, y})), 1.0 + 1e-12) << y;
   EXPECT_LT(std::abs(stability(m, -1e8)), 1e-6);
-}
-
-Scenario paper(int wheel, ControllerType type, Method method) {
-  Scenario s;
-  s.blowout.wheel = wheel;
-  s.controller.type = type;
-  s.numerics.method = method;
-  return s;
 }
 
 Metrics reference(Scenario s) {

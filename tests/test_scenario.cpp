@@ -6,23 +6,18 @@
 #include <sstream>
 
 #include "blowout/scenario.hpp"
+#include "cli_helpers.hpp"
 
 using namespace blowout;
 namespace fs = std::filesystem;
 
 namespace {
 
-const fs::path kSource = BLOWOUT_SOURCE_DIR;
-
-std::string read(const fs::path& p) {
-  std::ifstream in(p);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+using blowout::testing::kSource;
+using blowout::testing::slurp;
 
 fs::path write_temp(const std::string& name, const std::string& text) {
-  const fs::path p = fs::temp_directory_path() / ("blowout-test-" + name);
+  const fs::path p = blowout::testing::scratch() / name;
   std::ofstream(p) << text;
   return p;
 }
@@ -70,7 +65,7 @@ TEST(Scenario, ResolvedFileRoundTripsExactly) {
 
 TEST(Scenario, ExampleFileShowsEveryKeyAndIsThePaperConfiguration) {
   const fs::path ex = kSource / "scenarios/example.toml";
-  const std::string text = read(ex);
+  const std::string text = slurp(ex);
   for (const std::string& key : scenario_keys()) {
     const std::string leaf =
         key.substr(key.rfind('.') == std::string::npos ? 0 : key.rfind('.') + 1);
@@ -111,7 +106,7 @@ TEST(Scenario, SetOverridesFileValuesInOrder) {
   ASSERT_EQ(s.steer.points.size(), 2u);
   EXPECT_DOUBLE_EQ(s.steer.points[1].second, 0.02);
   EXPECT_EQ(s.controller.type, ControllerType::Smc);
-  EXPECT_EQ(s.name, "blowout-test-set");
+  EXPECT_EQ(s.name, "set");  // the file name's stem
 }
 
 TEST(Scenario, IntegersAreAcceptedForNumbers) {

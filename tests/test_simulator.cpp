@@ -1,4 +1,4 @@
-// The simulator: sanity figures of MODEL.md section 14, convergence, the stop event,
+// The simulator: sanity figures of docs/model.md section 14, convergence, the stop event,
 // agreement between integrators, numerical failures.
 #include <gtest/gtest.h>
 
@@ -10,14 +10,11 @@
 #include "test_cases.hpp"
 
 using namespace blowout;
+using test::expect_within;
 
 namespace {
 
 constexpr double kDeg = 180.0 / std::numbers::pi;
-
-void expect_within(double value, double reference, double rel, const char* what) {
-  EXPECT_NEAR(value, reference, rel * std::abs(reference)) << what;
-}
 
 // The metrics agree to the precision the summary prints (half a unit of the last digit).
 void expect_same_printed(const Metrics& a, const Metrics& b) {
