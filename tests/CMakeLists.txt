@@ -13,9 +13,16 @@ add_executable(blowout_tests
   test_cli.cpp
   test_did_you_mean.cpp
 )
-target_link_libraries(blowout_tests PRIVATE blowout_core GTest::gtest_main)
+target_link_libraries(blowout_tests PRIVATE blowout::study blowout::io blowout::model GTest::gtest_main)
+blowout_target_options(blowout_tests)
 target_compile_definitions(blowout_tests PRIVATE
   BLOWOUT_EXE="$<TARGET_FILE:blowout>"
   BLOWOUT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(blowout_tests blowout)
 gtest_discover_tests(blowout_tests DISCOVERY_TIMEOUT 60)
+
+# The installed package: tools/check-install.sh installs this build into a temporary
+# prefix, builds tests/consumer against it and runs the installed CLI (about 10 s).
+add_test(NAME Install.PackageConsumerAndInstalledCli
+  COMMAND bash ${PROJECT_SOURCE_DIR}/tools/check-install.sh ${PROJECT_BINARY_DIR})
+set_tests_properties(Install.PackageConsumerAndInstalledCli PROPERTIES LABELS install TIMEOUT 300)

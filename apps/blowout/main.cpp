@@ -29,6 +29,18 @@ int fail(const std::string& msg, int code) {
   return code;
 }
 
+// The plotting script `name`: the installed copy (the data directory relative to this
+// executable, found through /proc/self/exe), else the source tree blowout was built from.
+std::string tools_script(const std::string& name) {
+  std::error_code ec;
+  const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
+  if (!ec) {
+    const fs::path installed = exe.parent_path() / BLOWOUT_INSTALLED_TOOLS_DIR / name;
+    if (fs::is_regular_file(installed, ec)) return installed.lexically_normal().string();
+  }
+  return (fs::path(BLOWOUT_TOOLS_DIR) / name).string();
+}
+
 // Removes an output directory this run created, if nothing is in it.
 void remove_if_created_and_empty(const fs::path& dir, bool created) {
   std::error_code ec;
@@ -91,7 +103,7 @@ int main(int argc, char** argv) {
       "and meaning)");
 
   ReproOptions repro;
-  repro.plot_script = std::string(BLOWOUT_TOOLS_DIR) + "/plot_reproduction.py";
+  repro.plot_script = tools_script("plot_reproduction.py");
   bool no_plots = false;
   CLI::App* reproduce_cmd = app.add_subcommand(
       "reproduce",
