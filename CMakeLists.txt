@@ -35,6 +35,7 @@ add_library(blowout_core
   src/output.cpp
   src/reproduce.cpp
   src/sweep.cpp
+  src/tir.cpp
 )
 target_include_directories(blowout_core PUBLIC include ${CMAKE_CURRENT_BINARY_DIR}/generated)
 target_link_libraries(blowout_core

@@ -11,6 +11,8 @@ add_executable(blowout_tests
   test_reproduce.cpp
   test_sweep.cpp
   test_cli.cpp
+  test_magic_formula.cpp
+  test_tir.cpp
 )
 target_link_libraries(blowout_tests PRIVATE blowout_core GTest::gtest_main)
 target_compile_definitions(blowout_tests PRIVATE

@@ -1,0 +1,464 @@
+#pragma once
+// The Magic Formula tyre (PAC2002 / MF 5.2, steady state, no camber, no turn slip, no
+// aligning moment; docs/model.md): a pure function of the coefficients of a .tir file,
+// the slips and the load.
+//
+// Conventions. Our slips are sx (> 0 when braking) and sy (tan of the slip angle); the
+// formula works in ISO-W with kappa = -sx and alpha = atan(sy), and its Fx, Fy are our
+// forces on the vehicle in the wheel frame (Fx > 0 forward, Fy > 0 to the left; with the
+// usual negative PKY1 a positive sy gives a negative Fy).
+//
+// A .tir describes a tyre on the side named by TYRESIDE; a tyre on the other side of the
+// car is its mirror image ("mirrored"): Fx_m(kappa, alpha) = Fx(kappa, -alpha) and
+// Fy_m(kappa, alpha) = -Fy(kappa, -alpha).
+//
+// Like the brush tyre, the evaluation is split in two stages: mf_slip() does the work
+// that depends on the slips only, mf_at_load() the rest, once per load the load-transfer
+// loop tries. Derivatives are exact: forward-mode automatic differentiation with the
+// small dual-number type below (measured against Eigen's AutoDiffScalar in
+// docs/performance.md). Nothing here allocates.
+//
+// Blow-out and road friction act through the scaling factors LKX, LKY, LMUX, LMUY: copy
+// the coefficients and multiply those fields.
+
+#include <cmath>
+#include <type_traits>
+
+#include "blowout/tyre.hpp"
+
+namespace blowout {
+
+// The sections of a .tir file the coefficients come from.
+enum class MfSection { Dimension, Vertical, Scaling, Longitudinal, Lateral, Rolling };
+
+constexpr const char* mf_section_name(MfSection s) {
+  switch (s) {
+    case MfSection::Dimension:
+      return "DIMENSION";
+    case MfSection::Vertical:
+      return "VERTICAL";
+    case MfSection::Scaling:
+      return "SCALING_COEFFICIENTS";
+    case MfSection::Longitudinal:
+      return "LONGITUDINAL_COEFFICIENTS";
+    case MfSection::Lateral:
+      return "LATERAL_COEFFICIENTS";
+    case MfSection::Rolling:
+      return "ROLLING_COEFFICIENTS";
+  }
+  return "";
+}
+
+// Whether a .tir file must give the coefficient.
+enum class MfField { Optional, Required };
+
+// The coefficients of one .tir file that the model uses. Scaling factors default to 1,
+// other coefficients to 0; FNOMIN and UNLOADED_RADIUS have no meaningful default.
+struct MagicFormulaCoeffs {
+  // [MODEL]
+  bool tyre_side_left = true;  // TYRESIDE = 'LEFT' (the default) or 'RIGHT'
+  // [DIMENSION], [VERTICAL]
+  double UNLOADED_RADIUS = 0.0;  // m
+  double FNOMIN = 0.0;           // N, nominal load
+  // [SCALING_COEFFICIENTS]
+  double LFZO = 1, LCX = 1, LMUX = 1, LEX = 1, LKX = 1, LHX = 1, LVX = 1;
+  double LCY = 1, LMUY = 1, LEY = 1, LKY = 1, LHY = 1, LVY = 1;
+  double LXAL = 1, LYKA = 1, LVYKA = 1;
+  // [LONGITUDINAL_COEFFICIENTS]
+  double PCX1 = 0, PDX1 = 0, PDX2 = 0, PEX1 = 0, PEX2 = 0, PEX3 = 0, PEX4 = 0;
+  double PKX1 = 0, PKX2 = 0, PKX3 = 0, PHX1 = 0, PHX2 = 0, PVX1 = 0, PVX2 = 0;
+  double RBX1 = 0, RBX2 = 0, RCX1 = 0, REX1 = 0, REX2 = 0, RHX1 = 0;
+  // [LATERAL_COEFFICIENTS]
+  double PCY1 = 0, PDY1 = 0, PDY2 = 0, PEY1 = 0, PEY2 = 0, PEY3 = 0;
+  double PKY1 = 0, PKY2 = 0, PHY1 = 0, PHY2 = 0, PVY1 = 0, PVY2 = 0;
+  double RBY1 = 0, RBY2 = 0, RBY3 = 0, RCY1 = 0, REY1 = 0, REY2 = 0, RHY1 = 0, RHY2 = 0;
+  double RVY1 = 0, RVY2 = 0, RVY4 = 0, RVY5 = 0, RVY6 = 0;
+  // [ROLLING_COEFFICIENTS]
+  double QSY1 = 0;  // rolling resistance coefficient
+
+  // The field table: v(section, "NAME", member, required) for every numeric field, the
+  // one place that names them. `Self` is MagicFormulaCoeffs or const MagicFormulaCoeffs.
+  template <class Self, class V>
+  static void visit_fields(Self& c, V&& v) {
+    using S = MfSection;
+    constexpr MfField O = MfField::Optional, R = MfField::Required;
+    v(S::Dimension, "UNLOADED_RADIUS", c.UNLOADED_RADIUS, R);
+    v(S::Vertical, "FNOMIN", c.FNOMIN, R);
+    v(S::Scaling, "LFZO", c.LFZO, O);
+    v(S::Scaling, "LCX", c.LCX, O);
+    v(S::Scaling, "LMUX", c.LMUX, O);
+    v(S::Scaling, "LEX", c.LEX, O);
+    v(S::Scaling, "LKX", c.LKX, O);
+    v(S::Scaling, "LHX", c.LHX, O);
+    v(S::Scaling, "LVX", c.LVX, O);
+    v(S::Scaling, "LCY", c.LCY, O);
+    v(S::Scaling, "LMUY", c.LMUY, O);
+    v(S::Scaling, "LEY", c.LEY, O);
+    v(S::Scaling, "LKY", c.LKY, O);
+    v(S::Scaling, "LHY", c.LHY, O);
+    v(S::Scaling, "LVY", c.LVY, O);
+    v(S::Scaling, "LXAL", c.LXAL, O);
+    v(S::Scaling, "LYKA", c.LYKA, O);
+    v(S::Scaling, "LVYKA", c.LVYKA, O);
+    v(S::Longitudinal, "PCX1", c.PCX1, R);
+    v(S::Longitudinal, "PDX1", c.PDX1, R);
+    v(S::Longitudinal, "PDX2", c.PDX2, O);
+    v(S::Longitudinal, "PEX1", c.PEX1, O);
+    v(S::Longitudinal, "PEX2", c.PEX2, O);
+    v(S::Longitudinal, "PEX3", c.PEX3, O);
+    v(S::Longitudinal, "PEX4", c.PEX4, O);
+    v(S::Longitudinal, "PKX1", c.PKX1, R);
+    v(S::Longitudinal, "PKX2", c.PKX2, O);
+    v(S::Longitudinal, "PKX3", c.PKX3, O);
+    v(S::Longitudinal, "PHX1", c.PHX1, O);
+    v(S::Longitudinal, "PHX2", c.PHX2, O);
+    v(S::Longitudinal, "PVX1", c.PVX1, O);
+    v(S::Longitudinal, "PVX2", c.PVX2, O);
+    v(S::Longitudinal, "RBX1", c.RBX1, O);
+    v(S::Longitudinal, "RBX2", c.RBX2, O);
+    v(S::Longitudinal, "RCX1", c.RCX1, O);
+    v(S::Longitudinal, "REX1", c.REX1, O);
+    v(S::Longitudinal, "REX2", c.REX2, O);
+    v(S::Longitudinal, "RHX1", c.RHX1, O);
+    v(S::Lateral, "PCY1", c.PCY1, R);
+    v(S::Lateral, "PDY1", c.PDY1, R);
+    v(S::Lateral, "PDY2", c.PDY2, O);
+    v(S::Lateral, "PEY1", c.PEY1, O);
+    v(S::Lateral, "PEY2", c.PEY2, O);
+    v(S::Lateral, "PEY3", c.PEY3, O);
+    v(S::Lateral, "PKY1", c.PKY1, R);
+    v(S::Lateral, "PKY2", c.PKY2, R);
+    v(S::Lateral, "PHY1", c.PHY1, O);
+    v(S::Lateral, "PHY2", c.PHY2, O);
+    v(S::Lateral, "PVY1", c.PVY1, O);
+    v(S::Lateral, "PVY2", c.PVY2, O);
+    v(S::Lateral, "RBY1", c.RBY1, O);
+    v(S::Lateral, "RBY2", c.RBY2, O);
+    v(S::Lateral, "RBY3", c.RBY3, O);
+    v(S::Lateral, "RCY1", c.RCY1, O);
+    v(S::Lateral, "REY1", c.REY1, O);
+    v(S::Lateral, "REY2", c.REY2, O);
+    v(S::Lateral, "RHY1", c.RHY1, O);
+    v(S::Lateral, "RHY2", c.RHY2, O);
+    v(S::Lateral, "RVY1", c.RVY1, O);
+    v(S::Lateral, "RVY2", c.RVY2, O);
+    v(S::Lateral, "RVY4", c.RVY4, O);
+    v(S::Lateral, "RVY5", c.RVY5, O);
+    v(S::Lateral, "RVY6", c.RVY6, O);
+    v(S::Rolling, "QSY1", c.QSY1, O);
+  }
+};
+
+// A forward-mode dual number with N derivative components: v + sum d[i] eps_i.
+template <int N>
+struct Dual {
+  double v = 0.0;
+  double d[N] = {};
+
+  Dual() = default;
+  Dual(double value) : v(value) {}  // NOLINT: a constant converts implicitly
+  static Dual variable(double value, int i) {
+    Dual x(value);
+    x.d[i] = 1.0;
+    return x;
+  }
+  double value() const { return v; }
+
+  // x -> f(x) with f'(x) = df.
+  Dual chain(double f, double df) const {
+    Dual r(f);
+    for (int i = 0; i < N; ++i) r.d[i] = df * d[i];
+    return r;
+  }
+
+  friend Dual operator-(const Dual& a) { return a.chain(-a.v, -1.0); }
+  friend Dual operator+(const Dual& a, const Dual& b) {
+    Dual r(a.v + b.v);
+    for (int i = 0; i < N; ++i) r.d[i] = a.d[i] + b.d[i];
+    return r;
+  }
+  friend Dual operator-(const Dual& a, const Dual& b) {
+    Dual r(a.v - b.v);
+    for (int i = 0; i < N; ++i) r.d[i] = a.d[i] - b.d[i];
+    return r;
+  }
+  friend Dual operator*(const Dual& a, const Dual& b) {
+    Dual r(a.v * b.v);
+    for (int i = 0; i < N; ++i) r.d[i] = a.d[i] * b.v + a.v * b.d[i];
+    return r;
+  }
+  friend Dual operator/(const Dual& a, const Dual& b) {
+    const double inv = 1.0 / b.v, q = a.v * inv;
+    Dual r(q);
+    for (int i = 0; i < N; ++i) r.d[i] = (a.d[i] - q * b.d[i]) * inv;
+    return r;
+  }
+  friend Dual operator+(const Dual& a, double b) { return a.chain(a.v + b, 1.0); }
+  friend Dual operator+(double a, const Dual& b) { return b.chain(a + b.v, 1.0); }
+  friend Dual operator-(const Dual& a, double b) { return a.chain(a.v - b, 1.0); }
+  friend Dual operator-(double a, const Dual& b) { return b.chain(a - b.v, -1.0); }
+  friend Dual operator*(const Dual& a, double b) { return a.chain(a.v * b, b); }
+  friend Dual operator*(double a, const Dual& b) { return b.chain(a * b.v, a); }
+  friend Dual operator/(const Dual& a, double b) { return a * (1.0 / b); }
+  friend Dual operator/(double a, const Dual& b) {
+    const double inv = 1.0 / b.v;
+    return b.chain(a * inv, -a * inv * inv);
+  }
+
+  friend Dual sin(const Dual& a) { return a.chain(std::sin(a.v), std::cos(a.v)); }
+  friend Dual cos(const Dual& a) { return a.chain(std::cos(a.v), -std::sin(a.v)); }
+  friend Dual atan(const Dual& a) { return a.chain(std::atan(a.v), 1.0 / (1.0 + a.v * a.v)); }
+  friend Dual exp(const Dual& a) {
+    const double e = std::exp(a.v);
+    return a.chain(e, e);
+  }
+  friend Dual sqrt(const Dual& a) {
+    const double s = std::sqrt(a.v);
+    return a.chain(s, 0.5 / s);
+  }
+};
+
+namespace mf_detail {
+
+// How the force functions make and read an automatic-differentiation scalar. Another
+// scalar type (the benchmark's Eigen::AutoDiffScalar) specialises it.
+template <class AD>
+struct AdTraits;
+
+template <int N>
+struct AdTraits<Dual<N>> {
+  static Dual<N> variable(double v, int i) { return Dual<N>::variable(v, i); }
+  static double derivative(const Dual<N>& x, int i) { return x.d[i]; }
+};
+
+template <class T>
+double value_of(const T& x) {
+  if constexpr (std::is_arithmetic_v<T>)
+    return x;
+  else
+    return x.value();
+}
+
+inline double sgn(double x) {
+  return x > 0.0 ? 1.0 : (x < 0.0 ? -1.0 : 0.0);
+}
+
+// cos(C atan(B x - E (B x - atan(B x)))), the weighting function's shape.
+template <class T>
+T weight_shape(const T& C, const T& Bx, const T& E) {
+  using std::atan;
+  using std::cos;
+  return cos(C * atan(Bx - E * (Bx - atan(Bx))));
+}
+
+// The work that depends on the slips only. S: double, or a dual number when the
+// derivatives with respect to the slips are wanted.
+template <class S>
+struct SlipStage {
+  S kappa{}, alpha{};  // ISO-W slips of the unmirrored tyre (alpha already mirrored)
+  S bxa{};             // RBX1 cos(atan(RBX2 kappa)) LXAL
+  S byk{};             // RBY1 cos(atan(RBY2 (alpha - RBY3))) LYKA
+  S cos_rvy4{};        // cos(atan(RVY4 alpha))
+  S sin_rvy56{};       // sin(RVY5 atan(RVY6 kappa)) LVYKA
+  S gxa{}, gyk{};      // the weights, when they do not depend on the load
+  bool gxa_fixed = false, gyk_fixed = false;
+  double fy_sign = 1.0;  // -1 when mirrored
+  bool any_vyk = false;  // whether SVyk can be non-zero
+};
+
+template <class S>
+SlipStage<S> slip_stage(const MagicFormulaCoeffs& c, const S& kappa, const S& alpha_in,
+                        bool mirrored) {
+  using std::atan;
+  using std::sin;
+  using std::sqrt;
+  SlipStage<S> s;
+  s.kappa = kappa;
+  s.alpha = mirrored ? S(-alpha_in) : alpha_in;
+  s.fy_sign = mirrored ? -1.0 : 1.0;
+  // cos(atan(x)) = 1 / sqrt(1 + x^2)
+  const S u = c.RBX2 * kappa;
+  s.bxa = (c.RBX1 * c.LXAL) / sqrt(1.0 + u * u);
+  const S w = c.RBY2 * (s.alpha - c.RBY3);
+  s.byk = (c.RBY1 * c.LYKA) / sqrt(1.0 + w * w);
+  s.any_vyk = (c.RVY1 != 0.0 || c.RVY2 != 0.0) && c.RVY5 != 0.0 && c.RVY6 != 0.0 && c.LVYKA != 0;
+  if (s.any_vyk) {
+    const S r = c.RVY4 * s.alpha;
+    s.cos_rvy4 = 1.0 / sqrt(1.0 + r * r);
+    s.sin_rvy56 = c.LVYKA * sin(c.RVY5 * atan(c.RVY6 * kappa));
+  }
+  // Gxa depends on the load through Exa = REX1 + REX2 dfz only; Gyk through Eyk and SHyk.
+  const S Cxa(c.RCX1), Cyk(c.RCY1);
+  if (c.REX2 == 0.0) {
+    s.gxa_fixed = true;
+    const S Exa(c.REX1);
+    s.gxa = weight_shape<S>(Cxa, s.bxa * (s.alpha + c.RHX1), Exa) /
+            weight_shape<S>(Cxa, s.bxa * c.RHX1, Exa);
+  }
+  if (c.REY2 == 0.0 && c.RHY2 == 0.0) {
+    s.gyk_fixed = true;
+    const S Eyk(c.REY1);
+    s.gyk = weight_shape<S>(Cyk, s.byk * (kappa + c.RHY1), Eyk) /
+            weight_shape<S>(Cyk, s.byk * c.RHY1, Eyk);
+  }
+  return s;
+}
+
+// The forces at load Fz > 0 (ISO-W Fx, and Fy already mirrored). F: the type of Fz
+// (double, or a dual number for the load derivative); R: the type of the results (the
+// common type of S and F).
+template <class R, class S, class F>
+void load_stage(const MagicFormulaCoeffs& c, const SlipStage<S>& s, const F& Fz, R& Fx, R& Fy) {
+  using std::atan;
+  using std::exp;
+  using std::sin;
+  const double Fz0 = c.FNOMIN * c.LFZO;
+  const F dfz = (Fz - Fz0) / Fz0;
+
+  // Pure longitudinal slip.
+  const F SHx = (c.PHX1 + c.PHX2 * dfz) * c.LHX;
+  const R kx = s.kappa + SHx;
+  const double Cx = c.PCX1 * c.LCX;
+  const F mux = (c.PDX1 + c.PDX2 * dfz) * c.LMUX;
+  const F Dx = mux * Fz;
+  F Ex =
+      (c.PEX1 + c.PEX2 * dfz + c.PEX3 * dfz * dfz) * ((1.0 - c.PEX4 * sgn(value_of(kx))) * c.LEX);
+  if (value_of(Ex) > 1.0) Ex = F(1.0);
+  F Kx = Fz * (c.PKX1 + c.PKX2 * dfz) * c.LKX;
+  if (c.PKX3 != 0.0) Kx = Kx * exp(c.PKX3 * dfz);
+  const F SVx = Fz * (c.PVX1 + c.PVX2 * dfz) * (c.LVX * c.LMUX);
+  const F CxDx = Cx * Dx;
+  R Fx0 = R(SVx);
+  if (value_of(CxDx) != 0.0) {  // Dx sin(...) -> 0 as Dx -> 0
+    const F Bx = Kx / CxDx;
+    const R bk = Bx * kx;
+    Fx0 = Dx * sin(Cx * atan(bk - Ex * (bk - atan(bk)))) + SVx;
+  }
+
+  // Pure lateral slip (gamma = 0).
+  const F SHy = (c.PHY1 + c.PHY2 * dfz) * c.LHY;
+  const R ay = s.alpha + SHy;
+  const double Cy = c.PCY1 * c.LCY;
+  const F muy = (c.PDY1 + c.PDY2 * dfz) * c.LMUY;
+  const F Dy = muy * Fz;
+  F Ey = (c.PEY1 + c.PEY2 * dfz) * ((1.0 - c.PEY3 * sgn(value_of(ay))) * c.LEY);
+  if (value_of(Ey) > 1.0) Ey = F(1.0);
+  // Ky = PKY1 Fz0' sin(2 atan(Fz / b)) LKY with b = PKY2 Fz0', and
+  // sin(2 atan(x)) = 2 x / (1 + x^2), so sin(2 atan(Fz / b)) = 2 b Fz / (b^2 + Fz^2).
+  const double b = c.PKY2 * Fz0;
+  const F Ky = (2.0 * c.PKY1 * Fz0 * c.LKY * b) * Fz / (b * b + Fz * Fz);
+  const F SVy = Fz * (c.PVY1 + c.PVY2 * dfz) * (c.LVY * c.LMUY);
+  const F CyDy = Cy * Dy;
+  R Fy0 = R(SVy);
+  if (value_of(CyDy) != 0.0) {
+    const F By = Ky / CyDy;
+    const R ba = By * ay;
+    Fy0 = Dy * sin(Cy * atan(ba - Ey * (ba - atan(ba)))) + SVy;
+  }
+
+  // Combined slip.
+  if (s.gxa_fixed) {
+    Fx = s.gxa * Fx0;
+  } else {
+    const R Cxa(c.RCX1);
+    const R Exa = c.REX1 + c.REX2 * dfz;
+    const R bxa(s.bxa);
+    Fx = weight_shape<R>(Cxa, bxa * (s.alpha + c.RHX1), Exa) /
+         weight_shape<R>(Cxa, bxa * c.RHX1, Exa) * Fx0;
+  }
+  if (s.gyk_fixed) {
+    Fy = s.gyk * Fy0;
+  } else {
+    const R Cyk(c.RCY1);
+    const R SHyk = c.RHY1 + c.RHY2 * dfz;
+    const R Eyk = c.REY1 + c.REY2 * dfz;
+    const R byk(s.byk);
+    Fy = weight_shape<R>(Cyk, byk * (s.kappa + SHyk), Eyk) / weight_shape<R>(Cyk, byk * SHyk, Eyk) *
+         Fy0;
+  }
+  if (s.any_vyk) {
+    // SVyk = muy Fz (RVY1 + RVY2 dfz) cos(atan(RVY4 alpha)) sin(RVY5 atan(RVY6 kappa)) LVYKA
+    Fy = Fy + Dy * (c.RVY1 + c.RVY2 * dfz) * (s.cos_rvy4 * s.sin_rvy56);
+  }
+  Fy = s.fy_sign * Fy;
+}
+
+// Fx, Fy and their derivatives with respect to Fz, with the scalar type AD (one
+// derivative component).
+template <class AD, class S>
+TyreForce at_load(const MagicFormulaCoeffs& c, const SlipStage<S>& s, double Fz) {
+  if (!(Fz > 0.0)) return {};
+  const AD fz = AdTraits<AD>::variable(Fz, 0);
+  AD Fx, Fy;
+  load_stage<AD>(c, s, fz, Fx, Fy);
+  return {value_of(Fx), value_of(Fy), AdTraits<AD>::derivative(Fx, 0),
+          AdTraits<AD>::derivative(Fy, 0)};
+}
+
+// The partial derivatives of our Fx, Fy with respect to our sx, sy, with the scalar type
+// AD (two derivative components).
+template <class AD>
+void slip_derivatives(const MagicFormulaCoeffs& c, double sx, double sy, double Fz, bool mirrored,
+                      double& Fx_sx, double& Fx_sy, double& Fy_sx, double& Fy_sy) {
+  using std::atan;
+  Fx_sx = Fx_sy = Fy_sx = Fy_sy = 0.0;
+  if (!(Fz > 0.0)) return;
+  const AD kappa = -AdTraits<AD>::variable(sx, 0);
+  const AD alpha = atan(AdTraits<AD>::variable(sy, 1));
+  const SlipStage<AD> s = slip_stage<AD>(c, kappa, alpha, mirrored);
+  AD Fx, Fy;
+  load_stage<AD>(c, s, Fz, Fx, Fy);
+  Fx_sx = AdTraits<AD>::derivative(Fx, 0);
+  Fx_sy = AdTraits<AD>::derivative(Fx, 1);
+  Fy_sx = AdTraits<AD>::derivative(Fy, 0);
+  Fy_sy = AdTraits<AD>::derivative(Fy, 1);
+}
+
+}  // namespace mf_detail
+
+// One tyre at given slips: the load-independent part of the formula.
+struct MfSlip : mf_detail::SlipStage<double> {};
+
+// sx > 0 is braking slip, sy = tan(slip angle); mirrored: the tyre sits on the side
+// opposite the file's TYRESIDE.
+inline MfSlip mf_slip(const MagicFormulaCoeffs& c, double sx, double sy, bool mirrored) {
+  return MfSlip{mf_detail::slip_stage<double>(c, -sx, std::atan(sy), mirrored)};
+}
+
+// Forces on the vehicle in the wheel frame (N) at load Fz (N) and their exact
+// derivatives with respect to Fz. Fz <= 0 gives all zeros.
+inline TyreForce mf_at_load(const MagicFormulaCoeffs& c, const MfSlip& s, double Fz) {
+  return mf_detail::at_load<Dual<1>>(c, s, Fz);
+}
+
+inline TyreForce mf_force(const MagicFormulaCoeffs& c, double sx, double sy, double Fz,
+                          bool mirrored = false) {
+  return mf_at_load(c, mf_slip(c, sx, sy, mirrored), Fz);
+}
+
+// Partial derivatives of our Fx, Fy with respect to our sx, sy (N per unit slip).
+struct MfSlipDerivatives {
+  double Fx_sx, Fx_sy, Fy_sx, Fy_sy;
+};
+
+inline MfSlipDerivatives mf_slip_derivatives(const MagicFormulaCoeffs& c, double sx, double sy,
+                                             double Fz, bool mirrored) {
+  MfSlipDerivatives d;
+  mf_detail::slip_derivatives<Dual<2>>(c, sx, sy, Fz, mirrored, d.Fx_sx, d.Fx_sy, d.Fy_sx, d.Fy_sy);
+  return d;
+}
+
+// |Ky| at load Fz (N/rad): the cornering stiffness of the linear range. 0 for Fz <= 0.
+inline double mf_cornering_stiffness(const MagicFormulaCoeffs& c, double Fz) {
+  if (!(Fz > 0.0)) return 0.0;
+  const double Fz0 = c.FNOMIN * c.LFZO;
+  const double b = c.PKY2 * Fz0;
+  return std::abs(2.0 * c.PKY1 * Fz0 * c.LKY * b * Fz / (b * b + Fz * Fz));
+}
+
+// |PDY1| LMUY: the lateral friction coefficient at the nominal load (dfz = 0).
+inline double mf_friction(const MagicFormulaCoeffs& c) {
+  return std::abs(c.PDY1) * c.LMUY;
+}
+
+}  // namespace blowout

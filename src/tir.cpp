@@ -1,0 +1,466 @@
+// The .tir reader (include/blowout/tir.hpp).
+#include "blowout/tir.hpp"
+
+#include <algorithm>
+#include <cctype>
+#include <cerrno>
+#include <charconv>
+#include <cmath>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <sstream>
+
+#include "blowout/errors.hpp"
+
+namespace blowout {
+namespace {
+
+// What the reader does with a section.
+enum class Kind {
+  Units,         // checked: SI only
+  Model,         // TYRESIDE read, the rest ignored
+  Coeffs,        // MagicFormulaCoeffs fields; other keys ignored
+  StrictCoeffs,  // MagicFormulaCoeffs fields; an unknown key is an error
+  Ignored,       // a known section the model does not use
+  Unknown,       // not an MF-Tyre/ADAMS section: a warning, contents ignored
+};
+
+struct SectionInfo {
+  std::string_view name;
+  Kind kind;
+  MfSection fields;  // for Coeffs and StrictCoeffs
+};
+
+constexpr SectionInfo kSections[] = {
+    {"UNITS", Kind::Units, MfSection::Dimension},
+    {"MODEL", Kind::Model, MfSection::Dimension},
+    {"DIMENSION", Kind::Coeffs, MfSection::Dimension},
+    {"VERTICAL", Kind::Coeffs, MfSection::Vertical},
+    {"ROLLING_COEFFICIENTS", Kind::Coeffs, MfSection::Rolling},
+    {"SCALING_COEFFICIENTS", Kind::StrictCoeffs, MfSection::Scaling},
+    {"LONGITUDINAL_COEFFICIENTS", Kind::StrictCoeffs, MfSection::Longitudinal},
+    {"LATERAL_COEFFICIENTS", Kind::StrictCoeffs, MfSection::Lateral},
+    {"MDI_HEADER", Kind::Ignored, MfSection::Dimension},
+    {"SHAPE", Kind::Ignored, MfSection::Dimension},
+    {"ALIGNING_COEFFICIENTS", Kind::Ignored, MfSection::Dimension},
+    {"OVERTURNING_COEFFICIENTS", Kind::Ignored, MfSection::Dimension},
+    {"TURNSLIP_COEFFICIENTS", Kind::Ignored, MfSection::Dimension},
+    {"OPERATING_CONDITIONS", Kind::Ignored, MfSection::Dimension},
+    {"INERTIA", Kind::Ignored, MfSection::Dimension},
+    {"STRUCTURAL", Kind::Ignored, MfSection::Dimension},
+    {"CONTACT_PATCH", Kind::Ignored, MfSection::Dimension},
+    {"TIRE_DATA", Kind::Ignored, MfSection::Dimension},
+    {"TIRE_CONDITIONS", Kind::Ignored, MfSection::Dimension},
+    {"LOADED_RADIUS_COEFFICIENTS", Kind::Ignored, MfSection::Dimension},
+};
+
+// Real PAC2002 keys of the strict sections that the model does not use (camber and
+// relaxation terms, and the scaling factors of the aligning and overturning moments):
+// accepted and ignored.
+constexpr std::string_view kIgnoredScaling[] = {"LGAX",  "LGAY",  "LTR",  "LRES", "LGAZ", "LS",
+                                                "LSGKP", "LSGAL", "LGYR", "LMX",  "LVMX", "LMY"};
+constexpr std::string_view kIgnoredLongitudinal[] = {"PDX3", "PTX1", "PTX2", "PTX3"};
+constexpr std::string_view kIgnoredLateral[] = {"PDY3", "PEY4", "PKY3", "PHY3", "PVY3",
+                                                "PVY4", "RVY3", "PTY1", "PTY2"};
+// MF 6.x keys the model does not use (inflation pressure, the MF 6 camber and
+// cornering-stiffness extensions): accepted and listed in one warning.
+constexpr std::string_view kMf6Scaling[] = {"LKYC", "LKZC", "LMUV", "LMP"};
+constexpr std::string_view kMf6Longitudinal[] = {"PPX1", "PPX2", "PPX3", "PPX4", "RBX3"};
+constexpr std::string_view kMf6Lateral[] = {"PPY1", "PPY2", "PPY3", "PPY4", "PPY5", "PEY5",
+                                            "PKY4", "PKY5", "PKY6", "PKY7", "RBY4"};
+
+template <std::size_t N>
+bool contains(const std::string_view (&list)[N], std::string_view key) {
+  return std::find(std::begin(list), std::end(list), key) != std::end(list);
+}
+
+bool ignored_key(MfSection s, std::string_view key) {
+  switch (s) {
+    case MfSection::Scaling:
+      return contains(kIgnoredScaling, key);
+    case MfSection::Longitudinal:
+      return contains(kIgnoredLongitudinal, key);
+    case MfSection::Lateral:
+      return contains(kIgnoredLateral, key);
+    default:
+      return false;
+  }
+}
+
+bool mf6_key(MfSection s, std::string_view key) {
+  switch (s) {
+    case MfSection::Scaling:
+      return contains(kMf6Scaling, key);
+    case MfSection::Longitudinal:
+      return contains(kMf6Longitudinal, key);
+    case MfSection::Lateral:
+      return contains(kMf6Lateral, key);
+    default:
+      return false;
+  }
+}
+
+// The SI spellings accepted in [UNITS], the first the usual one.
+struct UnitInfo {
+  std::string_view key;
+  std::string_view allowed[4];
+};
+constexpr UnitInfo kUnits[] = {
+    {"LENGTH", {"meter", "meters", "metre", "m"}}, {"FORCE", {"newton", "n", "", ""}},
+    {"ANGLE", {"radian", "radians", "rad", ""}},   {"MASS", {"kg", "kilogram", "", ""}},
+    {"TIME", {"second", "seconds", "sec", "s"}},   {"PRESSURE", {"pascal", "pa", "", ""}},
+};
+
+std::string_view trim(std::string_view s) {
+  const auto ws = [](char ch) { return ch == ' ' || ch == '\t' || ch == '\r' || ch == '\f'; };
+  while (!s.empty() && ws(s.front())) s.remove_prefix(1);
+  while (!s.empty() && ws(s.back())) s.remove_suffix(1);
+  return s;
+}
+
+std::string upper(std::string_view s) {
+  std::string r(s);
+  for (char& ch : r) ch = static_cast<char>(std::toupper(static_cast<unsigned char>(ch)));
+  return r;
+}
+
+std::string lower(std::string_view s) {
+  std::string r(s);
+  for (char& ch : r) ch = static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
+  return r;
+}
+
+std::size_t edit_distance(std::string_view a, std::string_view b) {
+  std::vector<std::size_t> row(b.size() + 1);
+  for (std::size_t j = 0; j <= b.size(); ++j) row[j] = j;
+  for (std::size_t i = 1; i <= a.size(); ++i) {
+    std::size_t diag = row[0];
+    row[0] = i;
+    for (std::size_t j = 1; j <= b.size(); ++j) {
+      const std::size_t up = row[j];
+      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diag + (a[i - 1] == b[j - 1] ? 0u : 1u)});
+      diag = up;
+    }
+  }
+  return row[b.size()];
+}
+
+// The text of the line up to its comment ('$' outside quotes; a line starting with '!').
+std::string_view strip_comment(std::string_view line) {
+  const std::string_view t = trim(line);
+  if (!t.empty() && t.front() == '!') return {};
+  char quote = 0;
+  for (std::size_t i = 0; i < line.size(); ++i) {
+    const char ch = line[i];
+    if (quote) {
+      if (ch == quote) quote = 0;
+    } else if (ch == '\'' || ch == '"') {
+      quote = ch;
+    } else if (ch == '$') {
+      return line.substr(0, i);
+    }
+  }
+  return line;
+}
+
+class Parser {
+ public:
+  Parser(std::string_view text, const std::string& origin, std::vector<std::string>* warnings)
+      : text_(text), origin_(origin), warnings_(warnings) {}
+
+  MagicFormulaCoeffs run() {
+    if (text_.substr(0, 3) == "\xEF\xBB\xBF") text_.remove_prefix(3);  // UTF-8 byte-order mark
+    std::size_t pos = 0;
+    while (pos <= text_.size()) {
+      const std::size_t nl = text_.find('\n', pos);
+      const std::size_t end = nl == std::string_view::npos ? text_.size() : nl;
+      ++line_;
+      handle_line(text_.substr(pos, end - pos));
+      if (nl == std::string_view::npos) break;
+      pos = nl + 1;
+    }
+    finish();
+    return c_;
+  }
+
+ private:
+  [[noreturn]] void fail(const std::string& what) const {
+    throw InputError(origin_ + ":" + std::to_string(line_) + ": " + what);
+  }
+  std::string where() const { return origin_ + ":" + std::to_string(line_); }
+  std::string section_tag() const { return "[" + section_ + "]"; }
+
+  void handle_line(std::string_view raw) {
+    const std::string_view s = trim(strip_comment(raw));
+    if (s.empty()) return;
+    if (s.front() == '[') {
+      open_section(s);
+      return;
+    }
+    if (!in_section_) {
+      fail("'" + std::string(s) +
+           "' before the first section header; a .tir file starts with a [SECTION] header");
+    }
+    if (kind_ == Kind::Ignored || kind_ == Kind::Unknown) return;  // not read
+    const std::size_t eq = s.find('=');
+    if (eq == std::string_view::npos) {
+      fail("'" + std::string(s) + "' in " + section_tag() +
+           " is not an assignment; expected KEY = value");
+    }
+    const std::string key = upper(trim(s.substr(0, eq)));
+    if (key.empty() || !std::all_of(key.begin(), key.end(), [](char ch) {
+          return std::isalnum(static_cast<unsigned char>(ch)) || ch == '_';
+        })) {
+      fail("'" + std::string(trim(s.substr(0, eq))) + "' in " + section_tag() +
+           " is not a key; expected KEY = value with KEY made of letters, digits and _");
+    }
+    const std::string_view value = trim(s.substr(eq + 1));
+    switch (kind_) {
+      case Kind::Units:
+        units(key, value);
+        break;
+      case Kind::Model:
+        model(key, value);
+        break;
+      case Kind::Coeffs:
+      case Kind::StrictCoeffs:
+        coefficient(key, value);
+        break;
+      default:
+        break;
+    }
+  }
+
+  void open_section(std::string_view s) {
+    const std::size_t close = s.find(']');
+    if (close == std::string_view::npos)
+      fail("malformed section header '" + std::string(s) + "'; expected [NAME]");
+    if (!trim(s.substr(close + 1)).empty()) {
+      fail("text after the section header '" + std::string(s.substr(0, close + 1)) +
+           "'; a header stands alone on its line");
+    }
+    section_ = upper(trim(s.substr(1, close - 1)));
+    if (section_.empty()) fail("empty section header '[]'; expected [NAME]");
+    in_section_ = true;
+    kind_ = Kind::Unknown;
+    for (const SectionInfo& info : kSections)
+      if (info.name == section_) {
+        kind_ = info.kind;
+        fields_ = info.fields;
+      }
+    if (kind_ == Kind::Unknown && section_.size() > 6 &&
+        section_.compare(section_.size() - 6, 6, "_RANGE") == 0)
+      kind_ = Kind::Ignored;  // LONG_SLIP_RANGE, VERTICAL_FORCE_RANGE, ...
+    if (kind_ == Kind::Units) saw_units_ = true;
+    if (kind_ == Kind::Unknown)
+      warn(where() + ": unknown section [" + section_ +
+           "], not an MF-Tyre/ADAMS section; its contents are ignored");
+  }
+
+  void warn(std::string w) {
+    if (warnings_) warnings_->push_back(std::move(w));
+  }
+
+  // Records KEY in the current section; a second occurrence is an error.
+  void first_occurrence(const std::string& key) {
+    const auto [it, inserted] = seen_.try_emplace(section_ + "/" + key, line_);
+    if (!inserted) {
+      fail("duplicate key " + key + " in " + section_tag() + " (first given on line " +
+           std::to_string(it->second) + "); each key may be given once");
+    }
+  }
+
+  // A string value: quoted ('LEFT', "LEFT") or bare (LEFT).
+  std::string string_value(const std::string& key, std::string_view v) const {
+    if (!v.empty() && (v.front() == '\'' || v.front() == '"')) {
+      const std::size_t close = v.find(v.front(), 1);
+      if (close == std::string_view::npos)
+        fail(key + " = " + std::string(v) + ": unterminated string; expected a quoted 'value'");
+      if (!trim(v.substr(close + 1)).empty()) {
+        fail(key + " = " + std::string(v) +
+             ": text after the quoted string; expected KEY = 'value'");
+      }
+      return std::string(v.substr(1, close - 1));
+    }
+    return std::string(v);
+  }
+
+  double number_value(const std::string& key, std::string_view v) const {
+    std::string_view t = v;
+    if (!t.empty() && t.front() == '+') t.remove_prefix(1);
+    double x = 0.0;
+    const auto [end, ec] = std::from_chars(t.data(), t.data() + t.size(), x);
+    if (t.empty() || (v.front() == '+' && t.front() == '-') || ec != std::errc() ||
+        end != t.data() + t.size() || !std::isfinite(x)) {
+      fail(key + " = " + (v.empty() ? std::string("(nothing)") : std::string(v)) +
+           " is not a number; a number is expected (e.g. 1.1739, -8.8098e-06)");
+    }
+    return x;
+  }
+
+  void units(const std::string& key, std::string_view value) {
+    for (const UnitInfo& u : kUnits) {
+      if (u.key != key) continue;
+      first_occurrence(key);
+      const std::string given = string_value(key, value);
+      const std::string l = lower(given);
+      std::string allowed;
+      for (std::string_view a : u.allowed) {
+        if (a.empty()) continue;
+        if (l == a) return;
+        if (!allowed.empty()) allowed += ", ";
+        allowed += '\'';  // appended piecewise: GCC 12 warns (-Wrestrict) on "'" + string
+        allowed.append(a);
+        allowed += '\'';
+      }
+      fail(key + " = '" + given + "' is not the SI unit; allowed: " + allowed +
+           " (the model reads SI files only)");
+    }
+    fail("unknown key " + key +
+         " in [UNITS]; allowed: LENGTH, FORCE, ANGLE, MASS, TIME, PRESSURE (SI units)");
+  }
+
+  void model(const std::string& key, std::string_view value) {
+    if (key != "TYRESIDE") return;  // PROPERTY_FILE_FORMAT, USE_MODE, ...: not used
+    first_occurrence(key);
+    const std::string side = string_value(key, value);
+    const std::string u = upper(trim(side));
+    if (u == "LEFT") {
+      c_.tyre_side_left = true;
+    } else if (u == "RIGHT") {
+      c_.tyre_side_left = false;
+    } else {
+      fail("TYRESIDE = '" + side + "' is not a tyre side; allowed: 'LEFT', 'RIGHT'");
+    }
+  }
+
+  void coefficient(const std::string& key, std::string_view value) {
+    double* field = nullptr;
+    MagicFormulaCoeffs::visit_fields(c_, [&](MfSection s, const char* name, double& f, MfField) {
+      if (s == fields_ && key == name) field = &f;
+    });
+    if (!field) {
+      if (kind_ == Kind::Coeffs) return;  // e.g. WIDTH in [DIMENSION]: not used
+      if (ignored_key(fields_, key)) {
+        first_occurrence(key);
+        return;
+      }
+      if (mf6_key(fields_, key)) {
+        first_occurrence(key);
+        mf6_ += (mf6_.empty() ? "" : ", ") + key + " (line " + std::to_string(line_) + ")";
+        return;
+      }
+      fail("unknown key " + key + " in " + section_tag() + "; did you mean " + closest_key(key) +
+           "?");
+    }
+    first_occurrence(key);
+    const double x = number_value(key, value);
+    if ((key == "FNOMIN" || key == "UNLOADED_RADIUS" || key == "LFZO") && !(x > 0.0)) {
+      const char* what = key == "FNOMIN"            ? "the nominal load (N)"
+                         : key == "UNLOADED_RADIUS" ? "the unloaded radius (m)"
+                                                    : "the nominal-load scaling factor";
+      fail(key + " = " + std::string(value) + " is not positive; " + what + " must be > 0");
+    }
+    *field = x;
+  }
+
+  std::string closest_key(const std::string& key) const {
+    std::string best;
+    std::size_t best_d = std::string::npos;
+    const auto consider = [&](std::string_view cand) {
+      const std::size_t d = edit_distance(key, cand);
+      if (d < best_d) {
+        best_d = d;
+        best = std::string(cand);
+      }
+    };
+    MagicFormulaCoeffs::visit_fields(c_,
+                                     [&](MfSection s, const char* name, const double&, MfField) {
+                                       if (s == fields_) consider(name);
+                                     });
+    const auto each = [&](const auto& list) {
+      for (std::string_view k : list) consider(k);
+    };
+    switch (fields_) {
+      case MfSection::Scaling:
+        each(kIgnoredScaling);
+        each(kMf6Scaling);
+        break;
+      case MfSection::Longitudinal:
+        each(kIgnoredLongitudinal);
+        each(kMf6Longitudinal);
+        break;
+      case MfSection::Lateral:
+        each(kIgnoredLateral);
+        each(kMf6Lateral);
+        break;
+      default:
+        break;
+    }
+    return best;
+  }
+
+  void finish() {
+    std::string missing;
+    MfSection missing_section = MfSection::Dimension;
+    MagicFormulaCoeffs::visit_fields(
+        c_, [&](MfSection s, const char* name, const double&, MfField r) {
+          if (r != MfField::Required || !missing.empty()) return;
+          if (seen_.count(std::string(mf_section_name(s)) + "/" + name) == 0) {
+            missing = name;
+            missing_section = s;
+          }
+        });
+    if (!missing.empty()) {
+      throw InputError(origin_ + ": missing required coefficient " + missing + " in [" +
+                       mf_section_name(missing_section) + "]");
+    }
+    if (!mf6_.empty())
+      warn(origin_ + ": MF 6.x coefficients that the model does not use, ignored: " + mf6_);
+    if (!saw_units_) warn(origin_ + ": no [UNITS] section; SI units assumed");
+  }
+
+  std::string_view text_;
+  const std::string& origin_;
+  std::vector<std::string>* warnings_;
+  MagicFormulaCoeffs c_;
+  int line_ = 0;
+  bool in_section_ = false, saw_units_ = false;
+  std::string section_;
+  Kind kind_ = Kind::Unknown;
+  MfSection fields_ = MfSection::Dimension;
+  std::map<std::string, int> seen_;  // "SECTION/KEY" -> line
+  std::string mf6_;                  // the MF 6.x keys met, for the warning
+};
+
+}  // namespace
+
+MagicFormulaCoeffs parse_tir(std::string_view text, const std::string& origin,
+                             std::vector<std::string>* warnings) {
+  return Parser(text, origin, warnings).run();
+}
+
+MagicFormulaCoeffs read_tir_file(const std::string& path, std::vector<std::string>* warnings) {
+  const auto fail = [&](const std::string& why) -> MagicFormulaCoeffs {
+    throw InputError(path + ": cannot read tyre property file: " + why);
+  };
+  std::error_code ec;
+  const auto st = std::filesystem::status(path, ec);
+  if (st.type() == std::filesystem::file_type::not_found) return fail("no such file");
+  if (st.type() == std::filesystem::file_type::directory) return fail("is a directory");
+  errno = 0;
+  std::ifstream in(path, std::ios::binary);
+  if (!in) {
+    const int e = errno;
+    if (e == EACCES) return fail("permission denied");
+    return fail(e ? lower(std::strerror(e)) : std::string("cannot open it"));
+  }
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  if (in.bad()) return fail("read error");
+  return parse_tir(ss.str(), path, warnings);
+}
+
+}  // namespace blowout

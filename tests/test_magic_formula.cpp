@@ -1,0 +1,389 @@
+// The Magic Formula tyre (include/blowout/magic_formula.hpp): the formula's defining
+// properties, agreement with CommonRoad's implementation, mirroring, and the exact
+// derivatives against finite differences.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+
+#include "blowout/magic_formula.hpp"
+
+using namespace blowout;
+
+namespace {
+
+// The PAC2002 set of data/tyres/pac2002_commonroad.tir, only its *1 coefficients
+// non-zero, PVX1 = PHY1 = PVY1 = 0; `combined`: with the load-independent combined-slip
+// coefficients RBX2, RBY2, RBY3, RVY4, RVY5, RVY6 as well.
+MagicFormulaCoeffs commonroad_ones(bool combined) {
+  MagicFormulaCoeffs c;
+  c.FNOMIN = 4850.0;
+  c.UNLOADED_RADIUS = 0.344;
+  c.PCX1 = 1.6411;
+  c.PDX1 = 1.1739;
+  c.PEX1 = 0.46403;
+  c.PKX1 = 22.303;
+  c.PHX1 = 0.0012297;
+  c.RBX1 = 13.276;
+  c.RCX1 = 1.2568;
+  c.REX1 = 0.65225;
+  c.RHX1 = 0.0050722;
+  c.PCY1 = 1.3507;
+  c.PDY1 = 1.0489;
+  c.PEY1 = -0.0074722;
+  c.PKY1 = -21.92;
+  c.PKY2 = 1.0;
+  c.RBY1 = 7.1433;
+  c.RCY1 = 1.0719;
+  c.REY1 = -0.27572;
+  c.RHY1 = 5.7448e-06;
+  c.RVY1 = -0.027825;
+  if (combined) {
+    c.RBX2 = -13.778;
+    c.RBY2 = 9.1916;
+    c.RBY3 = -0.027856;
+    c.RVY4 = 12.12;
+    c.RVY5 = 1.9;
+    c.RVY6 = -10.704;
+  }
+  return c;
+}
+
+// Every term of the formula in use: the CommonRoad set with its shifts, the load
+// dependence of Project Chrono's sedan tyre (LFZO 0.81, PKY2 2.0012, ...), load-dependent
+// combined-slip weights and scaling factors other than 1.
+MagicFormulaCoeffs everything() {
+  MagicFormulaCoeffs c = commonroad_ones(true);
+  c.PVX1 = -8.8098e-06;
+  c.PHY1 = 0.0026747;
+  c.PVY1 = 0.037318;
+  c.LFZO = 0.81;
+  c.PDX2 = -0.16395;
+  c.PEX2 = 0.25022;
+  c.PEX3 = 0.067842;
+  c.PEX4 = -3.7604e-05;
+  c.PKX2 = 0.48896;
+  c.PKX3 = 0.21253;
+  c.PHX2 = 0.0004318;
+  c.PVX2 = 1.862e-05;
+  c.PDY2 = -0.18033;
+  c.PEY2 = -0.0063208;
+  c.PEY3 = 0.2;
+  c.PKY2 = 2.0012;
+  c.PHY2 = 8.9094e-05;
+  c.PVY2 = -0.010049;
+  c.REX2 = 0.1;
+  c.REY2 = 0.05;
+  c.RHY2 = 0.002;
+  c.RVY2 = 0.01;
+  c.LMUX = 0.9;
+  c.LMUY = 0.95;
+  c.LKX = 0.8;
+  c.LKY = 1.1;
+  c.LCX = 1.02;
+  c.LEY = 0.9;
+  c.LHX = 1.1;
+  c.LVY = 0.9;
+  c.LXAL = 1.05;
+  c.LYKA = 0.95;
+  c.LVYKA = 1.1;
+  return c;
+}
+
+// No shifts: the pure-slip curves pass through the origin.
+MagicFormulaCoeffs no_shifts(MagicFormulaCoeffs c) {
+  c.PHX1 = c.PHX2 = c.PVX1 = c.PVX2 = 0.0;
+  c.PHY1 = c.PHY2 = c.PVY1 = c.PVY2 = 0.0;
+  c.RHX1 = c.RHY1 = c.RHY2 = 0.0;
+  c.RVY1 = c.RVY2 = 0.0;
+  return c;
+}
+
+double dfz_of(const MagicFormulaCoeffs& c, double Fz) {
+  const double Fz0 = c.FNOMIN * c.LFZO;
+  return (Fz - Fz0) / Fz0;
+}
+
+// Golden-section search for the maximum of f on [a, b] (f unimodal there).
+template <class F>
+double maximum(F f, double a, double b) {
+  const double g = (std::sqrt(5.0) - 1.0) / 2.0;
+  double x1 = b - g * (b - a), x2 = a + g * (b - a), f1 = f(x1), f2 = f(x2);
+  for (int i = 0; i < 200 && b - a > 1e-12; ++i) {
+    if (f1 < f2) {
+      a = x1;
+      x1 = x2;
+      f1 = f2;
+      x2 = a + g * (b - a);
+      f2 = f(x2);
+    } else {
+      b = x2;
+      x2 = x1;
+      f2 = f1;
+      x1 = b - g * (b - a);
+      f1 = f(x1);
+    }
+  }
+  return std::max(f1, f2);
+}
+
+}  // namespace
+
+TEST(MagicFormula, PureLongitudinalPeakIsDx) {
+  const MagicFormulaCoeffs c = no_shifts(everything());
+  for (double Fz : {2000.0, 3928.5, 6500.0}) {
+    const double mux = (c.PDX1 + c.PDX2 * dfz_of(c, Fz)) * c.LMUX;
+    // kappa = -sx > 0: driving; alpha = 0, so Gxa = 1 (RHX1 = 0).
+    const double drive = maximum([&](double k) { return mf_force(c, -k, 0.0, Fz).Fx; }, 0.0, 1.0);
+    const double brake = maximum([&](double k) { return -mf_force(c, k, 0.0, Fz).Fx; }, 0.0, 1.0);
+    EXPECT_NEAR(drive, mux * Fz, 1e-9 * mux * Fz) << Fz;
+    EXPECT_NEAR(brake, mux * Fz, 1e-9 * mux * Fz) << Fz;
+  }
+}
+
+TEST(MagicFormula, PureLateralPeakIsDy) {
+  const MagicFormulaCoeffs c = no_shifts(everything());
+  for (double Fz : {2000.0, 3928.5, 6500.0}) {
+    const double muy = (c.PDY1 + c.PDY2 * dfz_of(c, Fz)) * c.LMUY;
+    // PKY1 < 0: a positive alpha gives a negative Fy.
+    const double right =
+        maximum([&](double a) { return -mf_force(c, 0.0, std::tan(a), Fz).Fy; }, 0.0, 1.0);
+    const double left =
+        maximum([&](double a) { return mf_force(c, 0.0, -std::tan(a), Fz).Fy; }, 0.0, 1.0);
+    EXPECT_NEAR(right, muy * Fz, 1e-9 * muy * Fz) << Fz;
+    EXPECT_NEAR(left, muy * Fz, 1e-9 * muy * Fz) << Fz;
+  }
+}
+
+TEST(MagicFormula, SlopesAtZeroSlipAreKxAndKy) {
+  const MagicFormulaCoeffs c = no_shifts(everything());
+  for (double Fz : {2000.0, 3928.5, 6500.0}) {
+    const double dfz = dfz_of(c, Fz), Fz0 = c.FNOMIN * c.LFZO;
+    const double Kx = Fz * (c.PKX1 + c.PKX2 * dfz) * std::exp(c.PKX3 * dfz) * c.LKX;
+    const double Ky = c.PKY1 * Fz0 * std::sin(2.0 * std::atan(Fz / (c.PKY2 * Fz0))) * c.LKY;
+    const MfSlipDerivatives d = mf_slip_derivatives(c, 0.0, 0.0, Fz, false);
+    EXPECT_NEAR(d.Fx_sx, -Kx, 1e-9 * std::abs(Kx)) << Fz;  // dFx/dsx = -dFx/dkappa
+    EXPECT_NEAR(d.Fy_sy, Ky, 1e-9 * std::abs(Ky)) << Fz;   // dalpha/dsy = 1 at sy = 0
+    EXPECT_NEAR(mf_cornering_stiffness(c, Fz), std::abs(Ky), 1e-9 * std::abs(Ky));
+  }
+  // PKY2 = 1: Ky = PKY1 Fz at the nominal load.
+  const MagicFormulaCoeffs one = commonroad_ones(true);
+  EXPECT_NEAR(mf_cornering_stiffness(one, 4850.0), 21.92 * 4850.0, 1e-9 * 21.92 * 4850.0);
+  EXPECT_DOUBLE_EQ(mf_friction(one), 1.0489);
+  EXPECT_DOUBLE_EQ(mf_friction(everything()), 1.0489 * 0.95);
+  EXPECT_EQ(mf_cornering_stiffness(one, 0.0), 0.0);
+}
+
+TEST(MagicFormula, CombinedSlipReducesBothForces) {
+  for (const MagicFormulaCoeffs& c : {no_shifts(commonroad_ones(true)), no_shifts(everything()),
+                                      no_shifts(commonroad_ones(false))}) {
+    for (double Fz : {2500.0, 4850.0, 7000.0})
+      for (double kappa : {-0.5, -0.2, -0.08, -0.02, 0.02, 0.06, 0.15, 0.4})
+        for (double alpha : {-0.3, -0.1, -0.03, 0.03, 0.1, 0.3}) {
+          const double sy = std::tan(alpha);
+          const TyreForce both = mf_force(c, -kappa, sy, Fz);
+          const TyreForce pure_x = mf_force(c, -kappa, 0.0, Fz);
+          const TyreForce pure_y = mf_force(c, 0.0, sy, Fz);
+          EXPECT_LT(std::abs(both.Fx), std::abs(pure_x.Fx)) << kappa << " " << alpha << " " << Fz;
+          EXPECT_LT(std::abs(both.Fy), std::abs(pure_y.Fy)) << kappa << " " << alpha << " " << Fz;
+        }
+  }
+}
+
+namespace {
+struct Reference {
+  double kappa, alpha, Fx, Fy;
+};
+// Reference values from CommonRoad's formulas v3.0.2 (PYTHON/vehiclemodels/utils/
+// tire_model.py: formula_longitudinal(-kappa, 0, Fz), formula_lateral(alpha, 0, Fz),
+// formula_longitudinal_comb(kappa, alpha, F0x), formula_lateral_comb(kappa, alpha, 0,
+// mu_y, Fz, F0y)), evaluated with /usr/bin/python3 at Fz = 4850 N for the coefficients of
+// commonroad_ones(false) (first table) and commonroad_ones(true) (second), the other
+// CommonRoad coefficients 0; kappa and alpha in the ISO-W convention.
+constexpr Reference kCommonRoadOnes[] = {
+    {-0.4, -0.2, -1341.1883897875164, 1012.0450847033221},
+    {-0.4, -0.04, -4347.77946264328, 695.021895066952},
+    {-0.4, 0.0, -5008.395372605758, 0.0},
+    {-0.4, 0.01, -4874.792461639415, -210.13090189197996},
+    {-0.4, 0.12, -2165.481646874256, -1014.0117756350033},
+    {-0.1, -0.2, -1467.308881105224, 3912.4240625185344},
+    {-0.1, -0.04, -4756.628872722414, 2686.8569664900906},
+    {-0.1, 0.0, -5479.366706622782, 0.0},
+    {-0.1, 0.01, -5333.200262523542, -812.3365344755429},
+    {-0.1, 0.12, -2369.1156861508175, -3920.027013257535},
+    {-0.02, -0.2, -520.9850327940575, 4985.533145147363},
+    {-0.02, -0.04, -1688.8962379739964, 3423.814558098656},
+    {-0.02, 0.0, -1945.512686592825, 0.0},
+    {-0.02, 0.01, -1893.614595704781, -1035.146153107675},
+    {-0.02, 0.12, -841.1819960583248, -4995.221451502838},
+    {0.0, -0.2, 35.6133579984234, 5043.951426663293},
+    {0.0, -0.04, 115.44912532820172, 3463.933309070762},
+    {0.0, 0.0, 132.99084510455268, 0.0},
+    {0.0, 0.01, 129.44320904230665, -1047.2755397994945},
+    {0.0, 0.12, 57.5012978910192, -5053.753256325424},
+    {0.03, -0.2, 809.1749113360448, 4914.293343553961},
+    {0.03, -0.04, 2623.1319089709873, 3374.8906290603018},
+    {0.03, 0.0, 3021.699197833186, 0.0},
+    {0.03, 0.01, 2941.0929799009273, -1020.3546344434488},
+    {0.03, 0.12, 1306.4931317269431, -4923.843210749079},
+    {0.15, -0.2, 1524.6183881871425, 3086.465116780275},
+    {0.15, -0.04, 4942.411198160267, 2119.629715065031},
+    {0.15, 0.0, 5693.377409564277, 0.0},
+    {0.15, 0.01, 5541.502060563614, -640.8426941150535},
+    {0.15, 0.12, 2461.6475681163083, -3092.4629947877575},
+};
+constexpr Reference kCommonRoadCombined[] = {
+    {-0.4, -0.2, -4336.7118869938795, 2228.091524168291},
+    {-0.4, -0.04, -4982.081696729347, 630.5789977236122},
+    {-0.4, 0.0, -5008.395372605758, -79.1084636655301},
+    {-0.4, 0.01, -5003.926287750742, -307.8913894299879},
+    {-0.4, 0.12, -4694.94099759239, -2070.4768981712064},
+    {-0.1, -0.2, -2550.533089846126, 4601.272212184279},
+    {-0.1, -0.04, -5191.386264890831, 2566.7933719304415},
+    {-0.1, 0.0, -5479.366706622782, -141.53657588947476},
+    {-0.1, 0.01, -5427.276973454434, -972.6623333980739},
+    {-0.1, 0.12, -3493.3512086609117, -4663.348809849124},
+    {-0.02, -0.2, -546.2019201203392, 5006.080436059304},
+    {-0.02, -0.04, -1703.557502601331, 3374.6192450410454},
+    {-0.02, 0.0, -1945.512686592825, -55.214030780729075},
+    {-0.02, 0.01, -1897.1116079373107, -1091.255307594557},
+    {-0.02, 0.12, -868.4459500549331, -5064.319081072089},
+    {0.0, -0.2, 35.6133579984234, 5043.951426663293},
+    {0.0, -0.04, 115.44912532820172, 3463.933309070762},
+    {0.0, 0.0, 132.99084510455268, 0.0},
+    {0.0, 0.01, 129.44320904230665, -1047.2755397994945},
+    {0.0, 0.12, 57.5012978910192, -5053.753256325424},
+    {0.03, -0.2, 893.9684913678881, 5036.291699633291},
+    {0.03, -0.04, 2670.934668648449, 3446.8612467198705},
+    {0.03, 0.0, 3021.699197833186, 78.79606785522721},
+    {0.03, 0.01, 2952.364190337029, -944.9703887346957},
+    {0.03, 0.12, 1397.980425369148, -4962.693549071803},
+    {0.15, -0.2, 3312.346541846612, 4300.02229697804},
+    {0.15, -0.04, 5522.446623741202, 2248.744732365457},
+    {0.15, 0.0, 5693.377409564277, 132.70651941356874},
+    {0.15, 0.01, 5663.383162238543, -535.9107070695308},
+    {0.15, 0.12, 4233.655444002581, -4035.182816358649},
+};
+}  // namespace
+
+TEST(MagicFormula, AgreesWithCommonRoad) {
+  const auto check = [](const MagicFormulaCoeffs& c, const auto& table) {
+    for (const Reference& r : table) {
+      const TyreForce f = mf_force(c, -r.kappa, std::tan(r.alpha), 4850.0);
+      EXPECT_NEAR(f.Fx, r.Fx, 1e-9 * 5000.0) << r.kappa << " " << r.alpha;
+      EXPECT_NEAR(f.Fy, r.Fy, 1e-9 * 5000.0) << r.kappa << " " << r.alpha;
+    }
+  };
+  check(commonroad_ones(false), kCommonRoadOnes);
+  check(commonroad_ones(true), kCommonRoadCombined);
+}
+
+TEST(MagicFormula, MirroredTyre) {
+  const MagicFormulaCoeffs c = everything();
+  for (double Fz : {1500.0, 4000.0, 7000.0})
+    for (double sx : {-0.3, -0.02, 0.0, 0.05, 0.4})
+      for (double sy : {-0.2, -0.01, 0.0, 0.03, 0.25}) {
+        // Mirrored: Fx_m(kappa, alpha) = Fx(kappa, -alpha), Fy_m = -Fy(kappa, -alpha).
+        const TyreForce m = mf_force(c, sx, sy, Fz, true);
+        const TyreForce u = mf_force(c, sx, -sy, Fz, false);
+        EXPECT_EQ(m.Fx, u.Fx);
+        EXPECT_EQ(m.Fy, -u.Fy);
+        EXPECT_EQ(m.dFx_dFz, u.dFx_dFz);
+        EXPECT_EQ(m.dFy_dFz, -u.dFy_dFz);
+        const MfSlipDerivatives dm = mf_slip_derivatives(c, sx, sy, Fz, true);
+        const MfSlipDerivatives du = mf_slip_derivatives(c, sx, -sy, Fz, false);
+        EXPECT_EQ(dm.Fx_sx, du.Fx_sx);
+        EXPECT_EQ(dm.Fx_sy, -du.Fx_sy);
+        EXPECT_EQ(dm.Fy_sx, -du.Fy_sx);
+        EXPECT_EQ(dm.Fy_sy, du.Fy_sy);
+      }
+  // Running straight, the shifts of a left and a (mirrored) right tyre cancel.
+  for (double sx : {-0.1, 0.0, 0.1}) {
+    const TyreForce left = mf_force(c, sx, 0.0, 4000.0, false);
+    const TyreForce right = mf_force(c, sx, 0.0, 4000.0, true);
+    EXPECT_NE(left.Fy, 0.0);
+    EXPECT_EQ(left.Fy + right.Fy, 0.0);
+    EXPECT_EQ(left.Fx, right.Fx);
+  }
+}
+
+TEST(MagicFormula, LoadDerivativesMatchFiniteDifferences) {
+  for (const MagicFormulaCoeffs& c : {everything(), commonroad_ones(true)})
+    for (bool mirrored : {false, true})
+      for (double Fz : {1200.0, 3928.5, 4850.0, 8000.0})
+        for (double sx : {-0.25, -0.03, 0.04, 0.3})
+          for (double sy : {-0.15, -0.02, 0.03, 0.2}) {
+            const double h = 1e-3 * Fz;
+            const TyreForce f = mf_force(c, sx, sy, Fz, mirrored);
+            const TyreForce p = mf_force(c, sx, sy, Fz + h, mirrored);
+            const TyreForce m = mf_force(c, sx, sy, Fz - h, mirrored);
+            const double fdx = (p.Fx - m.Fx) / (2 * h), fdy = (p.Fy - m.Fy) / (2 * h);
+            EXPECT_NEAR(f.dFx_dFz, fdx, 1e-6 * std::max(1.0, std::abs(fdx)))
+                << sx << " " << sy << " " << Fz << " " << mirrored;
+            EXPECT_NEAR(f.dFy_dFz, fdy, 1e-6 * std::max(1.0, std::abs(fdy)))
+                << sx << " " << sy << " " << Fz << " " << mirrored;
+          }
+}
+
+TEST(MagicFormula, SlipDerivativesMatchFiniteDifferences) {
+  for (const MagicFormulaCoeffs& c : {everything(), commonroad_ones(true)})
+    for (bool mirrored : {false, true})
+      for (double Fz : {1200.0, 4850.0, 8000.0})
+        for (double sx : {-0.25, -0.03, 0.04, 0.3})
+          for (double sy : {-0.15, -0.02, 0.03, 0.2}) {
+            const double h = 1e-6;
+            const MfSlipDerivatives d = mf_slip_derivatives(c, sx, sy, Fz, mirrored);
+            const TyreForce xp = mf_force(c, sx + h, sy, Fz, mirrored);
+            const TyreForce xm = mf_force(c, sx - h, sy, Fz, mirrored);
+            const TyreForce yp = mf_force(c, sx, sy + h, Fz, mirrored);
+            const TyreForce ym = mf_force(c, sx, sy - h, Fz, mirrored);
+            const double fd[4] = {(xp.Fx - xm.Fx) / (2 * h), (yp.Fx - ym.Fx) / (2 * h),
+                                  (xp.Fy - xm.Fy) / (2 * h), (yp.Fy - ym.Fy) / (2 * h)};
+            const double ad[4] = {d.Fx_sx, d.Fx_sy, d.Fy_sx, d.Fy_sy};
+            for (int i = 0; i < 4; ++i)
+              EXPECT_NEAR(ad[i], fd[i], 1e-6 * std::max(1e3, std::abs(fd[i])))
+                  << i << ": " << sx << " " << sy << " " << Fz << " " << mirrored;
+          }
+}
+
+TEST(MagicFormula, NoLoadNoForce) {
+  const MagicFormulaCoeffs c = everything();
+  for (double Fz : {0.0, -1.0, -5000.0}) {
+    const TyreForce f = mf_force(c, 0.1, 0.05, Fz);
+    EXPECT_EQ(f.Fx, 0.0);
+    EXPECT_EQ(f.Fy, 0.0);
+    EXPECT_EQ(f.dFx_dFz, 0.0);
+    EXPECT_EQ(f.dFy_dFz, 0.0);
+    const MfSlipDerivatives d = mf_slip_derivatives(c, 0.1, 0.05, Fz, true);
+    EXPECT_EQ(d.Fx_sx, 0.0);
+    EXPECT_EQ(d.Fx_sy, 0.0);
+    EXPECT_EQ(d.Fy_sx, 0.0);
+    EXPECT_EQ(d.Fy_sy, 0.0);
+  }
+  EXPECT_TRUE(std::isfinite(mf_force(c, 0.1, 0.05, 1e-9).Fx));  // a tiny load is fine
+}
+
+TEST(MagicFormula, TwoStagesEqualOneCall) {
+  for (const MagicFormulaCoeffs& c : {everything(), commonroad_ones(true)})
+    for (bool mirrored : {false, true})
+      for (double sx : {-0.2, 0.0, 0.07})
+        for (double sy : {-0.1, 0.0, 0.04}) {
+          const MfSlip s = mf_slip(c, sx, sy, mirrored);
+          for (double Fz : {-10.0, 800.0, 4850.0, 9000.0}) {
+            const TyreForce a = mf_at_load(c, s, Fz);
+            const TyreForce b = mf_force(c, sx, sy, Fz, mirrored);
+            EXPECT_EQ(a.Fx, b.Fx);
+            EXPECT_EQ(a.Fy, b.Fy);
+            EXPECT_EQ(a.dFx_dFz, b.dFx_dFz);
+            EXPECT_EQ(a.dFy_dFz, b.dFy_dFz);
+          }
+        }
+}
+
+TEST(MagicFormula, SignConventions) {
+  const MagicFormulaCoeffs c = commonroad_ones(true);
+  EXPECT_LT(mf_force(c, 0.1, 0.0, 4000.0).Fx, 0.0);         // braking slip: backward force
+  EXPECT_GT(mf_force(c, -0.1, 0.0, 4000.0).Fx, 0.0);        // driving slip: forward force
+  EXPECT_LT(mf_force(c, 0.0, 0.05, 4000.0).Fy, 0.0);        // positive sy: negative Fy
+  EXPECT_LT(mf_force(c, 0.0, 0.05, 4000.0, true).Fy, 0.0);  // so does a mirrored tyre
+}

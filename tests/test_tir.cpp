@@ -1,0 +1,255 @@
+// The .tir reader (include/blowout/tir.hpp): the shipped file, every class of error with
+// its exact message, the warnings, CRLF line endings.
+#include <gtest/gtest.h>
+
+#include <string>
+#include <vector>
+
+#include "blowout/errors.hpp"
+#include "blowout/tir.hpp"
+
+using namespace blowout;
+
+namespace {
+
+// A small valid file; the tests below edit it.
+const std::string kValid =
+    "[MDI_HEADER]\n"                      // 1
+    "FILE_TYPE = 'tir'\n"                 // 2
+    "[UNITS]\n"                           // 3
+    "LENGTH = 'meter'\n"                  // 4
+    "FORCE = 'newton'\n"                  // 5
+    "ANGLE = 'radians'\n"                 // 6
+    "MASS = 'kg'\n"                       // 7
+    "TIME = 'second'\n"                   // 8
+    "[MODEL]\n"                           // 9
+    "PROPERTY_FILE_FORMAT = 'PAC2002'\n"  // 10
+    "TYRESIDE = 'LEFT'\n"                 // 11
+    "[DIMENSION]\n"                       // 12
+    "UNLOADED_RADIUS = 0.344  $ m\n"      // 13
+    "WIDTH = 0.245\n"                     // 14
+    "[VERTICAL]\n"                        // 15
+    "FNOMIN = 4850\n"                     // 16
+    "VERTICAL_STIFFNESS = 2.8e5\n"        // 17
+    "[SCALING_COEFFICIENTS]\n"            // 18
+    "LMUX = 1.0e+00\n"                    // 19
+    "LGAX = 1\n"                          // 20
+    "[LONGITUDINAL_COEFFICIENTS]\n"       // 21
+    "PCX1 = 1.6411\n"                     // 22
+    "PDX1 = 1.1739\n"                     // 23
+    "PKX1 = 22.303\n"                     // 24
+    "PDX3 = 0\n"                          // 25
+    "[LATERAL_COEFFICIENTS]\n"            // 26
+    "PCY1 = 1.3507\n"                     // 27
+    "PDY1 = 1.0489\n"                     // 28
+    "PKY1 = -21.92\n"                     // 29
+    "PKY2 = 1\n"                          // 30
+    "PHY3 = 0.031415\n"                   // 31
+    "[ROLLING_COEFFICIENTS]\n"            // 32
+    "QSY1 = 0.01\n"                       // 33
+    "QSY2 = 0\n";                         // 34
+
+// kValid with its line `line` (1-based) replaced by `text` (which may hold several
+// lines, or none).
+std::string with_line(int line, const std::string& text) {
+  std::string out;
+  int n = 1;
+  std::size_t pos = 0;
+  while (pos < kValid.size()) {
+    const std::size_t nl = kValid.find('\n', pos);
+    const std::string l = kValid.substr(pos, nl - pos);
+    if (n == line) {
+      if (!text.empty()) out += text + "\n";
+    } else {
+      out += l + "\n";
+    }
+    pos = nl + 1;
+    ++n;
+  }
+  return out;
+}
+
+std::string error_of(const std::string& text) {
+  try {
+    parse_tir(text, "bad.tir");
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "(no error)";
+}
+
+}  // namespace
+
+TEST(Tir, ShippedFile) {
+  std::vector<std::string> warnings;
+  const MagicFormulaCoeffs c = read_tir_file(
+      std::string(BLOWOUT_SOURCE_DIR) + "/data/tyres/pac2002_commonroad.tir", &warnings);
+  EXPECT_TRUE(warnings.empty()) << warnings.front();
+  EXPECT_TRUE(c.tyre_side_left);
+  EXPECT_EQ(c.FNOMIN, 4850.0);
+  EXPECT_EQ(c.UNLOADED_RADIUS, 0.344);
+  EXPECT_EQ(c.PCX1, 1.6411);
+  EXPECT_EQ(c.PKX1, 22.303);
+  EXPECT_EQ(c.PVX1, -8.8098e-06);
+  EXPECT_EQ(c.PKY1, -21.92);
+  EXPECT_EQ(c.PKY2, 1.0);
+  EXPECT_EQ(c.RBY2, 9.1916);
+  EXPECT_EQ(c.RVY6, -10.704);
+  EXPECT_EQ(c.QSY1, 0.01);
+  EXPECT_EQ(c.LMUY, 1.0);
+  EXPECT_EQ(c.PDX2, 0.0);
+}
+
+TEST(Tir, SmallFileAndDefaults) {
+  std::vector<std::string> warnings;
+  const MagicFormulaCoeffs c = parse_tir(kValid, "ok.tir", &warnings);
+  EXPECT_TRUE(warnings.empty());
+  EXPECT_EQ(c.LMUX, 1.0);
+  EXPECT_EQ(c.LKY, 1.0);   // not given: 1
+  EXPECT_EQ(c.PEX1, 0.0);  // not given: 0
+  EXPECT_EQ(c.PKY2, 1.0);
+  EXPECT_EQ(c.QSY1, 0.01);
+  EXPECT_EQ(parse_tir(with_line(11, "TYRESIDE = 'RIGHT'"), "ok.tir").tyre_side_left, false);
+  EXPECT_EQ(parse_tir(with_line(11, "TYRESIDE = RIGHT"), "ok.tir").tyre_side_left, false);
+  EXPECT_EQ(parse_tir(with_line(11, ""), "ok.tir").tyre_side_left, true);
+}
+
+TEST(Tir, CrlfAndComments) {
+  std::string crlf;
+  for (char ch : kValid) {
+    if (ch == '\n') crlf += '\r';
+    crlf += ch;
+  }
+  crlf = "$ a comment line\r\n" + crlf + "! another comment\r\n";
+  const MagicFormulaCoeffs c = parse_tir(crlf, "crlf.tir");
+  EXPECT_EQ(c.FNOMIN, 4850.0);
+  EXPECT_EQ(c.QSY1, 0.01);
+  EXPECT_EQ(c.PKY1, -21.92);
+  const MagicFormulaCoeffs d = parse_tir(with_line(16, "FNOMIN=+4.85E+03$nominal load"), "ok.tir");
+  EXPECT_EQ(d.FNOMIN, 4850.0);
+  // Sections the model does not use are read and ignored, whatever they hold.
+  const MagicFormulaCoeffs e =
+      parse_tir(kValid +
+                    "[SHAPE]\n{radial width}\n 1.0 0.0\n[ALIGNING_COEFFICIENTS]\nQBZ1 = 10.9\n"
+                    "[LONG_SLIP_RANGE]\nKPUMIN = -1.5\n[OPERATING_CONDITIONS]\nINFLPRES = 2.2e5\n",
+                "ok.tir");
+  EXPECT_EQ(e.PCX1, 1.6411);
+}
+
+TEST(Tir, Warnings) {
+  std::vector<std::string> warnings;
+  parse_tir(kValid + "[FANCY_STUFF]\nX = 1\n", "w.tir", &warnings);
+  ASSERT_EQ(warnings.size(), 1u);
+  EXPECT_EQ(warnings[0],
+            "w.tir:35: unknown section [FANCY_STUFF], not an MF-Tyre/ADAMS section; its contents "
+            "are ignored");
+  warnings.clear();
+  parse_tir(with_line(25, "PPX1 = -0.3\nPPX2 = 0") + "[LATERAL_COEFFICIENTS]\nPPY1 = 0.5\n",
+            "w.tir", &warnings);
+  ASSERT_EQ(warnings.size(), 1u);
+  EXPECT_EQ(warnings[0],
+            "w.tir: MF 6.x coefficients that the model does not use, ignored: PPX1 (line 25), "
+            "PPX2 (line 26), PPY1 (line 37)");
+  warnings.clear();
+  parse_tir(with_line(3, "[CONTACT_PATCH]"), "w.tir", &warnings);  // no [UNITS]
+  ASSERT_EQ(warnings.size(), 1u);
+  EXPECT_EQ(warnings[0], "w.tir: no [UNITS] section; SI units assumed");
+}
+
+TEST(Tir, Errors) {
+  EXPECT_EQ(error_of(with_line(4, "LENGTH = 'mm'")),
+            "bad.tir:4: LENGTH = 'mm' is not the SI unit; allowed: 'meter', 'meters', 'metre', "
+            "'m' (the model reads SI files only)");
+  EXPECT_EQ(error_of(with_line(6, "ANGLE = 'deg'")),
+            "bad.tir:6: ANGLE = 'deg' is not the SI unit; allowed: 'radian', 'radians', 'rad' "
+            "(the model reads SI files only)");
+  EXPECT_EQ(error_of(with_line(5, "FORCE = 'lbf'")),
+            "bad.tir:5: FORCE = 'lbf' is not the SI unit; allowed: 'newton', 'n' (the model reads "
+            "SI files only)");
+  EXPECT_EQ(error_of(with_line(7, "MASS = 'gram'")),
+            "bad.tir:7: MASS = 'gram' is not the SI unit; allowed: 'kg', 'kilogram' (the model "
+            "reads SI files only)");
+  EXPECT_EQ(error_of(with_line(8, "TIME = 'ms'")),
+            "bad.tir:8: TIME = 'ms' is not the SI unit; allowed: 'second', 'seconds', 'sec', 's' "
+            "(the model reads SI files only)");
+  EXPECT_EQ(error_of(with_line(8, "SPEED = 'km/h'")),
+            "bad.tir:8: unknown key SPEED in [UNITS]; allowed: LENGTH, FORCE, ANGLE, MASS, TIME, "
+            "PRESSURE (SI units)");
+  // An unknown key in a coefficient section, with the closest known key.
+  EXPECT_EQ(error_of(with_line(25, "PXC1 = 1")),
+            "bad.tir:25: unknown key PXC1 in [LONGITUDINAL_COEFFICIENTS]; did you mean PCX1?");
+  EXPECT_EQ(error_of(with_line(31, "PKY9 = 1")),
+            "bad.tir:31: unknown key PKY9 in [LATERAL_COEFFICIENTS]; did you mean PKY1?");
+  EXPECT_EQ(error_of(with_line(20, "LMUYY = 1")),
+            "bad.tir:20: unknown key LMUYY in [SCALING_COEFFICIENTS]; did you mean LMUY?");
+  EXPECT_EQ(error_of(with_line(31, "QSY1 = 0.01")),
+            "bad.tir:31: unknown key QSY1 in [LATERAL_COEFFICIENTS]; did you mean PCY1?");
+  // Non-numeric values.
+  EXPECT_EQ(error_of(with_line(23, "PDX1 = abc")),
+            "bad.tir:23: PDX1 = abc is not a number; a number is expected (e.g. 1.1739, "
+            "-8.8098e-06)");
+  EXPECT_EQ(error_of(with_line(23, "PDX1 = '1.1739'")),
+            "bad.tir:23: PDX1 = '1.1739' is not a number; a number is expected (e.g. 1.1739, "
+            "-8.8098e-06)");
+  EXPECT_EQ(error_of(with_line(16, "FNOMIN = 4850 N")),
+            "bad.tir:16: FNOMIN = 4850 N is not a number; a number is expected (e.g. 1.1739, "
+            "-8.8098e-06)");
+  EXPECT_EQ(error_of(with_line(33, "QSY1 =")),
+            "bad.tir:33: QSY1 = (nothing) is not a number; a number is expected (e.g. 1.1739, "
+            "-8.8098e-06)");
+  // Duplicates.
+  EXPECT_EQ(error_of(with_line(25, "PCX1 = 1.7")),
+            "bad.tir:25: duplicate key PCX1 in [LONGITUDINAL_COEFFICIENTS] (first given on line "
+            "22); each key may be given once");
+  EXPECT_EQ(error_of(with_line(17, "FNOMIN = 4000")),
+            "bad.tir:17: duplicate key FNOMIN in [VERTICAL] (first given on line 16); each key "
+            "may be given once");
+  // Missing required coefficients.
+  EXPECT_EQ(error_of(with_line(30, "")),
+            "bad.tir: missing required coefficient PKY2 in [LATERAL_COEFFICIENTS]");
+  EXPECT_EQ(error_of(with_line(16, "")),
+            "bad.tir: missing required coefficient FNOMIN in [VERTICAL]");
+  EXPECT_EQ(error_of(with_line(13, "")),
+            "bad.tir: missing required coefficient UNLOADED_RADIUS in [DIMENSION]");
+  EXPECT_EQ(error_of(with_line(24, "")),
+            "bad.tir: missing required coefficient PKX1 in [LONGITUDINAL_COEFFICIENTS]");
+  // In the wrong section, a coefficient is missing from its own.
+  EXPECT_EQ(error_of(with_line(24, "") + "[LATERAL_COEFFICIENTS]\nPKX1 = 22\n"),
+            "bad.tir:35: unknown key PKX1 in [LATERAL_COEFFICIENTS]; did you mean PKY1?");
+  // Values out of range.
+  EXPECT_EQ(error_of(with_line(16, "FNOMIN = 0")),
+            "bad.tir:16: FNOMIN = 0 is not positive; the nominal load (N) must be > 0");
+  EXPECT_EQ(error_of(with_line(13, "UNLOADED_RADIUS = -0.3")),
+            "bad.tir:13: UNLOADED_RADIUS = -0.3 is not positive; the unloaded radius (m) must be "
+            "> 0");
+  EXPECT_EQ(error_of(with_line(11, "TYRESIDE = 'MIDDLE'")),
+            "bad.tir:11: TYRESIDE = 'MIDDLE' is not a tyre side; allowed: 'LEFT', 'RIGHT'");
+  // Syntax.
+  EXPECT_EQ(error_of("FNOMIN = 4850\n" + kValid),
+            "bad.tir:1: 'FNOMIN = 4850' before the first section header; a .tir file starts "
+            "with a [SECTION] header");
+  EXPECT_EQ(error_of(with_line(23, "PDX1 1.1739")),
+            "bad.tir:23: 'PDX1 1.1739' in [LONGITUDINAL_COEFFICIENTS] is not an assignment; "
+            "expected KEY = value");
+  EXPECT_EQ(error_of(with_line(21, "[LONGITUDINAL_COEFFICIENTS")),
+            "bad.tir:21: malformed section header '[LONGITUDINAL_COEFFICIENTS'; expected [NAME]");
+  EXPECT_EQ(error_of(with_line(11, "TYRESIDE = 'LEFT")),
+            "bad.tir:11: TYRESIDE = 'LEFT: unterminated string; expected a quoted 'value'");
+}
+
+TEST(Tir, UnreadableFile) {
+  try {
+    read_tir_file("/nonexistent/dir/tyre.tir");
+    FAIL() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_STREQ(e.what(),
+                 "/nonexistent/dir/tyre.tir: cannot read tyre property file: no such file");
+  }
+  try {
+    read_tir_file(BLOWOUT_SOURCE_DIR);
+    FAIL() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_EQ(std::string(e.what()),
+              std::string(BLOWOUT_SOURCE_DIR) + ": cannot read tyre property file: is a directory");
+  }
+}
