@@ -9,3 +9,16 @@ add_custom_target(bench
   DEPENDS blowout_bench
   USES_TERMINAL
   COMMENT "Running the blowout benchmarks")
+
+# The Magic Formula tyre: the project's dual numbers, and Eigen's AutoDiffScalar for
+# comparison when Eigen is installed (Debian libeigen3-dev; docs/performance.md).
+add_executable(blowout_bench_mf bench_magic_formula.cpp)
+target_link_libraries(blowout_bench_mf PRIVATE blowout_core benchmark::benchmark benchmark::benchmark_main)
+target_compile_definitions(blowout_bench_mf PRIVATE BLOWOUT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+find_package(Eigen3 3.3 NO_MODULE QUIET)
+if(Eigen3_FOUND)
+  target_link_libraries(blowout_bench_mf PRIVATE Eigen3::Eigen)
+  target_compile_definitions(blowout_bench_mf PRIVATE BLOWOUT_HAVE_EIGEN)
+else()
+  message(STATUS "Eigen3 not found: blowout_bench_mf without the AutoDiffScalar comparison")
+endif()
