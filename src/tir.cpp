@@ -54,19 +54,24 @@ constexpr SectionInfo kSections[] = {
     {"TIRE_DATA", Kind::Ignored, MfSection::Dimension},
     {"TIRE_CONDITIONS", Kind::Ignored, MfSection::Dimension},
     {"LOADED_RADIUS_COEFFICIENTS", Kind::Ignored, MfSection::Dimension},
+    {"DEFLECTION_LOAD_CURVE", Kind::Ignored, MfSection::Dimension},
+    {"BOTTOMING_CURVE", Kind::Ignored, MfSection::Dimension},
 };
 
 // Real PAC2002 keys of the strict sections that the model does not use (camber and
-// relaxation terms, and the scaling factors of the aligning and overturning moments):
-// accepted and ignored.
-constexpr std::string_view kIgnoredScaling[] = {"LGAX",  "LGAY",  "LTR",  "LRES", "LGAZ", "LS",
-                                                "LSGKP", "LSGAL", "LGYR", "LMX",  "LVMX", "LMY"};
-constexpr std::string_view kIgnoredLongitudinal[] = {"PDX3", "PTX1", "PTX2", "PTX3"};
+// relaxation terms, and the scaling factors of the aligning and overturning moments; LKG,
+// camber stiffness, and LCZ, vertical stiffness, that some PAC2002 files carry): accepted
+// and ignored.
+constexpr std::string_view kIgnoredScaling[] = {"LGAX", "LGAY",  "LTR",   "LRES", "LGAZ",
+                                                "LS",   "LSGKP", "LSGAL", "LGYR", "LMX",
+                                                "LVMX", "LMY",   "LKG",   "LCZ"};
+constexpr std::string_view kIgnoredLongitudinal[] = {"PDX3", "PTX1", "PTX2", "PTX3", "PTX4"};
 constexpr std::string_view kIgnoredLateral[] = {"PDY3", "PEY4", "PKY3", "PHY3", "PVY3",
-                                                "PVY4", "RVY3", "PTY1", "PTY2"};
+                                                "PVY4", "RVY3", "PTY1", "PTY2", "PTY3"};
 // MF 6.x keys the model does not use (inflation pressure, the MF 6 camber and
-// cornering-stiffness extensions): accepted and listed in one warning.
-constexpr std::string_view kMf6Scaling[] = {"LKYC", "LKZC", "LMUV", "LMP"};
+// cornering-stiffness extensions; LIP, the inflation-pressure scaling factor some files
+// carry): accepted and listed in one warning.
+constexpr std::string_view kMf6Scaling[] = {"LKYC", "LKZC", "LMUV", "LMP", "LIP"};
 constexpr std::string_view kMf6Longitudinal[] = {"PPX1", "PPX2", "PPX3", "PPX4", "RBX3"};
 constexpr std::string_view kMf6Lateral[] = {"PPY1", "PPY2", "PPY3", "PPY4", "PPY5", "PEY5",
                                             "PKY4", "PKY5", "PKY6", "PKY7", "RBY4"};

@@ -112,6 +112,10 @@ TEST(Tir, SmallFileAndDefaults) {
   EXPECT_EQ(parse_tir(with_line(11, "TYRESIDE = 'RIGHT'"), "ok.tir").tyre_side_left, false);
   EXPECT_EQ(parse_tir(with_line(11, "TYRESIDE = RIGHT"), "ok.tir").tyre_side_left, false);
   EXPECT_EQ(parse_tir(with_line(11, ""), "ok.tir").tyre_side_left, true);
+  // Keys of real PAC2002 files the model does not use are accepted (Project Chrono's
+  // files carry LKG, LCZ and PTX4).
+  EXPECT_EQ(parse_tir(with_line(20, "LKG = 1\nLCZ = 0.44\nLGAX = 1"), "ok.tir").PDX1, 1.1739);
+  EXPECT_EQ(parse_tir(with_line(25, "PTX4 = 0.1\nPTX1 = 2.3"), "ok.tir").PDX1, 1.1739);
 }
 
 TEST(Tir, CrlfAndComments) {
