@@ -12,6 +12,8 @@ add_executable(blowout_tests
   test_sweep.cpp
   test_cli.cpp
   test_did_you_mean.cpp
+  test_magic_formula.cpp
+  test_tir.cpp
 )
 target_link_libraries(blowout_tests PRIVATE blowout::study blowout::io blowout::model GTest::gtest_main)
 blowout_target_options(blowout_tests)

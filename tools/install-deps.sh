@@ -7,6 +7,7 @@ packages=(
   build-essential cmake ninja-build clang-format
   libboost-dev libtomlplusplus-dev nlohmann-json3-dev libcli11-dev
   libgtest-dev libgmock-dev libbenchmark-dev
+  libeigen3-dev
   python3-numpy python3-matplotlib
 )
 
