@@ -14,7 +14,6 @@ option(BLOWOUT_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
 # last bits of the results differ (docs/performance.md).
 option(BLOWOUT_NATIVE "Optimise for this machine's CPU (-march=native)" OFF)
 
-find_package(Boost 1.74 REQUIRED)            # Boost.Odeint is header-only
 find_package(tomlplusplus 3 REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 2 REQUIRED)
@@ -38,7 +37,7 @@ add_library(blowout_core
 )
 target_include_directories(blowout_core PUBLIC include ${CMAKE_CURRENT_BINARY_DIR}/generated)
 target_link_libraries(blowout_core
-  PUBLIC Boost::headers nlohmann_json::nlohmann_json
+  PUBLIC nlohmann_json::nlohmann_json
   PRIVATE tomlplusplus::tomlplusplus Threads::Threads)
 
 add_executable(blowout apps/blowout/main.cpp)

@@ -8,7 +8,7 @@
 #include <numbers>
 #include <vector>
 
-#include "../src/ark_imex.hpp"
+#include "../src/integrator.hpp"
 #include "blowout/simulator.hpp"
 
 using namespace blowout;
@@ -51,7 +51,7 @@ std::vector<double> product(const std::vector<double>& a, const std::vector<doub
 // The classical order conditions, up to order p, of the additive method with weights w:
 // every tree with its nodes coloured explicit or implicit (the tableaus share c).
 template <int S>
-void expect_order(const imex::Tableau<S>& m, const double (&w)[S], int p, const char* what) {
+void expect_order(const integ::Tableau<S>& m, const double (&w)[S], int p, const char* what) {
   constexpr double kTol = 1e-10;  // the coefficients are rationals to about 13 digits
   const std::vector<double> c(m.c, m.c + S), one(S, 1.0);
   EXPECT_NEAR(dot(w, one), 1.0, kTol) << what;
@@ -75,7 +75,7 @@ void expect_order(const imex::Tableau<S>& m, const double (&w)[S], int p, const 
 
 // The stability function of the implicit tableau, R(z) = 1 + z b^T (I - z A)^-1 1.
 template <int S>
-std::complex<double> stability(const imex::Tableau<S>& m, std::complex<double> z) {
+std::complex<double> stability(const integ::Tableau<S>& m, std::complex<double> z) {
   std::complex<double> k[S];  // (I - z A) k = 1, A lower triangular
   for (int i = 0; i < S; ++i) {
     std::complex<double> rhs = 1.0;
@@ -88,7 +88,7 @@ std::complex<double> stability(const imex::Tableau<S>& m, std::complex<double> z
 }
 
 template <int S>
-void expect_tableau(const imex::Tableau<S>& m) {
+void expect_tableau(const integ::Tableau<S>& m) {
   for (int i = 0; i < S; ++i) {
     double se = 0.0, si = 0.0;
     for (int j = 0; j < S; ++j) {
@@ -133,8 +133,8 @@ Metrics reference(Scenario s) {
 }  // namespace
 
 TEST(ImexTableau, Dopri5SatisfiesTheOrderConditionsToFive) {
-  const imex::ExplicitTableau& m = imex::kDopri5;
-  constexpr int S = imex::ExplicitTableau::kStages;
+  const integ::ExplicitTableau& m = integ::kDopri5;
+  constexpr int S = integ::ExplicitTableau::kStages;
   const std::vector<double> c(m.c, m.c + S), one(S, 1.0);
   const auto A = [&](const std::vector<double>& v) { return times<S>(m.A, v); };
   const auto check = [&](const double(&w)[S], int p, const char* what) {
@@ -171,11 +171,11 @@ TEST(ImexTableau, Dopri5SatisfiesTheOrderConditionsToFive) {
 }
 
 TEST(ImexTableau, Ark3SatisfiesItsOrderConditionsAndIsLStable) {
-  expect_tableau(imex::kArk324);
+  expect_tableau(integ::kArk324);
 }
 
 TEST(ImexTableau, Ark4SatisfiesItsOrderConditionsAndIsLStable) {
-  expect_tableau(imex::kArk436);
+  expect_tableau(integ::kArk436);
 }
 
 TEST(Imex, DefaultAgreesWithAConvergedSolutionToThePrintedPrecision) {
