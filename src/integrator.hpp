@@ -339,8 +339,10 @@ class StepController {
     for (std::size_t n = 0; n < N; ++n)
       q[n] = std::abs(err[n]) / (abs_tol_ + rel_tol_ * std::max(std::abs(x[n]), std::abs(xn[n])));
     double e = 0.0;
-    for (double v : q)
-      if (!(v <= e)) e = v;  // a NaN wins
+    for (double v : q) {
+      if (v > e) e = v;
+      if (std::isnan(v)) return v;
+    }
     return e;
   }
 

@@ -6,6 +6,7 @@ add_executable(blowout_tests
   test_vehicle.cpp
   test_simulator.cpp
   test_imex.cpp
+  test_integrator.cpp
   test_scenario.cpp
   test_controller.cpp
   test_reproduce.cpp
