@@ -1,6 +1,7 @@
 #pragma once
 // Where time advances: the simulator samples the controller, holds its torques,
-// integrates to the next event with Boost.Odeint, records outputs and locates the stop.
+// integrates to the next event (the integrator unit, src/integrator.hpp), records
+// outputs and locates the stop.
 #include <optional>
 #include <string>
 #include <vector>
