@@ -17,7 +17,6 @@ option(BLOWOUT_WARNINGS "Compile blowout's own sources with -Wall -Wextra -Wpeda
 option(BLOWOUT_NATIVE "Optimise for this machine's CPU (-march=native)" OFF)
 option(BLOWOUT_INSTALL "Generate the install rules" ${PROJECT_IS_TOP_LEVEL})
 
-find_package(Boost 1.74 REQUIRED)            # Boost.Odeint is header-only
 find_package(tomlplusplus 3 REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 2 REQUIRED)
@@ -72,10 +71,6 @@ target_include_directories(blowout_model PUBLIC
   $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
   $<BUILD_INTERFACE:${BLOWOUT_GENERATED_DIR}>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-# Boost.Odeint is header-only and used only inside simulator.cpp: its include directory
-# alone, so that not even the exported link interface names Boost.
-target_include_directories(blowout_model SYSTEM PRIVATE
-  $<TARGET_PROPERTY:Boost::headers,INTERFACE_INCLUDE_DIRECTORIES>)
 
 # blowout::io: scenario files (TOML) and run outputs (CSV, JSON).
 add_library(blowout_io

@@ -23,3 +23,15 @@ if(Eigen3_FOUND)
 else()
   message(STATUS "Eigen3 not found: blowout_bench_mf without the AutoDiffScalar comparison")
 endif()
+
+# SUNDIALS ARKODE side by side with the in-house IMEX stepper (docs/performance.md);
+# only where Debian's libsundials-dev is installed.
+find_package(SUNDIALS QUIET COMPONENTS arkode nvecserial sunmatrixdense sunlinsoldense)
+if(SUNDIALS_FOUND)
+  add_executable(blowout_bench_arkode bench_arkode.cpp)
+  target_link_libraries(blowout_bench_arkode PRIVATE blowout::model SUNDIALS::arkode
+    SUNDIALS::nvecserial SUNDIALS::sunmatrixdense SUNDIALS::sunlinsoldense
+    benchmark::benchmark benchmark::benchmark_main)
+else()
+  message(STATUS "SUNDIALS not found: bench/bench_arkode.cpp is not built")
+endif()
