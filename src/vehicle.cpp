@@ -31,22 +31,25 @@ double pair_sum(const PerWheel<double>& v) {
 }
 
 // The brake torque law (docs/model.md, brake torque): the commanded torque
-// clamp(Td + Tc, 0, Tmax), scaled by the slip limiter when one is set, and the
-// derivatives the Jacobian needs.
+// clamp(Td + Tc, 0, Tmax), scaled by the slip limiter when one is set (its band: the
+// last 20% of the limit). With Derivs, also the derivatives the Jacobian needs.
 struct Brake {
-  double cmd;    // N m, clamp(Td + Tc, 0, Tmax)
-  double cmd_d;  // d cmd / d Tc
-  double lim;    // the slip limiter's factor, 0..1
-  double lim_d;  // d lim / d sx
+  double cmd;          // N m, clamp(Td + Tc, 0, Tmax)
+  double lim = 1.0;    // the slip limiter's factor, 0..1
+  double cmd_d = 0.0;  // d cmd / d Tc
+  double lim_d = 0.0;  // d lim / d sx
+  double applied() const { return cmd * lim; }
 };
-Brake brake_law(const Model& md, double tdrv, double tctl, double sx) {
+template <bool Derivs>
+BLOWOUT_INLINE Brake brake_law(const Model& md, double tdrv, double tctl, double sx) {
   const double sum = tdrv + tctl;
-  Brake b{std::clamp(sum, 0.0, md.Tmax), sum > 0.0 && sum < md.Tmax ? 1.0 : 0.0, 1.0, 0.0};
+  Brake b{std::clamp(sum, 0.0, md.Tmax)};
+  if (Derivs) b.cmd_d = sum > 0.0 && sum < md.Tmax ? 1.0 : 0.0;
   if (md.slip_limit > 0.0) {
     const double band = 0.2 * md.slip_limit;
     const double v = (md.slip_limit - sx) / band;
     b.lim = std::clamp(v, 0.0, 1.0);
-    b.lim_d = v > 0.0 && v < 1.0 ? -1.0 / band : 0.0;
+    if (Derivs) b.lim_d = v > 0.0 && v < 1.0 ? -1.0 / band : 0.0;
   }
   return b;
 }
@@ -60,13 +63,13 @@ void spin_jacobian(const Model& md, const Inputs& in, const StateVec& x, const T
     const double fx_sx = ts.Fx_sx[i], fx_sy = ts.Fx_sy[i], sx = ts.sx[i], sy = ts.sy[i];
     (void)sy;
     const double tctl = md.act_tau > 0.0 ? x[st::Act + i] : in.Tcontrol[i];
-    const Brake b = brake_law(md, in.Tdriver[i], tctl, sx);
+    const Brake b = brake_law<true>(md, in.Tdriver[i], tctl, sx);
     const double omega = x[st::Omega + i];
     const double lock = std::clamp(omega * md.inv_omega_eps, -1.0, 1.0);
     const double lock_d = std::abs(omega) < md.omega_eps ? md.inv_omega_eps : 0.0;
     const double R = ts.R[i], inv_den = ts.inv_den[i], u = ts.u[i];
     // The torques that fade in with lock(omega): the brake and the rolling resistance.
-    const double t_lock = b.cmd * b.lim + ts.f_r[i] * std::max(ts.Fz[i], 0.0) * R;
+    const double t_lock = b.applied() + ts.f_r[i] * std::max(ts.Fz[i], 0.0) * R;
     // d(omega_dot)/d(sx), d(omega_dot)/d(sy).
     const double d_sx = (-R * fx_sx - b.cmd * b.lim_d * lock) * md.inv_Iw;
     const double d_sy = -R * fx_sy * md.inv_Iw;
@@ -184,7 +187,7 @@ TyreForce wheel_tyre_force(const Model& md, int wheel, double p, bool as_burst, 
 namespace {
 
 // The tyres of one evaluation, typed by the axles' models: each wheel's coefficients and
-// its slip stage.
+// its slip stage, and the tyre functions by wheel index (i < 2: the front model).
 template <class Front, class Rear>
 struct Wheels {
   typename Front::Scratch front_scratch;
@@ -194,11 +197,25 @@ struct Wheels {
   typename Front::Slip fs[2];
   typename Rear::Slip rs[2];
 
-  // f(i, wheel, slip, model-tag) for each wheel, FL, FR, RL, RR.
-  template <class F>
-  void each(F&& f) {
-    for (int i = 0; i < 2; ++i) f(i, fw[i], fs[i], static_cast<const Front*>(nullptr));
-    for (int i = 0; i < 2; ++i) f(i + 2, rw[i], rs[i], static_cast<const Rear*>(nullptr));
+  BLOWOUT_INLINE double radius(int i) const { return i < 2 ? fw[i].R : rw[i - 2].R; }
+  BLOWOUT_INLINE double rolling_resistance(int i) const {
+    return i < 2 ? fw[i].f_r : rw[i - 2].f_r;
+  }
+  BLOWOUT_INLINE void set_slip(int i, double sx, double sy) {
+    if (i < 2)
+      fs[i] = Front::slip(fw[i], sx, sy);
+    else
+      rs[i - 2] = Rear::slip(rw[i - 2], sx, sy);
+  }
+  BLOWOUT_INLINE TyreForce at_load(int i, double fz) const {
+    return i < 2 ? Front::at_load(fw[i], fs[i], fz) : Rear::at_load(rw[i - 2], rs[i - 2], fz);
+  }
+  BLOWOUT_INLINE bool load_free(int i, double fz) const {
+    return i < 2 ? Front::load_free(fw[i], fs[i], fz) : Rear::load_free(rw[i - 2], rs[i - 2], fz);
+  }
+  SlipSlopes slopes(int i, double sx, double sy, double fz) const {
+    return i < 2 ? Front::slopes(fw[i], fs[i], sx, sy, fz)
+                 : Rear::slopes(rw[i - 2], rs[i - 2], sx, sy, fz);
   }
 };
 
@@ -230,22 +247,21 @@ void solve_impl(const Model& md, const Front& front, const Rear& rear, const Inp
   // Wheel-frame velocities and slips, eqs (13)-(14).
   const double cd = Steered ? std::cos(delta) : 1.0, sd = Steered ? std::sin(delta) : 0.0;
   PerWheel<double> c, s;
-  w.each([&](int i, auto& wheel, auto& slip, auto tag) {
-    using T = std::remove_cv_t<std::remove_pointer_t<decltype(tag)>>;
+  for (int i = 0; i < kWheels; ++i) {
     c[i] = Steered && is_front(i) ? cd : 1.0;
     s[i] = Steered && is_front(i) ? sd : 0.0;
     const double vxi = vx - r * md.yw[i], vyi = vy + r * md.xw[i];
     const double u = Steered ? vxi * c[i] + vyi * s[i] : vxi;
     const double wl = Steered ? -vxi * s[i] + vyi * c[i] : vyi;
     const double inv_den = 1.0 / std::max(std::abs(u), md.v_eps);
-    ts.R[i] = wheel.R;
-    ts.f_r[i] = wheel.f_r;
+    ts.R[i] = w.radius(i);
+    ts.f_r[i] = w.rolling_resistance(i);
     ts.u[i] = u;
     ts.inv_den[i] = inv_den;
-    ts.sx[i] = (u - x[st::Omega + i] * wheel.R) * inv_den;
+    ts.sx[i] = (u - x[st::Omega + i] * ts.R[i]) * inv_den;
     ts.sy[i] = wl * inv_den;
-    slip = T::slip(wheel, ts.sx[i], ts.sy[i]);
-  });
+    w.set_slip(i, ts.sx[i], ts.sy[i]);
+  }
   ts.c = c;
   ts.s = s;
 
@@ -258,12 +274,11 @@ void solve_impl(const Model& md, const Front& front, const Rear& rear, const Inp
   }
 
   // One pass: loads at (ax, ay), forces, the accelerations they give.
-  auto pass = [&](double ax, double ay, LoopPass& lp) {
+  auto pass = [&](double ax, double ay, LoopPass& lp) __attribute__((always_inline)) {
     lp.fz = md.loads(ax, ay);
     lp.load_free = true;
-    w.each([&](int i, const auto& wheel, const auto& slip, auto tag) {
-      using T = std::remove_cv_t<std::remove_pointer_t<decltype(tag)>>;
-      const TyreForce f = T::at_load(wheel, slip, lp.fz[i]);
+    for (int i = 0; i < kWheels; ++i) {
+      const TyreForce f = w.at_load(i, lp.fz[i]);
       lp.Fx[i] = f.Fx;
       lp.Fy[i] = f.Fy;
       lp.fbx[i] = Steered ? f.Fx * c[i] - f.Fy * s[i] : f.Fx;
@@ -271,7 +286,7 @@ void solve_impl(const Model& md, const Front& front, const Rear& rear, const Inp
       lp.dfbx[i] = Steered ? f.dFx_dFz * c[i] - f.dFy_dFz * s[i] : f.dFx_dFz;
       lp.dfby[i] = Steered ? f.dFx_dFz * s[i] + f.dFy_dFz * c[i] : f.dFy_dFz;
       lp.load_free = lp.load_free && lp.fz[i] > 0.0 && f.dFx_dFz == 0.0 && f.dFy_dFz == 0.0;
-    });
+    }
     lp.ax_f = pair_sum(lp.fbx) * md.inv_m;
     lp.ay_f = pair_sum(lp.fby) * md.inv_m;
     if (md.drag > 0.0) {
@@ -281,14 +296,13 @@ void solve_impl(const Model& md, const Front& front, const Rear& rear, const Inp
   };
   // Whether the loads the forces of a pass give agree with the loads it used.
   const double tol = md.load_tol * md.m * md.g;
-  auto converged = [&](LoopPass& lp) {
+  auto converged = [&](LoopPass & lp) __attribute__((always_inline)) {
     const PerWheel<double> fz_f = md.loads(lp.ax_f, lp.ay_f);
     double change = 0.0;
-    w.each([&](int i, const auto& wheel, const auto& slip, auto tag) {
-      using T = std::remove_cv_t<std::remove_pointer_t<decltype(tag)>>;
+    for (int i = 0; i < kWheels; ++i) {
       change = std::max(change, std::abs(fz_f[i] - lp.fz[i]));
-      lp.load_free = lp.load_free && T::load_free(wheel, slip, fz_f[i]);
-    });
+      lp.load_free = lp.load_free && w.load_free(i, fz_f[i]);
+    }
     if (lp.load_free) lp.fz = fz_f;  // the forces at the new loads are those just computed
     return change <= tol || lp.load_free;
   };
@@ -409,12 +423,11 @@ void solve_impl(const Model& md, const Front& front, const Rear& rear, const Inp
   ts.Fy = lp.Fy;
   ts.load_iterations = iter + 1;
   if (want_slopes)
-    w.each([&](int i, const auto& wheel, const auto& slip, auto tag) {
-      using T = std::remove_cv_t<std::remove_pointer_t<decltype(tag)>>;
-      const SlipSlopes d = T::slopes(wheel, slip, ts.sx[i], ts.sy[i], ts.Fz[i]);
+    for (int i = 0; i < kWheels; ++i) {
+      const SlipSlopes d = w.slopes(i, ts.sx[i], ts.sy[i], ts.Fz[i]);
       ts.Fx_sx[i] = d.Fx_sx;
       ts.Fx_sy[i] = d.Fx_sy;
-    });
+    }
 
   // Equations of motion (1)-(6) and the path: the rows that do not involve the brakes.
   PerWheel<double> mzw;
@@ -448,8 +461,8 @@ void finish_derivative(const Model& md, const Inputs& in, const StateVec& x, con
   PerWheel<double> tb, tctl;
   for (int i = 0; i < kWheels; ++i) {
     tctl[i] = md.act_tau > 0.0 ? x[st::Act + i] : in.Tcontrol[i];
-    const Brake b = brake_law(md, in.Tdriver[i], tctl[i], ts.sx[i]);
-    tb[i] = md.slip_limit > 0.0 ? b.cmd * b.lim : b.cmd;
+    const Brake b = brake_law<false>(md, in.Tdriver[i], tctl[i], ts.sx[i]);
+    tb[i] = md.slip_limit > 0.0 ? b.applied() : b.cmd;
   }
 
   // Wheel spins, eq (7) with the rolling resistance: the torques opposing the spin fade

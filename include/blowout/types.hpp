@@ -3,6 +3,10 @@
 #include <array>
 #include <string_view>
 
+// For the small functions of the derivative's inner loops that the compiler would
+// otherwise call (measured: docs/performance.md).
+#define BLOWOUT_INLINE [[gnu::always_inline]] inline
+
 namespace blowout {
 
 // Wheel order everywhere (arrays, columns, files): FL, FR, RL, RR.

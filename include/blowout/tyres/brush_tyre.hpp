@@ -43,15 +43,21 @@ struct BrushTyre {
     return q;
   }
 
-  Wheel wheel(bool /*left*/, bool burst, double p, Scratch&) const {
+  BLOWOUT_INLINE Wheel wheel(bool /*left*/, bool burst, double p, Scratch&) const {
     if (!burst || p == 0.0) return nominal_wheel;
     if (p == 1.0) return burst_wheel;
     const TyreState q = state_at(p);
     return {brush_coeffs(q), q.R, f_r + f_r_slope * p};
   }
-  static Slip slip(const Wheel& w, double sx, double sy) { return brush_slip(w.c, sx, sy); }
-  static TyreForce at_load(const Wheel&, const Slip& s, double Fz) { return brush_at_load(s, Fz); }
-  static bool load_free(const Wheel&, const Slip& s, double Fz) { return brush_adheres(s, Fz); }
+  BLOWOUT_INLINE static Slip slip(const Wheel& w, double sx, double sy) {
+    return brush_slip(w.c, sx, sy);
+  }
+  BLOWOUT_INLINE static TyreForce at_load(const Wheel&, const Slip& s, double Fz) {
+    return brush_at_load(s, Fz);
+  }
+  BLOWOUT_INLINE static bool load_free(const Wheel&, const Slip& s, double Fz) {
+    return brush_adheres(s, Fz);
+  }
   static SlipSlopes slopes(const Wheel& w, const Slip& slip, double sx, double sy, double fz) {
     // dFx/dsx and dFx/dsy of eqs (11)-(12) at the load fz.
     const BrushCoeffs& bc = w.c;
