@@ -3,6 +3,7 @@
 #include <benchmark/benchmark.h>
 
 #include "blowout/inputs.hpp"
+#include "blowout/scenario.hpp"
 #include "blowout/simulator.hpp"
 #include "blowout/tyre.hpp"
 #include "blowout/vehicle.hpp"
@@ -87,6 +88,21 @@ void BM_PaperRunNoControl(benchmark::State& state) {
   run_case(state, Scenario{});
 }
 BENCHMARK(BM_PaperRunNoControl)->Unit(benchmark::kMillisecond);
+
+// The paper SMC run with Magic Formula tyres (the shipped PAC2002 file) on the paper's
+// car, and the BMW 320i preset with them: what the tyre model costs.
+void BM_PaperRunSmcMagicFormula(benchmark::State& state) {
+  run_case(state, load_scenario("", {"controller.type=smc", "tyre.front.model=magic_formula",
+                                     "tyre.front.tir_file=builtin:pac2002_commonroad.tir",
+                                     "tyre.rear.model=magic_formula",
+                                     "tyre.rear.tir_file=builtin:pac2002_commonroad.tir"}));
+}
+BENCHMARK(BM_PaperRunSmcMagicFormula)->Unit(benchmark::kMillisecond);
+
+void BM_PresetRunSmc(benchmark::State& state) {
+  run_case(state, load_scenario("", {"controller.type=smc", "vehicle.preset=bmw_320i"}));
+}
+BENCHMARK(BM_PresetRunSmc)->Unit(benchmark::kMillisecond);
 
 // The paper SMC run with each adaptive method, at the default tolerances and at the
 // tolerances each needs for the same accuracy (range(0) indexes kMethodCases).

@@ -353,9 +353,12 @@ void check_known_keys(const detail::TomlDoc& doc, const toml::table& tbl, const 
   }
 }
 
+// A word that is read as a string: letters, digits and the characters of file paths
+// (builtin:pac2002_commonroad.tir, ../tyres/my-tyre.tir).
 bool is_bare_word(std::string_view v) {
   return !v.empty() && std::all_of(v.begin(), v.end(), [](char c) {
-    return std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-';
+    return std::isalnum(static_cast<unsigned char>(c)) ||
+           std::string_view("_-./:+~").find(c) != std::string_view::npos;
   });
 }
 
