@@ -1,6 +1,7 @@
 // The real `blowout` binary: outputs, repeatability, and every bad input's error.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <nlohmann/json.hpp>
 
 #include "blowout/reproduce.hpp"
@@ -151,6 +152,42 @@ INSTANTIATE_TEST_SUITE_P(
                  "FILE:2:17: vehicle.track_front_m: must be > 0 (m), got 0"},
         BadInput{"radius", "[tyre.front]\nrolling_radius_m = -0.3\n", "run FILE",
                  "FILE:2:20: tyre.front.rolling_radius_m: must be > 0 (m), got -0.3"},
+        BadInput{"tyre_model", "[tyre.front]\nmodel = \"magic\"\n", "run FILE",
+                 "FILE:2:9: tyre.front.model: unknown value \"magic\"; allowed: \"brush\", "
+                 "\"magic_formula\""},
+        BadInput{"mf_without_file", "[tyre.rear]\nmodel = \"magic_formula\"\n", "run FILE",
+                 "FILE:2:9: tyre.rear.tir_file: a magic_formula tyre needs a .tir property file "
+                 "(tyre.rear.tir_file = \"my-tyre.tir\", or builtin:NAME for a file of "
+                 "data/tyres/)"},
+        BadInput{"tir_for_brush", "[tyre.front]\ntir_file = \"x.tir\"\n", "run FILE",
+                 "FILE:2:12: tyre.front.tir_file: a .tir file is read only by a magic_formula "
+                 "tyre, and tyre.front.model is \"brush\" (set tyre.front.model = "
+                 "\"magic_formula\")"},
+        BadInput{"tir_missing",
+                 "[tyre.front]\nmodel = \"magic_formula\"\ntir_file = \"/nonexistent/x.tir\"\n",
+                 "run FILE",
+                 "FILE:3:12: tyre.front.tir_file: /nonexistent/x.tir: cannot read tyre property "
+                 "file: no such file"},
+        BadInput{"builtin_missing", "",
+                 "run --set tyre.front.model=magic_formula --set "
+                 "tyre.front.tir_file=builtin:nothing.tir",
+                 "--set 'tyre.front.tir_file=builtin:nothing.tir': tyre.front.tir_file: "
+                 "builtin:nothing.tir: no such shipped tyre file; shipped: pac2002_commonroad.tir"},
+        BadInput{"roll_share", "[vehicle]\nroll_stiffness_front_share = 1.5\n", "run FILE",
+                 "FILE:2:30: vehicle.roll_stiffness_front_share: must be in [0, 1] (-), got 1.5"},
+        BadInput{"drag", "[vehicle]\ndrag_area_m2 = -1\n", "run FILE",
+                 "FILE:2:16: vehicle.drag_area_m2: must be >= 0 (m^2), got -1"},
+        BadInput{"air", "[vehicle]\nair_density_kgpm3 = 0\n", "run FILE",
+                 "FILE:2:21: vehicle.air_density_kgpm3: must be > 0 (kg/m^3), got 0"},
+        BadInput{"preset", "[vehicle]\npreset = \"bmw\"\n", "run FILE",
+                 "FILE:2:10: vehicle.preset: unknown value \"bmw\"; allowed: \"paper\", "
+                 "\"ford_escort\", \"bmw_320i\", \"vw_vanagon\""},
+        BadInput{"road_friction", "[road]\nfriction_factor = 0\n", "run FILE",
+                 "FILE:2:19: road.friction_factor: must be > 0 (-), got 0"},
+        BadInput{"rolling_resistance", "[tyre.rear]\nrolling_resistance = -0.01\n", "run FILE",
+                 "FILE:2:22: tyre.rear.rolling_resistance: must be >= 0 (-), got -0.01"},
+        BadInput{"ratio_rr", "[blowout]\nratio_rolling_resistance = -1\n", "run FILE",
+                 "FILE:2:28: blowout.ratio_rolling_resistance: must be > 0 (-), got -1"},
         BadInput{"duration", "[blowout]\nduration_s = 0\n", "run FILE",
                  "FILE:2:14: blowout.duration_s: must be > 0 (s), got 0"},
         BadInput{"ratio", "[blowout]\nratio_radius = -1\n", "run FILE",
@@ -219,4 +256,38 @@ TEST(Cli, NumericalFailureExitsOneAndLeavesNoOutput) {
   EXPECT_EQ(r.err.rfind("blowout: error: paper-default: numerical failure at t = ", 0), 0u)
       << r.err;
   EXPECT_FALSE(fs::exists(out));
+}
+
+TEST(CliTyreFile, BadTirFilesAreRefusedWithTheirLine) {
+  // A .tir file next to the scenario, named relative to it; each defect names the tyre
+  // file and its line, exit 2, nothing written.
+  const std::string good = slurp(kSource / "data/tyres/pac2002_commonroad.tir");
+  struct Case {
+    std::string from, to, message;
+  };
+  const Case cases[] = {
+      {"PCX1                     = 1.6411", "PCX1 = abc",
+       "PCX1 = abc is not a number; a number is expected (e.g. 1.1739, -8.8098e-06)"},
+      {"PCX1                     = 1.6411", "PCXX1 = 1.6411",
+       "unknown key PCXX1 in [LONGITUDINAL_COEFFICIENTS]; did you mean PCX1?"},
+      {"LENGTH                   = 'meter'", "LENGTH = 'mm'",
+       "LENGTH = 'mm' is not the SI unit; allowed: 'meter', 'meters', 'metre', 'm' (the model "
+       "reads SI files only)"},
+  };
+  for (const Case& c : cases) {
+    const std::size_t at = good.find(c.from);
+    ASSERT_NE(at, std::string::npos) << c.from;
+    std::string text = good;
+    text.replace(at, c.from.size(), c.to);
+    const std::size_t line = std::count(good.begin(), good.begin() + at, '\n') + 1;
+    const fs::path tir = write("bad-tyre.tir", text);
+    const fs::path sc =
+        write("mf.toml", "[tyre.front]\nmodel = \"magic_formula\"\ntir_file = \"bad-tyre.tir\"\n");
+    const fs::path out = scratch() / "out-tir";
+    const Cli r = run_cli("run " + sc.string() + " --out " + out.string());
+    EXPECT_EQ(r.code, 2);
+    EXPECT_EQ(r.err, "blowout: error: " + sc.string() + ":3:12: tyre.front.tir_file: " +
+                         tir.string() + ":" + std::to_string(line) + ": " + c.message + "\n");
+    EXPECT_FALSE(fs::exists(out));
+  }
 }

@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "blowout/inputs.hpp"
+#include "blowout/scenario.hpp"
 #include "blowout/simulator.hpp"
 #include "blowout/vehicle.hpp"
 #include "test_cases.hpp"
@@ -196,8 +197,8 @@ namespace {
 
 // Runs a case and its mirror (the burst tyre on the other side) and compares them
 // sample by sample.
-void expect_mirror(int wheel, ControllerType type) {
-  Scenario a;
+void expect_mirror(int wheel, ControllerType type, const Scenario& base = {}) {
+  Scenario a = base;
   a.blowout.wheel = wheel;
   a.controller.type = type;
   Scenario b = a;
@@ -233,6 +234,13 @@ TEST(Symmetry, FrontRightBurstMirrorsFrontLeft) {
 }
 TEST(Symmetry, RearRightBurstMirrorsRearLeft) {
   expect_mirror(kRL, ControllerType::None);
+}
+TEST(Symmetry, MagicFormulaTyresMirrorToTheBit) {
+  // The BMW 320i with its PAC2002 tyres (whose shifts PHY1, PVY1, RHX1 make a left and a
+  // right tyre differ): the right tyres are the left ones' mirror images.
+  const Scenario bmw = load_scenario("", {"vehicle.preset=bmw_320i"});
+  expect_mirror(kFL, ControllerType::Smc, bmw);
+  expect_mirror(kRL, ControllerType::None, bmw);
 }
 
 namespace {

@@ -1,0 +1,277 @@
+// The physics beyond the paper (docs/model.md): rolling resistance, aerodynamic drag,
+// the roll-stiffness share, the road's friction factor, the Magic Formula tyre in the
+// car, the presets, and the load loop solved from rest.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "blowout/inputs.hpp"
+#include "blowout/magic_formula.hpp"
+#include "blowout/presets.hpp"
+#include "blowout/scenario.hpp"
+#include "blowout/simulator.hpp"
+#include "test_cases.hpp"
+
+using namespace blowout;
+
+namespace {
+
+// A coasting car: no blow-out, no braking.
+Scenario coasting(std::vector<std::string> sets = {}) {
+  sets.insert(sets.begin(), {"blowout.wheel=none", "driver.brake.front_Nm=0",
+                             "driver.brake.rear_Nm=0", "simulation.t_end_s=4"});
+  return load_scenario("", sets);
+}
+
+const std::vector<std::string> kMagicFormula = {
+    "tyre.front.model=magic_formula", "tyre.front.tir_file=builtin:pac2002_commonroad.tir",
+    "tyre.rear.model=magic_formula", "tyre.rear.tir_file=builtin:pac2002_commonroad.tir"};
+
+std::vector<std::string> with(std::vector<std::string> a, const std::vector<std::string>& b) {
+  a.insert(a.end(), b.begin(), b.end());
+  return a;
+}
+
+}  // namespace
+
+TEST(RollingResistanceAndDrag, StraightCoastDeceleratesAsTheirSum) {
+  // m a = -(F_aero + f_r m g) - 4 Iw a / R^2: the wheels' spin inertia slows with the car.
+  for (const bool mf : {false, true}) {
+    std::vector<std::string> sets = {"vehicle.drag_area_m2=0.7",
+                                     "tyre.front.rolling_resistance=0.013",
+                                     "tyre.rear.rolling_resistance=0.013"};
+    if (mf) sets = with(sets, kMagicFormula);
+    const Scenario s = coasting(sets);
+    const RunResult r = simulate(s);
+    const double m = s.vehicle.mass_kg, g = s.vehicle.gravity_mps2,
+                 Iw = s.vehicle.wheel_inertia_kgm2;
+    const double R = s.tyre_front.rolling_radius_m, rho = s.vehicle.air_density_kgpm3;
+    int checked = 0;
+    for (const Sample& smp : r.samples) {
+      if (smp.t < 1.0) continue;  // after the wheels' slip has settled
+      const double v = smp.x[st::Vx];
+      const double a = -(0.5 * rho * 0.7 * v * v + 0.013 * m * g) / (m + 4 * Iw / (R * R));
+      EXPECT_NEAR(smp.d.ax, a, 2e-3 * std::abs(a)) << smp.t << (mf ? " MF" : " brush");
+      ++checked;
+    }
+    EXPECT_GT(checked, 100);
+    EXPECT_EQ(r.metrics.y_end_m, 0.0);  // a symmetric car runs straight
+    EXPECT_EQ(r.metrics.psi_end_rad, 0.0);
+  }
+}
+
+TEST(RollingResistanceAndDrag, NoSpeedGainWithoutDriveTorque) {
+  // Coasting with neither resistance: the brush car keeps its speed; the Magic Formula
+  // car (whose horizontal shift PHX1 gives a force at zero slip) only gives back a little
+  // of its wheels' spin while they settle, and then never speeds up.
+  const RunResult brush = simulate(coasting());
+  for (const Sample& smp : brush.samples)
+    EXPECT_NEAR(smp.x[st::Vx], brush.samples.front().x[st::Vx], 1e-9);
+  const Scenario s = coasting(
+      with({"tyre.front.rolling_resistance=0", "tyre.rear.rolling_resistance=0"}, kMagicFormula));
+  const RunResult r = simulate(s);
+  const double v0 = s.initial.speed_mps;
+  double prev = 0.0;
+  for (const Sample& smp : r.samples) {
+    const double v = smp.x[st::Vx];
+    EXPECT_LT(v, v0 * (1 + 1e-4)) << smp.t;
+    if (smp.t > 0.5) {
+      EXPECT_LE(v, prev + 1e-12) << smp.t;
+    }
+    prev = v;
+  }
+  // The horizontal shift's force is the wheels' doing: zero once their slip settles.
+  for (int i = 0; i < kWheels; ++i) EXPECT_NEAR(r.samples.back().d.Fx[i], 0.0, 0.5) << i;
+}
+
+TEST(RollingResistance, ABurstTyresDragPullsTheCarToItsSide) {
+  // The literature's blow-out: no friction change, thirty times the rolling resistance.
+  for (const char* w : {"FL", "RL", "FR", "RR"}) {
+    const Scenario s = load_scenario(
+        "", {std::string("blowout.wheel=") + w, "blowout.ratio_friction=1",
+             "blowout.ratio_rolling_resistance=30", "tyre.front.rolling_resistance=0.013",
+             "tyre.rear.rolling_resistance=0.013", "driver.brake.front_Nm=0",
+             "driver.brake.rear_Nm=0", "simulation.t_end_s=6"});
+    const Metrics m = simulate(s, {.record = false}).metrics;
+    const double side = (w[1] == 'L') ? 1.0 : -1.0;
+    EXPECT_GT(side * m.y_end_m, 0.05) << w;
+    // Without the extra drag the same blow-out pulls less.
+    Scenario plain = s;
+    plain.blowout.ratio_rolling_resistance = 1.0;
+    EXPECT_LT(std::abs(simulate(plain, {.record = false}).metrics.y_end_m), std::abs(m.y_end_m))
+        << w;
+  }
+}
+
+TEST(RollStiffness, FrontShareMovesTheLateralTransferBetweenAxles) {
+  Scenario s;
+  const double ay = 5.0;
+  const double m = s.vehicle.mass_kg, h = s.vehicle.cg_height_m;
+  s.vehicle.roll_stiffness_front_share = 1.0;
+  const auto all_front = Model(s).loads(0.0, ay);
+  EXPECT_DOUBLE_EQ(all_front[kRL], all_front[kRR]);
+  EXPECT_NEAR(all_front[kFR] - all_front[kFL], 2 * m * ay * h / s.vehicle.track_front_m, 1e-9);
+  s.vehicle.roll_stiffness_front_share = 0.0;
+  const auto all_rear = Model(s).loads(0.0, ay);
+  EXPECT_DOUBLE_EQ(all_rear[kFL], all_rear[kFR]);
+  // The default share Lr / L is the paper's transfer, to the bit.
+  Scenario d;
+  const Model paper(d);
+  d.vehicle.roll_stiffness_front_share = roll_front_share(d.vehicle);
+  const Model explicit_share(d);
+  for (int i = 0; i < kWheels; ++i) EXPECT_EQ(paper.fz_ay[i], explicit_share.fz_ay[i]);
+}
+
+TEST(RollStiffness, AStifferFrontUndersteersMore) {
+  // A steady turn near the limit (brush tyres sliding): more of the transfer at the front
+  // costs the front axle grip, so the car turns less.
+  auto yaw_rate = [](double share) {
+    Scenario s =
+        coasting({"initial.speed_mps=22", "driver.steer.angle_rad=0.06", "simulation.t_end_s=3"});
+    s.vehicle.roll_stiffness_front_share = share;
+    return simulate(s).samples.back().x[st::R];
+  };
+  EXPECT_LT(yaw_rate(0.8), yaw_rate(0.3));
+}
+
+TEST(RoadFriction, FactorScalesEveryTyresFriction) {
+  // Brush: mu 0.9 on a road of factor 0.5 is mu 0.45 on a dry road, bit for bit.
+  Scenario a = test::paper(kFL, ControllerType::None);
+  a.road.friction_factor = 0.5;
+  Scenario b = test::paper(kFL, ControllerType::None);
+  b.tyre_front.friction = b.tyre_rear.friction = 0.45;
+  EXPECT_EQ(simulate(a, {.record = false}).metrics.y_end_m,
+            simulate(b, {.record = false}).metrics.y_end_m);
+  // Magic Formula: the force peak halves (LMUX, LMUY).
+  const Scenario dry = load_scenario("", {"vehicle.preset=bmw_320i"});
+  const Scenario wet = load_scenario("", {"vehicle.preset=bmw_320i", "road.friction_factor=0.5"});
+  const Model md_dry(dry), md_wet(wet);
+  double peak_dry = 0.0, peak_wet = 0.0, peak_y_dry = 0.0, peak_y_wet = 0.0;
+  for (double sx = 0.0; sx < 1.0; sx += 1e-4) {
+    peak_dry = std::max(peak_dry, -wheel_tyre_force(md_dry, kFL, 0, false, sx, 0, 4000).Fx);
+    peak_wet = std::max(peak_wet, -wheel_tyre_force(md_wet, kFL, 0, false, sx, 0, 4000).Fx);
+    peak_y_dry = std::max(peak_y_dry, -wheel_tyre_force(md_dry, kFL, 0, false, 0, sx, 4000).Fy);
+    peak_y_wet = std::max(peak_y_wet, -wheel_tyre_force(md_wet, kFL, 0, false, 0, sx, 4000).Fy);
+  }
+  EXPECT_NEAR(peak_wet / peak_dry, 0.5, 2e-3);
+  EXPECT_NEAR(peak_y_wet / peak_y_dry, 0.5, 5e-3);
+  // A controller keeps the tyres' own friction: it does not know the road.
+  EXPECT_EQ(md_dry.mu_ref, md_wet.mu_ref);
+}
+
+TEST(MagicFormulaCar, SpinJacobianMatchesFiniteDifferences) {
+  // With the CG on the ground the loads do not move: the spin rows are exact.
+  Scenario s = load_scenario(
+      "", with({"vehicle.cg_height_m=1e-9", "driver.steer.angle_rad=0.03"}, kMagicFormula));
+  const Model md(s);
+  StateVec x = initial_state(md, s.initial.speed_mps);
+  x[st::Vy] = 0.4;
+  x[st::R] = 0.15;
+  x[st::Omega + kFL] *= 0.999;
+  x[st::Omega + kFR] *= 0.9;
+  x[st::Omega + kRL] *= 1.05;
+  x[st::Omega + kRR] *= 0.97;
+  for (const double t : {1.3, 2.5}) {
+    StateVec dx;
+    SpinJacobian jac;
+    test::derivative_at(md, s, x, t, Hold{}, dx, nullptr, nullptr, &jac);
+    auto fd = [&](int wheel, int var) {
+      StateVec xp = x, xm = x, dp, dm;
+      const double e = 1e-6 * std::max(1.0, std::abs(x[var]));
+      xp[var] += e;
+      xm[var] -= e;
+      test::derivative_at(md, s, xp, t, Hold{}, dp);
+      test::derivative_at(md, s, xm, t, Hold{}, dm);
+      return (dp[st::Omega + wheel] - dm[st::Omega + wheel]) / (2 * e);
+    };
+    for (int i = 0; i < kWheels; ++i) {
+      const double scale = std::abs(jac.omega[i]);
+      EXPECT_GT(scale, 10.0) << i;
+      EXPECT_NEAR(jac.omega[i], fd(i, st::Omega + i), 1e-5 * scale) << i << " t " << t;
+      EXPECT_NEAR(jac.vx[i], fd(i, st::Vx), 1e-5 * scale) << i << " t " << t;
+      EXPECT_NEAR(jac.vy[i], fd(i, st::Vy), 1e-5 * scale) << i << " t " << t;
+      EXPECT_NEAR(jac.r[i], fd(i, st::R), 1e-5 * scale) << i << " t " << t;
+    }
+  }
+}
+
+TEST(LoadLoop, ConvergesFromRestWhereNewtonAloneDoesNot) {
+  // The states of a car sliding off the road (4.4 g sideways, both right wheels off the
+  // ground) where Newton's method from rest circles: the bracketing fallback solves them,
+  // to the loads of the warm-started solution.
+  for (const bool mf : {false, true}) {
+    Scenario s = test::sliding_off_case();
+    if (mf) {
+      const Scenario m = load_scenario("", kMagicFormula);
+      s.tyre_front.model = s.tyre_rear.model = TyreModel::MagicFormula;
+      s.tyre_front.mf = s.tyre_rear.mf = m.tyre_front.mf;
+      s.tyre_front.rolling_radius_m = s.tyre_rear.rolling_radius_m = 0.344;
+      s.numerics.rel_tol = s.numerics.abs_tol = 1e-6;
+    }
+    const RunResult r = simulate(s);
+    const Model md(s);
+    int checked = 0, hard = 0;
+    for (const Sample& smp : r.samples) {
+      StateVec cold, warm;
+      Diagnostics dc, dw;
+      test::derivative_at(md, s, smp.x, smp.t, smp.hold, cold, &dc);  // from rest
+      LoadGuess g{smp.d.ax, smp.d.ay};
+      test::derivative_at(md, s, smp.x, smp.t, smp.hold, warm, &dw, &g);
+      for (int i = 0; i < kWheels; ++i)
+        EXPECT_NEAR(dc.Fz[i], dw.Fz[i], 1e-6 * md.m * md.g) << smp.t << (mf ? " MF" : "");
+      hard += dc.load_iterations > 40;  // solved by the fallback
+      ++checked;
+    }
+    EXPECT_GT(checked, 100);
+    if (!mf) {
+      EXPECT_GT(hard, 0);  // the fallback was needed somewhere
+    }
+  }
+}
+
+TEST(Presets, SetTheCarAndItsTyresAndLetTheScenarioWin) {
+  const Scenario bmw = load_scenario("", {"vehicle.preset=bmw_320i"});
+  EXPECT_EQ(bmw.vehicle.preset, Preset::Bmw320i);
+  EXPECT_DOUBLE_EQ(bmw.vehicle.mass_kg, 1093.2952334674046);
+  EXPECT_DOUBLE_EQ(bmw.vehicle.cg_to_front_axle_m, 1.1561957064);
+  EXPECT_DOUBLE_EQ(bmw.vehicle.wheel_inertia_kgm2, 1.7);
+  EXPECT_EQ(bmw.tyre_front.model, TyreModel::MagicFormula);
+  EXPECT_EQ(bmw.tyre_rear.tir_file, "builtin:pac2002_commonroad.tir");
+  EXPECT_DOUBLE_EQ(bmw.tyre_front.rolling_radius_m, 0.344);
+  ASSERT_TRUE(bmw.tyre_front.mf);
+  EXPECT_DOUBLE_EQ(bmw.tyre_front.mf->PKY1, -21.92);
+  EXPECT_DOUBLE_EQ(bmw.tyre_front.mf->FNOMIN, 4850.0);
+  // The brake split: 66% of the paper's 1050 N m a side on the front wheel.
+  EXPECT_NEAR(bmw.brake.front_Nm, 0.66 * 1050.0, 1e-9);
+  const Scenario heavy = load_scenario("", {"vehicle.preset=bmw_320i", "vehicle.mass_kg=1500"});
+  EXPECT_DOUBLE_EQ(heavy.vehicle.mass_kg, 1500.0);
+  EXPECT_DOUBLE_EQ(heavy.vehicle.yaw_inertia_kgm2, bmw.vehicle.yaw_inertia_kgm2);
+  // "paper" is the paper's car.
+  const Scenario paper = load_scenario("", {"vehicle.preset=paper"});
+  EXPECT_EQ(resolved_toml(paper), resolved_toml(Scenario{}));
+  // The resolved scenario names the preset and loads back to the same scenario.
+  const std::string text = resolved_toml(bmw);
+  EXPECT_NE(text.find("preset = \"bmw_320i\""), std::string::npos);
+  for (const Preset p : {Preset::FordEscort, Preset::Bmw320i, Preset::VwVanagon}) {
+    const Scenario s = preset_scenario(p);
+    const Metrics m = simulate(s, {.record = false}).metrics;
+    EXPECT_TRUE(m.stopped);
+    EXPECT_GT(m.max_lateral_deviation_m, 0.05);  // the FL blow-out pulls each of them
+  }
+}
+
+TEST(MagicFormulaCar, BlowoutScalesTheTyresFactors) {
+  const Scenario s = load_scenario("", {"vehicle.preset=bmw_320i"});
+  const Model md(s);
+  // In the linear range the force follows LKX: the burst tyre's slope is 0.08 times.
+  const double sx = 1e-5;
+  const double f0 = wheel_tyre_force(md, kFL, 0.0, true, sx, 0.0, 4000).Fx;
+  const double f1 = wheel_tyre_force(md, kFL, 1.0, true, sx, 0.0, 4000).Fx;
+  const double shift = wheel_tyre_force(md, kFL, 0.0, true, 0.0, 0.0, 4000).Fx;
+  const double shift1 = wheel_tyre_force(md, kFL, 1.0, true, 0.0, 0.0, 4000).Fx;
+  EXPECT_NEAR((f1 - shift1) / (f0 - shift), 0.08, 2e-3);
+  EXPECT_NEAR(md.rolling_radius(kFL, 1.0), 0.344 * 2.0 / 3.0, 1e-12);
+  // The other wheels keep their tyres.
+  EXPECT_EQ(wheel_tyre_force(md, kFR, 1.0, false, sx, 0.01, 4000).Fy,
+            wheel_tyre_force(md, kFR, 0.0, false, sx, 0.01, 4000).Fy);
+}
