@@ -5,10 +5,7 @@
 
 namespace blowout::detail {
 
-namespace {
-
-// Levenshtein distance: insertions, deletions and substitutions.
-std::size_t distance(std::string_view a, std::string_view b) {
+std::size_t edit_distance(std::string_view a, std::string_view b) {
   std::vector<std::size_t> row(b.size() + 1);
   for (std::size_t j = 0; j <= b.size(); ++j) row[j] = j;
   for (std::size_t i = 1; i <= a.size(); ++i) {
@@ -23,13 +20,11 @@ std::size_t distance(std::string_view a, std::string_view b) {
   return row[b.size()];
 }
 
-}  // namespace
-
 std::string did_you_mean(std::string_view word, std::span<const std::string> candidates) {
   const std::string* best = nullptr;
   std::size_t best_d = std::max<std::size_t>(2, word.size() / 3) + 1;
   for (const std::string& c : candidates)
-    if (const std::size_t d = distance(word, c); d < best_d) best_d = d, best = &c;
+    if (const std::size_t d = edit_distance(word, c); d < best_d) best_d = d, best = &c;
   return best ? "; did you mean '" + *best + "'?" : std::string();
 }
 

@@ -12,4 +12,7 @@ namespace blowout::detail {
 // edits away. Otherwise "" (then the caller's message lists what is allowed).
 std::string did_you_mean(std::string_view word, std::span<const std::string> candidates);
 
+// The Levenshtein distance (insertions, deletions, substitutions) behind every hint.
+std::size_t edit_distance(std::string_view a, std::string_view b);
+
 }  // namespace blowout::detail

@@ -151,10 +151,13 @@ std::string summary_text(const Scenario& s, const Metrics& m) {
   row("final position x, y", "%.2f m, %.3f m", m.x_end_m, m.y_end_m);
   row("final heading", "%.2f deg", m.psi_end_rad * kDeg);
   row("max lateral deviation", "%.3f m", m.max_lateral_deviation_m);
+  char lane_buf[48];
+  std::snprintf(lane_buf, sizeof lane_buf, "lane exit (|y| > %g m)", kLaneExitDeviation_m);
+  const std::string lane_label = lane_buf;
   if (m.lane_exit_time_s)
-    row("lane exit (|y| > 0.975 m)", "at %.2f s", *m.lane_exit_time_s);
+    row(lane_label.c_str(), "at %.2f s", *m.lane_exit_time_s);
   else
-    row("lane exit (|y| > 0.975 m)", "none");
+    row(lane_label.c_str(), "none");
   row("peak yaw rate", "%.2f deg/s", m.peak_yaw_rate_radps * kDeg);
   row("peak sideslip", "%.2f deg", m.peak_sideslip_rad * kDeg);
   row(s.blowout.wheel == kNoWheel ? "path" : "path after blow-out", "%.2f m",

@@ -13,6 +13,7 @@
 #include "blowout/presets.hpp"
 #include "blowout/tyre_files.hpp"
 #include "blowout/version.hpp"
+#include "did_you_mean.hpp"
 #include "scenario_toml.hpp"
 
 namespace blowout {
@@ -390,21 +391,6 @@ std::string location_of(const toml::source_region& src) {
 std::string location(const TomlDoc& doc, std::string_view key, const toml::node& node) {
   if (auto it = doc.origins.find(key); it != doc.origins.end()) return it->second;
   return location_of(node.source());
-}
-
-std::size_t edit_distance(std::string_view a, std::string_view b) {
-  std::vector<std::size_t> row(b.size() + 1);
-  for (std::size_t j = 0; j <= b.size(); ++j) row[j] = j;
-  for (std::size_t i = 1; i <= a.size(); ++i) {
-    std::size_t diag = row[0];
-    row[0] = i;
-    for (std::size_t j = 1; j <= b.size(); ++j) {
-      const std::size_t up = row[j];
-      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diag + (a[i - 1] == b[j - 1] ? 0 : 1)});
-      diag = up;
-    }
-  }
-  return row[b.size()];
 }
 
 std::string type_name(const toml::node& n) {

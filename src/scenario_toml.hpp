@@ -34,9 +34,6 @@ Scenario scenario_from(const TomlDoc& doc);
 std::string location(const TomlDoc& doc, std::string_view key, const toml::node& node);
 std::string location_of(const toml::source_region& src);
 
-// Edit distance, for "did you mean" hints.
-std::size_t edit_distance(std::string_view a, std::string_view b);
-
 // The shortest text that reads back as the same double ("-0" printed as "0").
 std::string shortest(double v);
 

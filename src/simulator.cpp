@@ -5,9 +5,9 @@
 #include <limits>
 #include <optional>
 
+#include "blowout/inputs.hpp"
 #include "car_system.hpp"
 #include "integrator.hpp"
-#include "blowout/inputs.hpp"
 
 namespace blowout {
 

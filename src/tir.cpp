@@ -13,6 +13,7 @@
 #include <sstream>
 
 #include "blowout/errors.hpp"
+#include "did_you_mean.hpp"
 
 namespace blowout {
 namespace {
@@ -135,21 +136,6 @@ std::string lower(std::string_view s) {
   std::string r(s);
   for (char& ch : r) ch = static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
   return r;
-}
-
-std::size_t edit_distance(std::string_view a, std::string_view b) {
-  std::vector<std::size_t> row(b.size() + 1);
-  for (std::size_t j = 0; j <= b.size(); ++j) row[j] = j;
-  for (std::size_t i = 1; i <= a.size(); ++i) {
-    std::size_t diag = row[0];
-    row[0] = i;
-    for (std::size_t j = 1; j <= b.size(); ++j) {
-      const std::size_t up = row[j];
-      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diag + (a[i - 1] == b[j - 1] ? 0u : 1u)});
-      diag = up;
-    }
-  }
-  return row[b.size()];
 }
 
 // The text of the line up to its comment ('$' outside quotes; a line starting with '!').
@@ -375,7 +361,7 @@ class Parser {
     std::string best;
     std::size_t best_d = std::string::npos;
     const auto consider = [&](std::string_view cand) {
-      const std::size_t d = edit_distance(key, cand);
+      const std::size_t d = detail::edit_distance(key, cand);
       if (d < best_d) {
         best_d = d;
         best = std::string(cand);
