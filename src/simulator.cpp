@@ -104,7 +104,7 @@ class Integrator {
   double v_stop_;
 };
 
-// Running maxima and the final values of MODEL.md section 13.
+// Running maxima and the final values of docs/model.md.
 void accumulate(Metrics& m, const Sample& s) {
   const double y = std::abs(s.x[st::Y]);
   m.max_lateral_deviation_m = std::max(m.max_lateral_deviation_m, y);

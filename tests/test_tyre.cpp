@@ -1,4 +1,4 @@
-// Brush tyre model, MODEL.md section 5.
+// Brush tyre model, docs/model.md.
 #include <gtest/gtest.h>
 
 #include <cmath>

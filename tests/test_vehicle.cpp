@@ -1,5 +1,5 @@
 // The vehicle model: loads, the load-transfer loop, straight-line and cornering
-// limits, the blow-out ramp, mirror symmetry (MODEL.md sections 2-8).
+// limits, the blow-out ramp, mirror symmetry (docs/model.md).
 #include <gtest/gtest.h>
 
 #include <cmath>

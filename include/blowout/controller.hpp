@@ -1,5 +1,5 @@
 #pragma once
-// Stability controllers (MODEL.md section 9): discrete, sampled by the simulator at
+// Stability controllers (docs/model.md): discrete, sampled by the simulator at
 // t_k = k Ts, their output held until the next sample. One class, the law chosen by
 // value (ControllerType); see docs/controller.md for how to add one.
 #include "blowout/params.hpp"

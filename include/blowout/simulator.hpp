@@ -23,7 +23,7 @@ struct Sample {
   ControlSignals ctrl;
 };
 
-// MODEL.md section 13.
+// docs/model.md.
 struct Metrics {
   double stop_time_s = 0.0;
   bool stopped = false;
@@ -36,7 +36,7 @@ struct Metrics {
   double peak_brake_torque_control_Nm = 0.0;
 };
 
-// The metrics by name, in MODEL.md's order: f(name, value), value a double, a bool or
+// The metrics by name, in the order of docs/model.md: f(name, value), value a double, a bool or
 // an optional<double>. The one list behind summary.json, the report and results.csv.
 template <class F>
 void for_each_metric(const Metrics& m, F&& f) {

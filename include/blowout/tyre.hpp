@@ -1,5 +1,5 @@
 #pragma once
-// The brush tyre model (MODEL.md section 5): a pure function of the tyre's
+// The brush tyre model (docs/model.md): a pure function of the tyre's
 // parameters, its slips and its load.
 //
 // At given slips the model is a simple function of the load Fz. With
