@@ -80,6 +80,7 @@ add_library(blowout_io
   src/tir.cpp
   src/tyre_files.cpp
   src/presets.cpp
+  src/tyre_table.cpp
 )
 target_link_libraries(blowout_io
   PUBLIC blowout_model nlohmann_json::nlohmann_json   # output.hpp returns JSON

@@ -15,6 +15,7 @@ add_executable(blowout_tests
   test_did_you_mean.cpp
   test_magic_formula.cpp
   test_tir.cpp
+  test_tyre_cli.cpp
 )
 target_link_libraries(blowout_tests PRIVATE blowout::study blowout::io blowout::model GTest::gtest_main)
 blowout_target_options(blowout_tests)

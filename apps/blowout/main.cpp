@@ -3,10 +3,14 @@
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
+#include <charconv>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <iostream>
+#include <optional>
 #include <string>
+#include <variant>
 #include <vector>
 
 #include "blowout/output.hpp"
@@ -14,6 +18,7 @@
 #include "blowout/scenario.hpp"
 #include "blowout/simulator.hpp"
 #include "blowout/sweep.hpp"
+#include "blowout/tyre_table.hpp"
 #include "blowout/version.hpp"
 
 namespace fs = std::filesystem;
@@ -64,6 +69,71 @@ int cmd_run(const std::string& file, const std::vector<std::string>& sets, const
     std::cout << summary_text(s, r.metrics);
     if (!out.empty()) std::cout << "  outputs in " << out << "/\n";
   }
+  return 0;
+}
+
+// The shortest text that reads back as the same number.
+std::string shortest(double v) {
+  char buf[64];
+  auto [end, ec] = std::to_chars(buf, buf + sizeof buf, v + 0.0);
+  return std::string(buf, end);
+}
+
+struct TyreOptions {
+  std::string wheel, points, out, plot;
+  double progress = 0.0;
+  bool has_progress = false;
+  std::string python = "/usr/bin/python3", plot_script;
+};
+
+// `blowout tyre`: one wheel's steady-state tyre, at the points of a CSV file or plotted.
+int cmd_tyre(const std::string& file, const std::vector<std::string>& sets, const TyreOptions& o) {
+  if (o.points.empty() && o.plot.empty())
+    throw InputError("tyre: give --points IN.csv --out OUT.csv, or --plot FILE.png");
+  if (!o.points.empty() && !o.plot.empty())
+    throw InputError("tyre: --points and --plot exclude each other; give one");
+  if (!o.points.empty() && o.out.empty()) throw InputError("tyre: --points needs --out OUT.csv");
+  if (!o.plot.empty() && !o.out.empty())
+    throw InputError("tyre: --out goes with --points; --plot names its own file");
+  if (!o.points.empty() && o.has_progress)
+    throw InputError("tyre: --progress goes with --plot; with --points, give a progress column");
+  if (o.has_progress && !(o.progress >= 0.0 && o.progress <= 1.0))
+    throw InputError("--progress: must be in [0, 1], got " + shortest(o.progress));
+  const int wheel = parse_wheel(o.wheel);
+  const Model model(load_scenario(file, sets));
+
+  if (!o.points.empty()) {
+    const std::string csv = tyre_points_csv(model, wheel, o.points);
+    write_file_atomic(o.out, csv);
+    return 0;
+  }
+
+  std::error_code ec;
+  const fs::path png = o.plot;
+  const fs::path dir = png.parent_path().empty() ? fs::path(".") : png.parent_path();
+  if (!fs::is_directory(dir, ec))
+    throw InputError(o.plot + ": cannot write output file: no directory " + dir.string());
+  const std::optional<double> progress =
+      o.has_progress ? std::optional<double>(o.progress) : std::nullopt;
+  // The grid beside the figure, removed when it is drawn.
+  const fs::path grid = o.plot + ".grid." + std::to_string(::getpid()) + ".csv";
+  write_file_atomic(grid, tyre_curves_csv(model, wheel, progress));
+  const auto& axle = is_front(wheel) ? model.front : model.rear;
+  const std::string tyre_model =
+      std::holds_alternative<BrushTyre>(axle) ? "brush" : "Magic Formula";
+  char fz[32];
+  std::snprintf(fz, sizeof fz, "%.0f", model.fz_static[wheel]);
+  std::string title =
+      std::string(kWheelNames[wheel]) + " tyre, " + tyre_model + ", static load " + fz + " N";
+  if (progress) title += "; dashed: as burst, progress " + shortest(*progress);
+  const std::string cmd = "'" + o.python + "' '" + o.plot_script + "' '" + grid.string() + "' '" +
+                          png.string() + "' '" + title + "'";
+  const int rc = std::system(cmd.c_str());
+  fs::remove(grid, ec);
+  if (rc != 0)
+    throw std::runtime_error("the figure could not be drawn (" + cmd +
+                             " failed; run tools/install-deps.sh for python3-matplotlib)");
+  std::cout << "figure: " << png.string() << "\n";
   return 0;
 }
 
@@ -147,6 +217,35 @@ int main(int argc, char** argv) {
   merge_cmd->add_option("--out,-o", merge_out, "output directory")->required();
   merge_cmd->add_option("shards", merge_in, "the shards' output directories")->required();
 
+  TyreOptions tyre;
+  tyre.plot_script = tools_script("plot_tyre.py");
+  CLI::App* tyre_cmd = app.add_subcommand(
+      "tyre",
+      "one wheel's steady-state tyre forces: at the points of a CSV file (--points, --out) "
+      "or as the usual curves (--plot)");
+  tyre_cmd->add_option("scenario", file, "scenario file (TOML); default: the paper configuration");
+  tyre_cmd->add_option("--set", sets, set_help)->allow_extra_args(false);
+  tyre_cmd->add_option("--wheel,-w", tyre.wheel, "the wheel: FL, FR, RL or RR")->required();
+  tyre_cmd->add_option("--points", tyre.points,
+                       "CSV file of points: a header with the columns Fz_N, sx, sy (sx > 0 "
+                       "braking, sy = tan(slip angle)) and optionally progress (blow-out "
+                       "progress 0..1, as if this wheel burst), in any order");
+  tyre_cmd->add_option("--out,-o", tyre.out,
+                       "with --points: the output CSV, the input columns and Fx_N, Fy_N (N, "
+                       "wheel frame, Fx > 0 forward, Fy > 0 left)");
+  tyre_cmd->add_option("--plot", tyre.plot,
+                       "draw Fx(sx), Fy(slip angle) at 0.5, 1, 1.5 times the static load and "
+                       "the combined-slip envelope into this PNG file");
+  tyre_cmd
+      ->add_option("--progress", tyre.progress,
+                   "with --plot: also draw the tyre as if it burst, at this blow-out progress "
+                   "(0..1), dashed")
+      ->each([&](const std::string&) { tyre.has_progress = true; });
+  tyre_cmd->add_option("--python", tyre.python, "Python 3 with numpy and matplotlib")
+      ->capture_default_str();
+  tyre_cmd->add_option("--plot-script", tyre.plot_script, "the plotting script")
+      ->capture_default_str();
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -156,6 +255,7 @@ int main(int argc, char** argv) {
 
   try {
     if (*run) return cmd_run(file, sets, out, quiet);
+    if (*tyre_cmd) return cmd_tyre(file, sets, tyre);
     if (*check) {
       const Scenario s = load_scenario(file, sets);
       std::cout << file << ": ok (" << s.name << ": " << case_label(s) << ")\n";
