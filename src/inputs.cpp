@@ -15,17 +15,6 @@ OpenLoopInputs::OpenLoopInputs(const Scenario& s)
       duration_(s.blowout.duration_s),
       inv_duration_(1.0 / s.blowout.duration_s) {}
 
-double OpenLoopInputs::brake_fraction(double t) const {
-  if (t < brake_start_) return 0.0;
-  if (brake_ramp_ <= 0.0 || t >= brake_start_ + brake_ramp_) return 1.0;
-  return (t - brake_start_) / brake_ramp_;
-}
-
-double OpenLoopInputs::blowout_progress(double t) const {
-  if (!burst_) return 0.0;
-  return std::clamp((t - onset_) * inv_duration_, 0.0, 1.0);
-}
-
 double OpenLoopInputs::steer_profile(double t) const {
   const auto& pts = points_;
   if (t <= pts.front().first) return pts.front().second;

@@ -3,6 +3,7 @@
 // ramp and the blow-out's progress (docs/model.md, driver inputs and blow-out). The
 // simulator turns them, with the held control torques, into the Inputs of each
 // evaluation.
+#include <algorithm>
 #include <vector>
 
 #include "blowout/params.hpp"
@@ -17,9 +18,16 @@ class OpenLoopInputs {
   // Front steer angle at time t (a constant, or the profile, held outside it).
   double steer(double t) const { return points_.empty() ? angle_ : steer_profile(t); }
   // The driver's brake ramp at time t, 0 to 1.
-  double brake_fraction(double t) const;
+  double brake_fraction(double t) const {
+    if (t < brake_start_) return 0.0;
+    if (brake_ramp_ <= 0.0 || t >= brake_start_ + brake_ramp_) return 1.0;
+    return (t - brake_start_) / brake_ramp_;
+  }
   // Blow-out progress p(t) = clamp((t - t0) / duration, 0, 1) (0 when no tyre bursts).
-  double blowout_progress(double t) const;
+  double blowout_progress(double t) const {
+    if (!burst_) return 0.0;
+    return std::clamp((t - onset_) * inv_duration_, 0.0, 1.0);
+  }
   // The Inputs of an evaluation at t under the held control torques.
   Inputs at(double t, const PerWheel<double>& Tcontrol) const {
     Inputs in;
