@@ -33,6 +33,10 @@ struct ReproGroup {
   std::string title;
   std::vector<std::string> cases;
   std::vector<std::pair<std::string, std::string>> pairs = {};
+  // Appended to the figure legend of the members taken from another section.
+  std::string borrowed_label = {};
+  // One per pair, if any: the start of the sentence that says what changes in that pair.
+  std::vector<std::string> pair_leads = {};
 };
 
 struct Controllers {
@@ -58,6 +62,25 @@ const std::vector<std::string> kNoBrake = {"driver.brake.front_Nm=0", "driver.br
 // side force, above the slip the driver's braking needs on mu = 0.5 (docs/controller.md).
 const std::string kWetSlipLimit = "controller.slip_limit=0.1";
 const std::string kFrictionRatio1 = "blowout.ratio_friction=1";
+// The BMW 320i preset with brush tyres at the paper's values, the preset's rolling radius
+// (0.344 m) and rolling resistance (0.01) kept: only the tyre model differs from the preset.
+const std::vector<std::string> kBmw = {"vehicle.preset=bmw_320i"};
+const std::vector<std::string> kBmwBrush = {"vehicle.preset=bmw_320i",
+                                            "tyre.front.model=brush",
+                                            "tyre.rear.model=brush",
+                                            "tyre.front.half_contact_length_m=0.1",
+                                            "tyre.rear.half_contact_length_m=0.1",
+                                            "tyre.front.tread_stiffness_x_Npm2=4e6",
+                                            "tyre.rear.tread_stiffness_x_Npm2=4e6",
+                                            "tyre.front.tread_stiffness_y_Npm2=2.5e6",
+                                            "tyre.rear.tread_stiffness_y_Npm2=3.25e6",
+                                            "tyre.front.friction=0.9",
+                                            "tyre.rear.friction=0.9"};
+// The blow-out as published measurements describe it: the burst tyre keeps its friction,
+// and its rolling resistance (0.013 inflated) rises about thirtyfold.
+const std::vector<std::string> kFlatTyreDrag = {
+    kFrictionRatio1, "tyre.front.rolling_resistance=0.013", "tyre.rear.rolling_resistance=0.013",
+    "blowout.ratio_rolling_resistance=30"};
 
 std::string lower(std::string s) {
   for (char& c : s) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
@@ -94,8 +117,29 @@ std::vector<ReproGroup> reproduction_groups() {
                    W + " burst, driver braking, " + (wet ? "wet" : "dry") +
                        ": burst-tyre friction x20 against x1",
                    {x20 + "none", x1 + "none", x20 + "smc", x1 + "smc"},
-                   {{x20 + "none", x1 + "none"}, {x20 + "smc", x1 + "smc"}}});
+                   {{x20 + "none", x1 + "none"}, {x20 + "smc", x1 + "smc"}},
+                   ", friction x20"});
     }
+  }
+  for (const char* w : {"fl", "rl"}) {
+    const std::string W = w == std::string("fl") ? "FL" : "RL";
+    const std::string bmw = std::string("bmw-") + w + "-", lit = std::string("lit-") + w + "-",
+                      paper = std::string(w) + "-brake-";
+    g.push_back({std::string("tyres-") + w,
+                 W + " burst, driver braking, BMW 320i: Magic Formula against brush tyres",
+                 {bmw + "brush-none", bmw + "mf-none", bmw + "brush-smc", bmw + "mf-smc"},
+                 {{bmw + "brush-none", bmw + "mf-none"}, {bmw + "brush-smc", bmw + "mf-smc"}},
+                 "",
+                 {W + " burst, BMW 320i, no control, brush → Magic Formula tyres",
+                  W + " burst, BMW 320i, paper SMC, brush → Magic Formula tyres"}});
+    g.push_back({std::string("literature-") + w,
+                 W + " burst, driver braking: flat-tyre drag (friction x1, rolling resistance "
+                     "x30) against the paper's x20 friction",
+                 {paper + "none", lit + "none", paper + "smc", lit + "smc"},
+                 {{paper + "none", lit + "none"}, {paper + "smc", lit + "smc"}},
+                 ", the paper's blow-out (friction x20)",
+                 {W + " burst, no control, the paper's blow-out → flat-tyre drag",
+                  W + " burst, paper SMC, the paper's blow-out → flat-tyre drag"}});
   }
   for (auto& grp : g)
     if (grp.pairs.empty())
@@ -105,9 +149,10 @@ std::vector<ReproGroup> reproduction_groups() {
 }
 
 // The figures of the report: the groups drawn, in order.
-const std::vector<std::string> kFigureGroups = {"fl-brake",        "rl-brake",       "fl-nobrake",
-                                                "rl-nobrake",      "wet-fl",         "wet-rl",
-                                                "friction-dry-fl", "friction-wet-fl"};
+const std::vector<std::string> kFigureGroups = {
+    "fl-brake", "rl-brake", "fl-nobrake",      "rl-nobrake",
+    "wet-fl",   "wet-rl",   "friction-dry-fl", "friction-wet-fl",
+    "tyres-fl", "tyres-rl", "literature-fl",   "literature-rl"};
 
 // printf-formatted; a value that rounds to zero is shown without a sign ("0.00", not
 // "-0.00": the sign of a heading of 1e-6 deg says nothing).
@@ -188,6 +233,62 @@ json comparison_json(const Outcome& base, const Outcome& o) {
   return j;
 }
 
+// One clause of a comparison sentence: "the peak yaw rate rises from 1.70 to 3.59 deg/s
+// (+111%)". The direction is that of the numbers as printed (the tables' precision), so the
+// sentence never claims a change its table does not show.
+std::string change_clause(const std::string& what, double before, double now, const char* f,
+                          const std::string& unit, const char* up, const char* down) {
+  const std::string b = fmt(f, before), n = fmt(f, now);
+  const double db = std::stod(b), dn = std::stod(n);
+  if (dn == db) return what + " stays at " + b + " " + unit;
+  return what + " " + (dn > db ? up : down) + " from " + b + " to " + n + " " + unit + " (" +
+         pct(now, before) + ")";
+}
+
+// Whether two values, as printed, are of opposite signs (neither printed as zero).
+bool opposite_signs(double a, double b, const char* f) {
+  const double pa = std::stod(fmt(f, a)), pb = std::stod(fmt(f, b));
+  return pa * pb < 0.0;
+}
+
+// Whether the car leaves its lane, before and after.
+std::string lane_clause(const Metrics& a, const Metrics& b) {
+  const auto& ta = a.lane_exit_time_s;
+  const auto& tb = b.lane_exit_time_s;
+  if (!ta && !tb) return "the car stays in its lane in both";
+  if (ta && !tb)
+    return "the car now stays in its lane (before, it left at " + fmt("%.2f", *ta) + " s)";
+  if (!ta && tb) return "the car now leaves its lane, at " + fmt("%.2f", *tb) + " s";
+  const std::string sa = fmt("%.2f", *ta), sb = fmt("%.2f", *tb);
+  const double da = std::stod(sa), db = std::stod(sb);
+  return "the car leaves its lane in both, " +
+         (da == db ? "at " + sa + " s"
+                   : std::string(db > da ? "later" : "earlier") + " (" + sa + " → " + sb + " s)");
+}
+
+// What changes from `base` to `o`, in one sentence that repeats the comparison table's
+// numbers: "<lead>: the max lateral deviation falls from ... ; the car ...; ...".
+std::string comparison_sentence(const std::string& lead, const Outcome& base, const Outcome& o) {
+  const Metrics &a = base.m, &b = o.m;
+  return lead + ": " +
+         change_clause("the max lateral deviation", a.max_lateral_deviation_m,
+                       b.max_lateral_deviation_m, "%.3f", "m", "rises", "falls") +
+         "; " + lane_clause(a, b) + "; " +
+         change_clause("the final heading's size", std::abs(a.psi_end_rad) * kDeg,
+                       std::abs(b.psi_end_rad) * kDeg, "%.2f", "deg", "rises", "falls") +
+         (opposite_signs(a.psi_end_rad * kDeg, b.psi_end_rad * kDeg, "%.2f")
+              ? " and its sign flips (" + fmt("%.2f", a.psi_end_rad * kDeg) + " → " +
+                    fmt("%.2f", b.psi_end_rad * kDeg) + " deg)"
+              : "") +
+         "; " +
+         change_clause("the peak yaw rate", a.peak_yaw_rate_radps * kDeg,
+                       b.peak_yaw_rate_radps * kDeg, "%.2f", "deg/s", "rises", "falls") +
+         "; " +
+         change_clause("the path after blow-out", a.path_after_blowout_m, b.path_after_blowout_m,
+                       "%.2f", "m", "lengthens", "shortens") +
+         ".";
+}
+
 // What each set shows, in sentences built from the results.
 std::string findings(const std::string& set, const std::map<std::string, const Outcome*>& by_id) {
   auto get = [&](const std::string& id) -> const Outcome* {
@@ -251,8 +352,19 @@ std::string findings(const std::string& set, const std::map<std::string, const O
          "the burst tyre, with the paper's x20 friction, keeps gripping and yaws the car towards "
          "it. The slip "
          "limiter keeps every wheel rolling, so the tyres keep their side force.\n"
-         "- A spinning car's run ends when its forward speed vx falls to v_stop (MODEL.md's stop), "
+         "- A spinning car's run ends when its forward speed vx falls to v_stop (the stop event of "
+         "docs/model.md), "
          "while it still slides sideways: its path and stop time are those of that instant.\n";
+  } else if (set == "tyres") {
+    t += "- Magic Formula against brush tyres: the BMW 320i preset (its body, rolling radius "
+         "0.344 m and rolling resistance 0.01 on both) with its PAC2002 tyres "
+         "(builtin:pac2002_commonroad.tir), then with brush tyres at the paper's values; the "
+         "paper's blow-out (the contact-length ratio acts on the brush tyre only).\n"
+         "- Flat-tyre drag against the paper's blow-out: the paper car with rolling resistance "
+         "0.013 on every tyre, the burst tyre's ramping to 30 times (0.39; published "
+         "measurements put a flat tyre's at about 30 times the inflated one's) and its friction "
+         "kept (x1), against the paper's cases (no rolling resistance, friction x20); the other "
+         "blow-out ratios are the paper's.\n";
   } else if (set == "friction") {
     for (const char* road : {"dry", "wet"}) {
       const std::string pre = road == std::string("wet") ? "wet-" : "";
@@ -275,15 +387,18 @@ std::string findings(const std::string& set, const std::map<std::string, const O
 
 const std::map<std::string, std::string>& set_titles() {
   static const std::map<std::string, std::string> t = {
-      {"paper", "The paper's cases, driver braking (MODEL.md section 12)"},
+      {"paper", "The paper's cases, driver braking (docs/model.md)"},
       {"paper-nobrake", "The paper's cases without braking"},
       {"wet", "Beyond the paper: a wet road (friction 0.5 on all tyres)"},
       {"friction",
-       "Beyond the paper: the burst tyre's twentyfold friction (ratio_friction 1 against 20)"}};
+       "Beyond the paper: the burst tyre's twentyfold friction (ratio_friction 1 against 20)"},
+      {"tyres",
+       "Beyond the paper: tyre models (the BMW 320i with Magic Formula and brush tyres) and a "
+       "flat tyre's drag"}};
   return t;
 }
 
-const std::vector<std::string> kSetOrder = {"paper", "paper-nobrake", "wet", "friction"};
+const std::vector<std::string> kSetOrder = {"paper", "paper-nobrake", "wet", "friction", "tyres"};
 
 }  // namespace
 
@@ -315,6 +430,23 @@ std::vector<ReproCase> reproduction_cases() {
       cs.push_back({id + "-smc", "friction", "paper SMC, friction x1",
                     concat(base, {"controller.type=smc"})});
     }
+  for (const char* w : {"FL", "RL"}) {
+    const std::string wheel = std::string("blowout.wheel=") + w;
+    for (const char* c : {"none", "smc"}) {
+      const std::string ctrl = std::string("controller.type=") + c,
+                        label = c == std::string("none") ? "no control" : "paper SMC";
+      const std::string id = "bmw-" + lower(w);
+      cs.push_back({id + "-brush-" + c, "tyres", label + ", brush tyres",
+                    concat(concat({wheel}, kBmwBrush), {ctrl})});
+      cs.push_back({id + "-mf-" + c, "tyres", label + ", Magic Formula tyres",
+                    concat(concat({wheel}, kBmw), {ctrl})});
+    }
+    for (const char* c : {"none", "smc"})
+      cs.push_back(
+          {"lit-" + lower(w) + "-" + c, "tyres",
+           std::string(c == std::string("none") ? "no control" : "paper SMC") + ", flat-tyre drag",
+           concat(concat({wheel}, kFlatTyreDrag), {std::string("controller.type=") + c})});
+  }
   return cs;
 }
 
@@ -399,6 +531,7 @@ int reproduce(const ReproOptions& opt, std::ostream& progress) {
   summary["comparisons"] = json::array();
   summary["figures"] = json::array();
   std::map<std::string, std::string> comparisons_md;  // by set
+  std::map<std::string, std::string> sentences_md;    // by set
   for (const auto& g : groups) {
     std::vector<const Outcome*> members;
     for (const auto& id : g.cases)
@@ -406,11 +539,18 @@ int reproduce(const ReproOptions& opt, std::ostream& progress) {
         members.push_back(it->second);
     if (members.empty()) continue;
     const std::string set = members.back()->c->section;
-    for (const auto& [base_id, case_id] : g.pairs) {
-      const auto base = by_id.find(base_id), other = by_id.find(case_id);
+    for (std::size_t k = 0; k < g.pairs.size(); ++k) {
+      const auto base = by_id.find(g.pairs[k].first), other = by_id.find(g.pairs[k].second);
       if (base == by_id.end() || other == by_id.end() || !base->second->ok || !other->second->ok)
         continue;
-      summary["comparisons"].push_back(comparison_json(*base->second, *other->second));
+      json cj = comparison_json(*base->second, *other->second);
+      if (k < g.pair_leads.size()) {
+        const std::string sentence =
+            comparison_sentence(g.pair_leads[k], *base->second, *other->second);
+        cj["finding"] = sentence;
+        sentences_md[set] += "- " + sentence + "\n";
+      }
+      summary["comparisons"].push_back(cj);
       comparisons_md[set] += comparison_row(*base->second, *other->second);
     }
     if (std::find(kFigureGroups.begin(), kFigureGroups.end(), g.id) != kFigureGroups.end() &&
@@ -419,12 +559,10 @@ int reproduce(const ReproOptions& opt, std::ostream& progress) {
       f["name"] = g.id;
       f["title"] = g.title;
       f["cases"] = g.cases;
-      // In the friction groups the paper's x20 cases come from the other sets.
-      const bool friction_group = g.id.rfind("friction", 0) == 0;
+      // Some groups take the paper's x20 cases from the other sets.
       json labels = json::array();
       for (const auto* m : members)
-        labels.push_back(m->c->label +
-                         (friction_group && m->c->section != "friction" ? ", friction x20" : ""));
+        labels.push_back(m->c->label + (m->c->section != set ? g.borrowed_label : ""));
       f["labels"] = labels;
       f["onset_s"] = members.front()->s.blowout.onset_s;
       f["lane_half_width_m"] = kLaneExitDeviation_m;
@@ -436,7 +574,8 @@ int reproduce(const ReproOptions& opt, std::ostream& progress) {
   md +=
       "Mo et al. (2013), *Design and simulation of the sliding mode controller for the vehicle "
       "blow-out "
-      "process control*, as specified in MODEL.md. 100 km/h, straight road, blow-out at 1.0 s; "
+      "process control*, as specified in docs/model.md. 100 km/h, straight road, blow-out at 1.0 "
+      "s; "
       "lateral deviation is measured from the lane centre (the car leaves a 3.75 m lane at 0.975 "
       "m).\n";
   std::string index = md;
@@ -446,7 +585,7 @@ int reproduce(const ReproOptions& opt, std::ostream& progress) {
       if (o.c->section == set) rows += table_row(o);
     if (rows.empty()) continue;
     std::string sec = "\n## " + set_titles().at(set) + "\n\n";
-    const std::string what = findings(set, by_id);
+    const std::string what = findings(set, by_id) + sentences_md[set];
     if (!what.empty()) sec += what + "\n";
     sec += table_header() + rows;
     if (!comparisons_md[set].empty())

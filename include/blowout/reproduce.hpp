@@ -1,6 +1,7 @@
 #pragma once
-// The main job: the paper's study (docs/model.md, section 12) and two sets beyond it, run as
-// one report: every case's outputs, summary tables and figures.
+// The main job: the paper's study (docs/model.md) and three sets beyond it (a wet road; the
+// burst tyre's friction; tyre models and a flat tyre's drag), run as one report: every case's
+// outputs, summary tables and figures.
 #include <filesystem>
 #include <iosfwd>
 #include <string>
@@ -13,7 +14,7 @@ namespace blowout {
 // One case of the report: scenario overrides of the paper configuration.
 struct ReproCase {
   std::string id;       // directory name, e.g. "fl-brake-smc"
-  std::string section;  // report section: "paper", "paper-nobrake", "wet", "friction"
+  std::string section;  // report section: "paper", "paper-nobrake", "wet", "friction", "tyres"
   std::string label;    // legend text, e.g. "paper SMC"
   std::vector<std::string> overrides;  // scenario overrides, `section.key=value`
 };
