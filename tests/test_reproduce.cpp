@@ -2,9 +2,13 @@
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 
+#include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <nlohmann/json.hpp>
+#include <regex>
 #include <set>
 #include <sstream>
 
@@ -120,5 +124,190 @@ TEST(Reproduce, HeadingsThatRoundToZeroHaveNoSign) {
   const std::string md((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   EXPECT_NE(md.find("| 0.00 |"), std::string::npos);
   EXPECT_EQ(md.find("-0.00 "), std::string::npos);
+  fs::remove_all(o.out);
+}
+
+namespace {
+
+const ReproCase* find_case(const std::vector<ReproCase>& cases, const std::string& id) {
+  for (const auto& c : cases)
+    if (c.id == id) return &c;
+  return nullptr;
+}
+
+bool has(const std::vector<std::string>& v, const std::string& s) {
+  return std::find(v.begin(), v.end(), s) != v.end();
+}
+
+}  // namespace
+
+TEST(Reproduce, TyreModelCasesHaveTheirOverrides) {
+  const auto cases = reproduction_cases();
+  const Scenario paper = load_scenario("", {});
+  for (const char* w : {"FL", "RL"}) {
+    const std::string lw = w == std::string("FL") ? "fl" : "rl";
+    for (const char* c : {"none", "smc"}) {
+      const std::string ctrl = std::string("controller.type=") + c;
+      const std::string wheel = std::string("blowout.wheel=") + w;
+      const ReproCase* mf = find_case(cases, "bmw-" + lw + "-mf-" + c);
+      const ReproCase* brush = find_case(cases, "bmw-" + lw + "-brush-" + c);
+      const ReproCase* lit = find_case(cases, "lit-" + lw + "-" + c);
+      ASSERT_TRUE(mf && brush && lit) << w << c;
+      for (const ReproCase* k : {mf, brush, lit}) {
+        EXPECT_EQ(k->section, "tyres") << k->id;
+        EXPECT_TRUE(has(k->overrides, wheel) && has(k->overrides, ctrl)) << k->id;
+      }
+      // The preset with its Magic Formula tyres: the shipped file, nothing else changed.
+      EXPECT_EQ(mf->overrides.size(), 3u);
+      EXPECT_TRUE(has(mf->overrides, "vehicle.preset=bmw_320i"));
+      const Scenario smf = load_scenario("", mf->overrides);
+      EXPECT_EQ(smf.tyre_front.model, TyreModel::MagicFormula);
+      EXPECT_EQ(smf.tyre_rear.tir_file, "builtin:pac2002_commonroad.tir");
+      // The same car with brush tyres at the paper's values, the preset's radius kept.
+      EXPECT_TRUE(has(brush->overrides, "vehicle.preset=bmw_320i"));
+      EXPECT_TRUE(has(brush->overrides, "tyre.front.model=brush"));
+      EXPECT_TRUE(has(brush->overrides, "tyre.rear.model=brush"));
+      const Scenario sb = load_scenario("", brush->overrides);
+      EXPECT_EQ(sb.vehicle.mass_kg, smf.vehicle.mass_kg);
+      for (const auto* pair : {&sb.tyre_front, &sb.tyre_rear}) {
+        const TyreParams& t = *pair;
+        const TyreParams& p = pair == &sb.tyre_front ? paper.tyre_front : paper.tyre_rear;
+        EXPECT_EQ(t.model, TyreModel::Brush);
+        EXPECT_DOUBLE_EQ(t.rolling_radius_m, 0.344);
+        EXPECT_DOUBLE_EQ(t.half_contact_length_m, p.half_contact_length_m);
+        EXPECT_DOUBLE_EQ(t.tread_stiffness_x_Npm2, p.tread_stiffness_x_Npm2);
+        EXPECT_DOUBLE_EQ(t.tread_stiffness_y_Npm2, p.tread_stiffness_y_Npm2);
+        EXPECT_DOUBLE_EQ(t.friction, p.friction);
+      }
+      EXPECT_DOUBLE_EQ(sb.tyre_front.rolling_resistance, smf.tyre_front.rolling_resistance);
+      // The literature blow-out on the paper car.
+      for (const char* o :
+           {"blowout.ratio_friction=1", "tyre.front.rolling_resistance=0.013",
+            "tyre.rear.rolling_resistance=0.013", "blowout.ratio_rolling_resistance=30"})
+        EXPECT_TRUE(has(lit->overrides, o)) << lit->id << " " << o;
+      const Scenario sl = load_scenario("", lit->overrides);
+      EXPECT_EQ(sl.vehicle.preset, Preset::Paper);
+      EXPECT_DOUBLE_EQ(sl.blowout.ratio_rolling_resistance, 30.0);
+    }
+  }
+}
+
+namespace {
+
+// The checks of one clause "the X rises from A to B unit (+N%)" / "the X stays at A unit"
+// against the metric before and after.
+void check_change_clause(const std::string& clause, double before, double now, double change,
+                         double resolution) {
+  static const std::regex moved(R"(^the .+? (rises|falls|lengthens|shortens) from (-?[0-9.]+) to )"
+                                R"((-?[0-9.]+) .*$)");
+  static const std::regex same(R"(^the .+? stays at (-?[0-9.]+) .*$)");
+  std::smatch m;
+  if (std::regex_match(clause, m, same)) {
+    EXPECT_NEAR(std::stod(m[1]), before, resolution) << clause;
+    EXPECT_NEAR(std::stod(m[1]), now, resolution) << clause;
+    return;
+  }
+  ASSERT_TRUE(std::regex_match(clause, m, moved)) << clause;
+  const bool up = m[1] == "rises" || m[1] == "lengthens";
+  EXPECT_NEAR(std::stod(m[2]), before, resolution) << clause;
+  EXPECT_NEAR(std::stod(m[3]), now, resolution) << clause;
+  EXPECT_EQ(up, change > 0) << clause;
+  EXPECT_EQ(up, std::stod(m[3]) > std::stod(m[2])) << clause;
+}
+
+}  // namespace
+
+TEST(Reproduce, TyreModelSentencesAgreeWithTheirNumbers) {
+  ReproOptions o;
+  o.out = scratch() / "tyres";
+  o.plots = false;
+  for (const auto& c : reproduction_cases())
+    if (c.section == "tyres") o.only.push_back(c.id);
+  for (const char* id : {"fl-brake-none", "fl-brake-smc", "rl-brake-none", "rl-brake-smc"})
+    o.only.push_back(id);
+  std::ostringstream progress;
+  ASSERT_EQ(reproduce(o, progress), 0) << progress.str();
+  std::ifstream js(o.out / "summary.json");
+  const auto j = nlohmann::json::parse(js);
+  std::map<std::string, nlohmann::json> cases;
+  for (const auto& c : j["cases"]) {
+    EXPECT_EQ(c["status"], "ok") << c["case"];
+    cases[c["case"].get<std::string>()] = c;
+  }
+  EXPECT_EQ(cases.size(), o.only.size());
+
+  std::set<std::string> figures;
+  for (const auto& f : j["figures"]) figures.insert(f["name"].get<std::string>());
+  for (const char* f : {"tyres-fl", "tyres-rl", "literature-fl", "literature-rl"})
+    EXPECT_TRUE(figures.count(f)) << f;
+
+  const std::string md = blowout::testing::slurp(o.out / "summary.md");
+  const std::size_t section = md.find("\n## Beyond the paper: tyre models");
+  ASSERT_NE(section, std::string::npos);
+  const std::set<std::pair<std::string, std::string>> expected = {
+      {"bmw-fl-brush-none", "bmw-fl-mf-none"}, {"bmw-fl-brush-smc", "bmw-fl-mf-smc"},
+      {"bmw-rl-brush-none", "bmw-rl-mf-none"}, {"bmw-rl-brush-smc", "bmw-rl-mf-smc"},
+      {"fl-brake-none", "lit-fl-none"},        {"fl-brake-smc", "lit-fl-smc"},
+      {"rl-brake-none", "lit-rl-none"},        {"rl-brake-smc", "lit-rl-smc"}};
+  std::set<std::pair<std::string, std::string>> seen;
+  constexpr double kDeg = 180.0 / 3.14159265358979323846;
+  for (const auto& cmp : j["comparisons"]) {
+    if (!cmp.contains("finding")) continue;
+    const std::string base_id = cmp["baseline"], case_id = cmp["case"];
+    seen.insert({base_id, case_id});
+    const std::string s = cmp["finding"];
+    SCOPED_TRACE(s);
+    // The sentence is in the tyre-models section of summary.md, beside its table.
+    EXPECT_GT(md.find("- " + s + "\n"), section);
+    const auto &a = cases.at(base_id), &b = cases.at(case_id);
+    ASSERT_EQ(s.back(), '.');
+    std::vector<std::string> clauses;
+    const std::string body = s.substr(s.find(": ") + 2, s.size() - s.find(": ") - 3);
+    for (std::size_t p = 0, q; p <= body.size(); p = q + 2) {
+      q = body.find("; ", p);
+      if (q == std::string::npos) q = body.size();
+      clauses.push_back(body.substr(p, q - p));
+    }
+    ASSERT_EQ(clauses.size(), 5u);
+    const auto metric = [](const nlohmann::json& c, const char* k) { return c[k].get<double>(); };
+    check_change_clause(clauses[0], metric(a, "max_lateral_deviation_m"),
+                        metric(b, "max_lateral_deviation_m"),
+                        cmp["max_lateral_deviation_m_change"].get<double>(), 0.0006);
+    // The lane: "stays in its lane" only where the run has no lane exit.
+    const bool ea = !a["lane_exit_time_s"].is_null(), eb = !b["lane_exit_time_s"].is_null();
+    const std::string& lane = clauses[1];
+    if (lane == "the car stays in its lane in both") {
+      EXPECT_FALSE(ea || eb);
+    } else if (lane.rfind("the car now stays in its lane", 0) == 0) {
+      EXPECT_TRUE(ea && !eb);
+    } else if (lane.rfind("the car now leaves its lane", 0) == 0) {
+      EXPECT_TRUE(!ea && eb);
+    } else {
+      ASSERT_EQ(lane.rfind("the car leaves its lane in both", 0), 0u) << lane;
+      ASSERT_TRUE(ea && eb);
+      const double ta = metric(a, "lane_exit_time_s"), tb = metric(b, "lane_exit_time_s");
+      if (lane.find("later") != std::string::npos) {
+        EXPECT_GT(tb, ta);
+      } else if (lane.find("earlier") != std::string::npos) {
+        EXPECT_LT(tb, ta);
+      }
+    }
+    // The heading: the size, and a sign that flips only where the two headings differ in sign.
+    const double pa = metric(a, "psi_end_rad") * kDeg, pb = metric(b, "psi_end_rad") * kDeg;
+    std::string heading = clauses[2];
+    const std::size_t flip = heading.find(" and its sign flips");
+    EXPECT_EQ(flip != std::string::npos,
+              pa * pb < 0 && std::abs(pa) >= 0.005 && std::abs(pb) >= 0.005);
+    if (flip != std::string::npos) heading = heading.substr(0, flip);
+    check_change_clause(heading, std::abs(pa), std::abs(pb),
+                        cmp["abs_psi_end_rad_change"].get<double>(), 0.006);
+    check_change_clause(clauses[3], metric(a, "peak_yaw_rate_radps") * kDeg,
+                        metric(b, "peak_yaw_rate_radps") * kDeg,
+                        cmp["peak_yaw_rate_radps_change"].get<double>(), 0.006);
+    check_change_clause(clauses[4], metric(a, "path_after_blowout_m"),
+                        metric(b, "path_after_blowout_m"),
+                        cmp["path_after_blowout_m_change"].get<double>(), 0.006);
+  }
+  EXPECT_EQ(seen, expected);
   fs::remove_all(o.out);
 }
