@@ -228,8 +228,8 @@ void ark_step(const Tableau<S>& m, const Sys& sys, const typename Sys::State& x,
               typename Sys::State& xn, typename Sys::State* err) {
   using State = typename Sys::State;
   constexpr std::size_t N = std::tuple_size_v<State>;
-  State F[S];                     // f at each stage
-  typename Sys::Product LZ[S]{};  // L times each stage's increment (LZ[0] = 0 is not used)
+  State F[S];                   // f at each stage
+  typename Sys::Product LZ[S];  // L times each stage's increment (LZ[0] is not used)
   F[0] = f0;
   const typename Sys::Solver solve(L, h * m.gamma);
   for (int s = 1; s < S; ++s) {

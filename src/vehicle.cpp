@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 #include <string>
+#include <type_traits>
 
 #include "blowout/errors.hpp"
 
@@ -30,28 +31,18 @@ double pair_sum(const PerWheel<double>& v) {
   return (v[kFL] + v[kFR]) + (v[kRL] + v[kRR]);
 }
 
-// The brake torque law (docs/model.md, brake torque): the commanded torque
-// clamp(Td + Tc, 0, Tmax), scaled by the slip limiter when one is set (its band: the
-// last 20% of the limit). With Derivs, also the derivatives the Jacobian needs.
-struct Brake {
-  double cmd;          // N m, clamp(Td + Tc, 0, Tmax)
-  double lim = 1.0;    // the slip limiter's factor, 0..1
-  double cmd_d = 0.0;  // d cmd / d Tc
-  double lim_d = 0.0;  // d lim / d sx
-  double applied() const { return cmd * lim; }
-};
-template <bool Derivs>
-BLOWOUT_INLINE Brake brake_law(const Model& md, double tdrv, double tctl, double sx) {
-  const double sum = tdrv + tctl;
-  Brake b{std::clamp(sum, 0.0, md.Tmax)};
-  if (Derivs) b.cmd_d = sum > 0.0 && sum < md.Tmax ? 1.0 : 0.0;
-  if (md.slip_limit > 0.0) {
-    const double band = 0.2 * md.slip_limit;
-    const double v = (md.slip_limit - sx) / band;
-    b.lim = std::clamp(v, 0.0, 1.0);
-    if (Derivs) b.lim_d = v > 0.0 && v < 1.0 ? -1.0 / band : 0.0;
-  }
-  return b;
+// The brake torque law (docs/model.md, brake torque), the one definition that the
+// derivative and its Jacobian use: the command clamp(Td + Tc, 0, Tmax), times the slip
+// limiter's factor when one is set (it backs the torque off over the last 20% of the
+// limit).
+BLOWOUT_INLINE double brake_command(const Model& md, double sum) {
+  return std::clamp(sum, 0.0, md.Tmax);
+}
+BLOWOUT_INLINE double slip_limiter_band(const Model& md) {
+  return 0.2 * md.slip_limit;
+}
+BLOWOUT_INLINE double slip_limiter(const Model& md, double sx) {
+  return std::clamp((md.slip_limit - sx) / slip_limiter_band(md), 0.0, 1.0);
 }
 
 // The stiff part of the Jacobian (see SpinJacobian) from the tyre solution: the tyres'
@@ -60,18 +51,27 @@ BLOWOUT_INLINE Brake brake_law(const Model& md, double tdrv, double tctl, double
 void spin_jacobian(const Model& md, const Inputs& in, const StateVec& x, const TyreSolution& ts,
                    SpinJacobian& jac) {
   for (int i = 0; i < kWheels; ++i) {
-    const double fx_sx = ts.Fx_sx[i], fx_sy = ts.Fx_sy[i], sx = ts.sx[i], sy = ts.sy[i];
-    (void)sy;
+    const double fx_sx = ts.Fx_sx[i], fx_sy = ts.Fx_sy[i], sx = ts.sx[i];
     const double tctl = md.act_tau > 0.0 ? x[st::Act + i] : in.Tcontrol[i];
-    const Brake b = brake_law<true>(md, in.Tdriver[i], tctl, sx);
+    // The brake law and its derivatives: d cmd / d Tc, d lim / d sx.
+    const double sum = in.Tdriver[i] + tctl;
+    const double cmd = brake_command(md, sum);
+    const double cmd_d = sum > 0.0 && sum < md.Tmax ? 1.0 : 0.0;
+    double lim = 1.0, lim_d = 0.0;
+    if (md.slip_limit > 0.0) {
+      lim = slip_limiter(md, sx);
+      const double v = (md.slip_limit - sx) / slip_limiter_band(md);
+      lim_d = v > 0.0 && v < 1.0 ? -1.0 / slip_limiter_band(md) : 0.0;
+    }
     const double omega = x[st::Omega + i];
     const double lock = std::clamp(omega * md.inv_omega_eps, -1.0, 1.0);
     const double lock_d = std::abs(omega) < md.omega_eps ? md.inv_omega_eps : 0.0;
     const double R = ts.R[i], inv_den = ts.inv_den[i], u = ts.u[i];
     // The torques that fade in with lock(omega): the brake and the rolling resistance.
-    const double t_lock = b.applied() + ts.f_r[i] * std::max(ts.Fz[i], 0.0) * R;
+    double t_lock = cmd * lim;
+    if (md.rolling_resistance) t_lock += ts.f_r[i] * std::max(ts.Fz[i], 0.0) * R;
     // d(omega_dot)/d(sx), d(omega_dot)/d(sy).
-    const double d_sx = (-R * fx_sx - b.cmd * b.lim_d * lock) * md.inv_Iw;
+    const double d_sx = (-R * fx_sx - cmd * lim_d * lock) * md.inv_Iw;
     const double d_sy = -R * fx_sy * md.inv_Iw;
     // The slips' derivatives with respect to u (forward) and w (lateral wheel speed).
     const bool floor = std::abs(u) < md.v_eps;  // the slip denominator is v_eps
@@ -85,7 +85,7 @@ void spin_jacobian(const Model& md, const Inputs& in, const StateVec& x, const T
     jac.vx[i] = om_u * c - om_w * s;
     jac.vy[i] = om_u * s + om_w * c;
     jac.r[i] = om_u * (-md.yw[i] * c + md.xw[i] * s) + om_w * (md.yw[i] * s + md.xw[i] * c);
-    jac.act[i] = md.act_tau > 0.0 ? -b.cmd_d * b.lim * lock * md.inv_Iw : 0.0;
+    jac.act[i] = md.act_tau > 0.0 ? -cmd_d * lim * lock * md.inv_Iw : 0.0;
   }
   jac.act_self = md.act_tau > 0.0 ? -1.0 / md.act_tau : 0.0;
 }
@@ -127,6 +127,8 @@ Model::Model(const Scenario& s)
   }
 
   burst_wheel = s.blowout.wheel;
+  rolling_resistance =
+      s.tyre_front.rolling_resistance > 0.0 || s.tyre_rear.rolling_resistance > 0.0;
   drag = 0.5 * v.air_density_kgpm3 * v.drag_area_m2;
   inv_m = 1.0 / m;
   inv_Iz = 1.0 / Iz;
@@ -192,30 +194,57 @@ template <class Front, class Rear>
 struct Wheels {
   typename Front::Scratch front_scratch;
   typename Rear::Scratch rear_scratch;
-  typename Front::Wheel fw[2];
-  typename Rear::Wheel rw[2];
+  const typename Front::Wheel* fwp[2];
+  const typename Rear::Wheel* rwp[2];
   typename Front::Slip fs[2];
   typename Rear::Slip rs[2];
 
-  BLOWOUT_INLINE double radius(int i) const { return i < 2 ? fw[i].R : rw[i - 2].R; }
+  template <class W>
+  BLOWOUT_INLINE void set_wheel(int i, const W& w) {
+    if constexpr (std::is_same_v<W, typename Front::Wheel>)
+      fwp[i] = &w;
+    else
+      rwp[i - 2] = &w;
+  }
+  BLOWOUT_INLINE const typename Front::Wheel& fw(int i) const { return *fwp[i]; }
+  BLOWOUT_INLINE const typename Rear::Wheel& rw(int i) const { return *rwp[i]; }
+  BLOWOUT_INLINE double radius(int i) const { return i < 2 ? fw(i).R : rw(i - 2).R; }
   BLOWOUT_INLINE double rolling_resistance(int i) const {
-    return i < 2 ? fw[i].f_r : rw[i - 2].f_r;
+    return i < 2 ? fw(i).f_r : rw(i - 2).f_r;
   }
   BLOWOUT_INLINE void set_slip(int i, double sx, double sy) {
     if (i < 2)
-      fs[i] = Front::slip(fw[i], sx, sy);
+      fs[i] = Front::slip(fw(i), sx, sy);
     else
-      rs[i - 2] = Rear::slip(rw[i - 2], sx, sy);
+      rs[i - 2] = Rear::slip(rw(i - 2), sx, sy);
   }
   BLOWOUT_INLINE TyreForce at_load(int i, double fz) const {
-    return i < 2 ? Front::at_load(fw[i], fs[i], fz) : Rear::at_load(rw[i - 2], rs[i - 2], fz);
+    return i < 2 ? Front::at_load(fw(i), fs[i], fz) : Rear::at_load(rw(i - 2), rs[i - 2], fz);
   }
   BLOWOUT_INLINE bool load_free(int i, double fz) const {
-    return i < 2 ? Front::load_free(fw[i], fs[i], fz) : Rear::load_free(rw[i - 2], rs[i - 2], fz);
+    return i < 2 ? Front::load_free(fw(i), fs[i], fz) : Rear::load_free(rw(i - 2), rs[i - 2], fz);
   }
   SlipSlopes slopes(int i, double sx, double sy, double fz) const {
-    return i < 2 ? Front::slopes(fw[i], fs[i], sx, sy, fz)
-                 : Rear::slopes(rw[i - 2], rs[i - 2], sx, sy, fz);
+    return i < 2 ? Front::slopes(fw(i), fs[i], sx, sy, fz)
+                 : Rear::slopes(rw(i - 2), rs[i - 2], sx, sy, fz);
+  }
+};
+
+// Both axles with the same model (the common case): one array, indexed uniformly.
+template <class T>
+struct Wheels<T, T> {
+  typename T::Scratch front_scratch, rear_scratch;
+  const typename T::Wheel* wh[4];
+  typename T::Slip sl[4];
+
+  BLOWOUT_INLINE void set_wheel(int i, const typename T::Wheel& w) { wh[i] = &w; }
+  BLOWOUT_INLINE double radius(int i) const { return wh[i]->R; }
+  BLOWOUT_INLINE double rolling_resistance(int i) const { return wh[i]->f_r; }
+  BLOWOUT_INLINE void set_slip(int i, double sx, double sy) { sl[i] = T::slip(*wh[i], sx, sy); }
+  BLOWOUT_INLINE TyreForce at_load(int i, double fz) const { return T::at_load(*wh[i], sl[i], fz); }
+  BLOWOUT_INLINE bool load_free(int i, double fz) const { return T::load_free(*wh[i], sl[i], fz); }
+  SlipSlopes slopes(int i, double sx, double sy, double fz) const {
+    return T::slopes(*wh[i], sl[i], sx, sy, fz);
   }
 };
 
@@ -226,6 +255,70 @@ struct LoopPass {
   double ax_f, ay_f;  // the accelerations the forces give
   bool load_free;     // the forces do not depend on the loads at fz
 };
+
+// The load loop's fallback where Newton has not converged: nested bracketing. For a
+// given ay, ax*(ay) solves A_x(ax, ay) = ax; then ay solves A_y(ax*(ay), ay) = ay. Each
+// by the Illinois method on a bracket widened until the residual changes sign (the tyre
+// forces are bounded, so A(a) - a falls through zero as a grows). Returns whether the
+// loop converged; lp is then the converged pass. Out of line: it is seldom needed.
+template <class Pass, class Converged>
+[[gnu::noinline, gnu::cold]] bool bracket_loads(const Model& md, const LoadGuess& guess, Pass& pass,
+                                                Converged& converged, LoopPass& lp, int& iter) {
+  auto solve_1d = [&](auto&& residual, double guess0) {
+    double lo = guess0 - md.g, hi = guess0 + md.g;
+    double flo = residual(lo), fhi = residual(hi);
+    for (int k = 0; k < 60 && !(flo >= 0.0 && fhi <= 0.0); ++k) {
+      if (flo < 0.0) lo -= (hi - lo), flo = residual(lo);
+      if (fhi > 0.0) hi += (hi - lo), fhi = residual(hi);
+    }
+    if (!(flo >= 0.0 && fhi <= 0.0)) return std::numeric_limits<double>::quiet_NaN();
+    int side = 0;
+    double a = 0.5 * (lo + hi);
+    for (int k = 0; k < kBracketIterations && hi - lo > 1e-13 * md.g; ++k) {
+      a = (lo * fhi - hi * flo) / (fhi - flo);
+      if (!(a > lo && a < hi)) a = 0.5 * (lo + hi);
+      const double fa = residual(a);
+      if (fa == 0.0) return a;
+      if (fa > 0.0) {
+        lo = a, flo = fa;
+        if (side == 1) fhi *= 0.5;
+        side = 1;
+      } else {
+        hi = a, fhi = fa;
+        if (side == -1) flo *= 0.5;
+        side = -1;
+      }
+    }
+    return a;
+  };
+  double ax_star = guess.ax;
+  auto ax_of = [&](double ay_v) {
+    ax_star = solve_1d(
+        [&](double ax_v) {
+          ++iter;
+          pass(ax_v, ay_v, lp);
+          return lp.ax_f - ax_v;
+        },
+        ax_star);
+    return ax_star;
+  };
+  const double ay = solve_1d(
+      [&](double ay_v) {
+        const double ax_v = ax_of(ay_v);
+        pass(ax_v, ay_v, lp);
+        return lp.ay_f - ay_v;
+      },
+      guess.ay);
+  const double ax = ax_of(ay);
+  if (!(std::isfinite(ax) && std::isfinite(ay))) return false;
+  pass(ax, ay, lp);
+  return converged(lp);
+}
+
+[[noreturn, gnu::noinline, gnu::cold]] void throw_load_loop(double t) {
+  throw SimulationError("numerical failure at t = " + std::to_string(t) +
+                        " s: the load-transfer loop did not converge");
+}
 
 // solve_tyres() with the front wheels steered (Steered) or straight (delta = 0: the
 // rotations into the wheel frames drop out), for the axles' tyre models.
@@ -239,8 +332,8 @@ void solve_impl(const Model& md, const Front& front, const Rear& rear, const Inp
   Wheels<Front, Rear> w;
   const double p = in.blowout_progress;
   for (int i = 0; i < 2; ++i) {
-    w.fw[i] = front.wheel(i == 0, i == md.burst_wheel, p, w.front_scratch);
-    w.rw[i] = rear.wheel(i == 0, i + 2 == md.burst_wheel, p, w.rear_scratch);
+    w.set_wheel(i, front.wheel(i == 0, i == md.burst_wheel, p, w.front_scratch));
+    w.set_wheel(i + 2, rear.wheel(i == 0, i + 2 == md.burst_wheel, p, w.rear_scratch));
   }
   ts.delta = delta;
 
@@ -352,67 +445,8 @@ void solve_impl(const Model& md, const Front& front, const Rear& rear, const Inp
       ay = lp.ay_f;
     }
   }
-  if (!done) {
-    // Nested bracketing: for a given ay, ax*(ay) solves A_x(ax, ay) = ax; then ay solves
-    // A_y(ax*(ay), ay) = ay. Each by the Illinois method on a bracket grown from the
-    // bound of the tyre forces until the residual changes sign.
-    int passes = 0;
-    auto solve_1d = [&](auto&& residual, double guess0) {
-      double lo = guess0 - md.g, hi = guess0 + md.g;
-      double flo = residual(lo), fhi = residual(hi);
-      for (int k = 0; k < 60 && !(flo >= 0.0 && fhi <= 0.0); ++k) {
-        // A(a) - a falls as a grows (the forces are bounded): widen towards the root.
-        if (flo < 0.0) lo -= (hi - lo), flo = residual(lo);
-        if (fhi > 0.0) hi += (hi - lo), fhi = residual(hi);
-      }
-      if (!(flo >= 0.0 && fhi <= 0.0)) return std::numeric_limits<double>::quiet_NaN();
-      int side = 0;
-      double a = 0.5 * (lo + hi);
-      for (int k = 0; k < kBracketIterations && hi - lo > 1e-13 * md.g; ++k) {
-        a = (lo * fhi - hi * flo) / (fhi - flo);
-        if (!(a > lo && a < hi)) a = 0.5 * (lo + hi);
-        const double fa = residual(a);
-        if (fa == 0.0) return a;
-        if (fa > 0.0) {
-          lo = a, flo = fa;
-          if (side == 1) fhi *= 0.5;
-          side = 1;
-        } else {
-          hi = a, fhi = fa;
-          if (side == -1) flo *= 0.5;
-          side = -1;
-        }
-      }
-      return a;
-    };
-    double ax_star = guess.ax;
-    auto ax_of = [&](double ay_v) {
-      ax_star = solve_1d(
-          [&](double ax_v) {
-            ++passes;
-            pass(ax_v, ay_v, lp);
-            return lp.ax_f - ax_v;
-          },
-          ax_star);
-      return ax_star;
-    };
-    ay = solve_1d(
-        [&](double ay_v) {
-          const double ax_v = ax_of(ay_v);
-          pass(ax_v, ay_v, lp);
-          return lp.ay_f - ay_v;
-        },
-        guess.ay);
-    ax = ax_of(ay);
-    if (std::isfinite(ax) && std::isfinite(ay)) {
-      pass(ax, ay, lp);
-      done = converged(lp);
-    }
-    iter += passes;
-  }
-  if (!done)
-    throw SimulationError("numerical failure at t = " + std::to_string(in.t) +
-                          " s: the load-transfer loop did not converge");
+  if (!done) done = bracket_loads(md, guess, pass, converged, lp, iter);
+  if (!done) throw_load_loop(in.t);
   ax = lp.ax_f;
   ay = lp.ay_f;
   guess = {ax, ay};
@@ -461,18 +495,18 @@ void finish_derivative(const Model& md, const Inputs& in, const StateVec& x, con
   PerWheel<double> tb, tctl;
   for (int i = 0; i < kWheels; ++i) {
     tctl[i] = md.act_tau > 0.0 ? x[st::Act + i] : in.Tcontrol[i];
-    const Brake b = brake_law<false>(md, in.Tdriver[i], tctl[i], ts.sx[i]);
-    tb[i] = md.slip_limit > 0.0 ? b.applied() : b.cmd;
+    tb[i] = brake_command(md, in.Tdriver[i] + tctl[i]);
+    if (md.slip_limit > 0.0) tb[i] *= slip_limiter(md, ts.sx[i]);
   }
 
   // Wheel spins, eq (7) with the rolling resistance: the torques opposing the spin fade
   // in below omega_eps (a locked wheel stays well posed). And the actuator lag.
+  PerWheel<double> t_opp = tb;
+  if (md.rolling_resistance)
+    for (int i = 0; i < kWheels; ++i) t_opp[i] += ts.f_r[i] * std::max(ts.Fz[i], 0.0) * ts.R[i];
   for (int i = 0; i < kWheels; ++i) {
-    const double omega = x[st::Omega + i];
-    const double lock = std::clamp(omega * md.inv_omega_eps, -1.0, 1.0);
-    double t_opp = tb[i] * lock;
-    if (ts.f_r[i] != 0.0) t_opp += ts.f_r[i] * std::max(ts.Fz[i], 0.0) * ts.R[i] * lock;
-    dxdt[st::Omega + i] = (-ts.R[i] * ts.Fx[i] - t_opp) * md.inv_Iw;
+    const double lock = std::clamp(x[st::Omega + i] * md.inv_omega_eps, -1.0, 1.0);
+    dxdt[st::Omega + i] = (-ts.R[i] * ts.Fx[i] - t_opp[i] * lock) * md.inv_Iw;
   }
   for (int i = 0; i < kWheels; ++i)
     dxdt[st::Act + i] = (in.Tcontrol[i] - x[st::Act + i]) * md.inv_act_tau;

@@ -7,11 +7,11 @@
 //     struct Wheel;    // one wheel's coefficients at an instant; has R (rolling radius,
 //                      // m) and f_r (rolling resistance coefficient)
 //     struct Slip;     // the load-independent work at a slip
-//     struct Scratch;  // room for a wheel's coefficients in the middle of a blow-out
+//     struct Scratch;  // room for the burst wheel's coefficients in the middle of its ramp
 //     T(const TyreParams&, const BlowoutParams&, double road_friction_factor);
 //     // The left or right wheel of the axle at blow-out progress p (0..1; only the
-//     // burst wheel follows the ramp).
-//     Wheel wheel(bool left, bool burst, double p, Scratch&) const;
+//     // burst wheel follows the ramp): the tyre's own, or one made in the scratch.
+//     const Wheel& wheel(bool left, bool burst, double p, Scratch&) const;
 //     static Slip slip(const Wheel&, double sx, double sy);
 //     // Fx, Fy on the vehicle (wheel frame, N) and their load derivatives at load Fz.
 //     static TyreForce at_load(const Wheel&, const Slip&, double Fz);

@@ -81,6 +81,7 @@ class Model {
   PerWheel<double> fz_static, fz_ax, fz_ay;  // Fz = static + fz_ax ax + fz_ay ay
   AxleTyre front, rear;                      // the tyre model of each axle
   int burst_wheel;                           // the wheel whose tyre follows the blow-out ramp
+  bool rolling_resistance;                   // some tyre has a rolling resistance
   double drag;                               // N/(m/s)^2, 0.5 rho CdA
   double inv_m, inv_Iz, inv_Iw;              // reciprocals: the derivative multiplies
   double v_eps, omega_eps, inv_omega_eps, load_tol, act_tau, inv_act_tau, slip_limit;

@@ -13,7 +13,7 @@ struct BrushTyre {
     double R, f_r;
   };
   using Slip = BrushSlip;
-  struct Scratch {};
+  using Scratch = Wheel;
 
   BrushTyre(const TyreParams& p, const BlowoutParams& b, double road_friction_factor) {
     const double mu = p.friction * road_friction_factor;
@@ -43,11 +43,12 @@ struct BrushTyre {
     return q;
   }
 
-  BLOWOUT_INLINE Wheel wheel(bool /*left*/, bool burst, double p, Scratch&) const {
+  BLOWOUT_INLINE const Wheel& wheel(bool /*left*/, bool burst, double p, Scratch& scratch) const {
     if (!burst || p == 0.0) return nominal_wheel;
     if (p == 1.0) return burst_wheel;
     const TyreState q = state_at(p);
-    return {brush_coeffs(q), q.R, f_r + f_r_slope * p};
+    scratch = {brush_coeffs(q), q.R, f_r + f_r_slope * p};
+    return scratch;
   }
   BLOWOUT_INLINE static Slip slip(const Wheel& w, double sx, double sy) {
     return brush_slip(w.c, sx, sy);

@@ -20,7 +20,11 @@ struct MagicFormulaTyre {
     double R, f_r;
   };
   using Slip = MfSlip;
-  using Scratch = MagicFormulaCoeffs;
+  // Room for the burst tyre's coefficients in the middle of its ramp.
+  struct Scratch {
+    MagicFormulaCoeffs coeffs;
+    Wheel wheel;
+  };
 
   MagicFormulaTyre(const TyreParams& p, const BlowoutParams& b, double road_friction_factor)
       : ratio_kx(b.ratio_stiffness_x), ratio_ky(b.ratio_stiffness_y), ratio_mu(b.ratio_friction) {
@@ -37,6 +41,11 @@ struct MagicFormulaTyre {
     f_r_slope = f_r * (b.ratio_rolling_resistance - 1);
     burst = std::make_shared<MagicFormulaCoeffs>();
     ramp(1.0, *burst);
+    const bool side_left = nominal->tyre_side_left;
+    left_ = {nominal.get(), !side_left, R, f_r};
+    right_ = {nominal.get(), side_left, R, f_r};
+    burst_left_ = {burst.get(), !side_left, R + R_slope, f_r + f_r_slope};
+    burst_right_ = {burst.get(), side_left, R + R_slope, f_r + f_r_slope};
   }
 
   // The coefficients of the burst tyre at progress p.
@@ -48,12 +57,13 @@ struct MagicFormulaTyre {
     out.LMUY *= 1.0 + (ratio_mu - 1.0) * p;
   }
 
-  Wheel wheel(bool left, bool is_burst, double p, Scratch& scratch) const {
-    const bool mirrored = left != nominal->tyre_side_left;
-    if (!is_burst || p == 0.0) return {nominal.get(), mirrored, R, f_r};
-    if (p == 1.0) return {burst.get(), mirrored, R + R_slope, f_r + f_r_slope};
-    ramp(p, scratch);
-    return {&scratch, mirrored, R + R_slope * p, f_r + f_r_slope * p};
+  const Wheel& wheel(bool left, bool is_burst, double p, Scratch& scratch) const {
+    const Wheel& w = left ? left_ : right_;
+    if (!is_burst || p == 0.0) return w;
+    if (p == 1.0) return left ? burst_left_ : burst_right_;
+    ramp(p, scratch.coeffs);
+    scratch.wheel = {&scratch.coeffs, w.mirrored, R + R_slope * p, f_r + f_r_slope * p};
+    return scratch.wheel;
   }
   static Slip slip(const Wheel& w, double sx, double sy) {
     return mf_slip(*w.c, sx, sy, w.mirrored);
@@ -74,6 +84,8 @@ struct MagicFormulaTyre {
   double ratio_kx, ratio_ky, ratio_mu;
   double own_friction;
   double R, R_slope, f_r, f_r_slope;
+  // The wheels on each side, nominal and burst (the mirrored flag: left != TYRESIDE).
+  Wheel left_, right_, burst_left_, burst_right_;
 };
 
 }  // namespace blowout
