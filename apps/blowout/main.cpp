@@ -177,7 +177,8 @@ int main(int argc, char** argv) {
   bool no_plots = false;
   CLI::App* reproduce_cmd = app.add_subcommand(
       "reproduce",
-      "run the paper's study and two sets beyond it (wet road, burst-tyre friction): every "
+      "run the paper's study and three sets beyond it (wet road, burst-tyre friction, tyre "
+      "models): every "
       "case's outputs, summary.md/json, figures and index.md in DIR");
   reproduce_cmd->add_option("--out,-o", repro.out, "output directory")->required();
   reproduce_cmd
