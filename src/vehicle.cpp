@@ -10,16 +10,6 @@
 
 namespace blowout {
 
-AxleTyre make_axle_tyre(const TyreParams& t, const BlowoutParams& b, double road) {
-  switch (t.model) {
-    case TyreModel::MagicFormula:
-      return MagicFormulaTyre(t, b, road);
-    case TyreModel::Brush:
-      break;
-  }
-  return BrushTyre(t, b, road);
-}
-
 namespace {
 
 constexpr int kNewtonIterations = 40;  // then the bracketing fallback

@@ -23,8 +23,9 @@
 //     double friction() const;  // the tyre's own friction (no road factor), for controllers
 //   };
 //
-// Adding a model: a header under tyres/ with such a struct, its alternative below and
-// its name in params.hpp's TyreModel (the scenario's tyre.*.model).
+// Adding a model: a header under tyres/ with such a struct, its alternative and its case
+// below, and its name in params.hpp's TyreModel and kTyreModelChoices (the scenario's
+// tyre.*.model) with its keys in TyreParams' field list. The vehicle is not edited.
 #include <variant>
 
 #include "blowout/params.hpp"
@@ -37,7 +38,15 @@ using AxleTyre = std::variant<BrushTyre, MagicFormulaTyre>;
 
 // The axle's tyre model as the scenario names it. Throws InputError for a Magic Formula
 // tyre without coefficients.
-AxleTyre make_axle_tyre(const TyreParams& tyre, const BlowoutParams& blowout,
-                        double road_friction_factor);
+inline AxleTyre make_axle_tyre(const TyreParams& tyre, const BlowoutParams& blowout,
+                               double road_friction_factor) {
+  switch (tyre.model) {
+    case TyreModel::MagicFormula:
+      return MagicFormulaTyre(tyre, blowout, road_friction_factor);
+    case TyreModel::Brush:
+      break;
+  }
+  return BrushTyre(tyre, blowout, road_friction_factor);
+}
 
 }  // namespace blowout
