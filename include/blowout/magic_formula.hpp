@@ -262,6 +262,10 @@ struct SlipStage {
   S sin_rvy56{};       // sin(RVY5 atan(RVY6 kappa)) LVYKA
   S gxa{}, gyk{};      // the weights, when they do not depend on the load
   bool gxa_fixed = false, gyk_fixed = false;
+  // Fx / Fz, when Fx is proportional to the load (no load-dependent longitudinal
+  // coefficient and a fixed weight: then Bx, Ex and SHx do not depend on it either).
+  S fx_per_load{};
+  bool fx_linear = false;
   double fy_sign = 1.0;  // -1 when mirrored
   bool any_vyk = false;  // whether SVyk can be non-zero
 };
@@ -295,6 +299,24 @@ SlipStage<S> slip_stage(const MagicFormulaCoeffs& c, const S& kappa, const S& al
     s.gxa = weight_shape<S>(Cxa, s.bxa * (s.alpha + c.RHX1), Exa) /
             weight_shape<S>(Cxa, s.bxa * c.RHX1, Exa);
   }
+  // With no load-dependent longitudinal coefficient, Fx0 = Fz (mux sin(Cx atan(Bx kx -
+  // Ex (Bx kx - atan(Bx kx)))) + PVX1 LVX LMUX) with Bx = PKX1 LKX / (Cx mux): computed
+  // once here, the load stage only multiplies.
+  if (s.gxa_fixed && c.PDX2 == 0.0 && c.PEX2 == 0.0 && c.PEX3 == 0.0 && c.PKX2 == 0.0 &&
+      c.PKX3 == 0.0 && c.PHX2 == 0.0 && c.PVX2 == 0.0) {
+    s.fx_linear = true;
+    const S kx = kappa + c.PHX1 * c.LHX;
+    const double Cx = c.PCX1 * c.LCX, mux = c.PDX1 * c.LMUX;
+    double Ex = c.PEX1 * ((1.0 - c.PEX4 * sgn(value_of(kx))) * c.LEX);
+    if (Ex > 1.0) Ex = 1.0;
+    S unit = S(c.PVX1 * (c.LVX * c.LMUX));
+    if (Cx * mux != 0.0) {
+      const double Bx = c.PKX1 * c.LKX / (Cx * mux);
+      const S bk = Bx * kx;
+      unit = mux * sin(Cx * atan(bk - Ex * (bk - atan(bk)))) + unit;
+    }
+    s.fx_per_load = s.gxa * unit;
+  }
   if (c.REY2 == 0.0 && c.RHY2 == 0.0) {
     s.gyk_fixed = true;
     const S Eyk(c.REY1);
@@ -316,23 +338,28 @@ void load_stage(const MagicFormulaCoeffs& c, const SlipStage<S>& s, const F& Fz,
   const F dfz = (Fz - Fz0) / Fz0;
 
   // Pure longitudinal slip.
-  const F SHx = (c.PHX1 + c.PHX2 * dfz) * c.LHX;
-  const R kx = s.kappa + SHx;
-  const double Cx = c.PCX1 * c.LCX;
-  const F mux = (c.PDX1 + c.PDX2 * dfz) * c.LMUX;
-  const F Dx = mux * Fz;
-  F Ex =
-      (c.PEX1 + c.PEX2 * dfz + c.PEX3 * dfz * dfz) * ((1.0 - c.PEX4 * sgn(value_of(kx))) * c.LEX);
-  if (value_of(Ex) > 1.0) Ex = F(1.0);
-  F Kx = Fz * (c.PKX1 + c.PKX2 * dfz) * c.LKX;
-  if (c.PKX3 != 0.0) Kx = Kx * exp(c.PKX3 * dfz);
-  const F SVx = Fz * (c.PVX1 + c.PVX2 * dfz) * (c.LVX * c.LMUX);
-  const F CxDx = Cx * Dx;
-  R Fx0 = R(SVx);
-  if (value_of(CxDx) != 0.0) {  // Dx sin(...) -> 0 as Dx -> 0
-    const F Bx = Kx / CxDx;
-    const R bk = Bx * kx;
-    Fx0 = Dx * sin(Cx * atan(bk - Ex * (bk - atan(bk)))) + SVx;
+  R Fx0{};
+  if (s.fx_linear) {
+    Fx = s.fx_per_load * Fz;
+  } else {
+    const F SHx = (c.PHX1 + c.PHX2 * dfz) * c.LHX;
+    const R kx = s.kappa + SHx;
+    const double Cx = c.PCX1 * c.LCX;
+    const F mux = (c.PDX1 + c.PDX2 * dfz) * c.LMUX;
+    const F Dx = mux * Fz;
+    F Ex =
+        (c.PEX1 + c.PEX2 * dfz + c.PEX3 * dfz * dfz) * ((1.0 - c.PEX4 * sgn(value_of(kx))) * c.LEX);
+    if (value_of(Ex) > 1.0) Ex = F(1.0);
+    F Kx = Fz * (c.PKX1 + c.PKX2 * dfz) * c.LKX;
+    if (c.PKX3 != 0.0) Kx = Kx * exp(c.PKX3 * dfz);
+    const F SVx = Fz * (c.PVX1 + c.PVX2 * dfz) * (c.LVX * c.LMUX);
+    const F CxDx = Cx * Dx;
+    Fx0 = R(SVx);
+    if (value_of(CxDx) != 0.0) {  // Dx sin(...) -> 0 as Dx -> 0
+      const F Bx = Kx / CxDx;
+      const R bk = Bx * kx;
+      Fx0 = Dx * sin(Cx * atan(bk - Ex * (bk - atan(bk)))) + SVx;
+    }
   }
 
   // Pure lateral slip (gamma = 0).
@@ -357,7 +384,9 @@ void load_stage(const MagicFormulaCoeffs& c, const SlipStage<S>& s, const F& Fz,
   }
 
   // Combined slip.
-  if (s.gxa_fixed) {
+  if (s.fx_linear) {
+    // Fx is done: s.fx_per_load includes the weight.
+  } else if (s.gxa_fixed) {
     Fx = s.gxa * Fx0;
   } else {
     const R Cxa(c.RCX1);
