@@ -67,6 +67,10 @@ struct KeyCollector {
     leaves.push_back(full(k));
   }
   template <class T>
+  void brush_real(bool, std::string_view k, T&, Range, std::string_view, std::string_view) {
+    leaves.push_back(full(k));
+  }
+  template <class T>
   void text(std::string_view k, T&, std::string_view) {
     leaves.push_back(full(k));
   }
@@ -107,6 +111,18 @@ class Loader {
       fail(key, *n,
            "must be " + range.describe() + " (" + std::string(unit) + "), got " + detail::repr(*n));
     out = v;
+  }
+
+  void brush_real(bool applies, std::string_view k, double& out, Range range, std::string_view unit,
+                  std::string_view doc) {
+    const std::string key = full(k);
+    if (!applies)
+      if (const toml::node* n = find(key))
+        fail(key, *n,
+             "read only by a brush tyre, and " + sec_ +
+                 ".model is \"magic_formula\" (its .tir file gives its stiffness and friction; "
+                 "a wet road: road.friction_factor)");
+    real(k, out, range, unit, doc);
   }
 
   void optional_real(std::string_view k, std::optional<double>& out, Range range,
@@ -252,6 +268,11 @@ class TomlWriter {
   void real(std::string_view k, const double& v, Range range, std::string_view unit,
             std::string_view doc) {
     line(k, number(v), std::string(unit) + ", " + range.describe() + ": " + std::string(doc));
+  }
+  void brush_real(bool applies, std::string_view k, const double& v, Range range,
+                  std::string_view unit, std::string_view doc) {
+    if (applies) return real(k, v, range, unit, doc);
+    out << "# " << k << " = " << number(v) << "  # not used by a magic_formula tyre\n";
   }
   void optional_real(std::string_view k, const std::optional<double>& v, Range range,
                      std::string_view unit, std::string_view doc) {

@@ -283,14 +283,15 @@ template <class Pass, class Converged>
   };
   double ax_star = guess.ax;
   auto ax_of = [&](double ay_v) {
-    ax_star = solve_1d(
+    const double a = solve_1d(
         [&](double ax_v) {
           ++iter;
           pass(ax_v, ay_v, lp);
           return lp.ax_f - ax_v;
         },
         ax_star);
-    return ax_star;
+    if (std::isfinite(a)) ax_star = a;  // the next inner solve starts from the last good one
+    return a;
   };
   const double ay = solve_1d(
       [&](double ay_v) {

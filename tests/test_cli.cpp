@@ -173,6 +173,13 @@ INSTANTIATE_TEST_SUITE_P(
                  "tyre.front.tir_file=builtin:nothing.tir",
                  "--set 'tyre.front.tir_file=builtin:nothing.tir': tyre.front.tir_file: "
                  "builtin:nothing.tir: no such shipped tyre file; shipped: pac2002_commonroad.tir"},
+        BadInput{"brush_key_for_mf",
+                 "[tyre.front]\nmodel = \"magic_formula\"\ntir_file = "
+                 "\"builtin:pac2002_commonroad.tir\"\nfriction = 0.3\n",
+                 "run FILE",
+                 "FILE:4:12: tyre.front.friction: read only by a brush tyre, and tyre.front.model "
+                 "is \"magic_formula\" (its .tir file gives its stiffness and friction; a wet "
+                 "road: road.friction_factor)"},
         BadInput{"roll_share", "[vehicle]\nroll_stiffness_front_share = 1.5\n", "run FILE",
                  "FILE:2:30: vehicle.roll_stiffness_front_share: must be in [0, 1] (-), got 1.5"},
         BadInput{"drag", "[vehicle]\ndrag_area_m2 = -1\n", "run FILE",

@@ -97,8 +97,10 @@ inline constexpr Choice<TyreModel> kTyreModelChoices[] = {
     {"brush", TyreModel::Brush}, {"magic_formula", TyreModel::MagicFormula}};
 
 // One axle's tyres (both tyres of an axle share these values). The brush keys are
-// used by the brush model; a Magic Formula tyre takes its coefficients from a .tir file
-// and uses rolling_radius_m and rolling_resistance only where the scenario sets them.
+// used by the brush model (a scenario file that gives them for a Magic Formula tyre is
+// refused); a Magic Formula tyre takes its coefficients from a .tir file. The scenario
+// loader sets its rolling_radius_m and rolling_resistance from the file (UNLOADED_RADIUS,
+// QSY1) unless the file sets them; a scenario built in C++ sets them itself.
 struct TyreParams {
   TyreModel model = TyreModel::Brush;
   std::string tir_file{};                 // Magic Formula: the .tir property file
@@ -120,13 +122,16 @@ struct TyreParams {
            "--set: to the working directory); builtin:NAME for a file shipped in data/tyres/");
     v.real("rolling_radius_m", s.rolling_radius_m, kPositive, "m",
            "rolling radius R0 (magic_formula: the file's UNLOADED_RADIUS unless set)");
-    v.real("half_contact_length_m", s.half_contact_length_m, kPositive, "m",
-           "brush: half contact length a0");
-    v.real("tread_stiffness_x_Npm2", s.tread_stiffness_x_Npm2, kPositive, "N/m^2",
-           "brush: longitudinal tread stiffness ktx0 (C_kappa = 2 ktx a^2)");
-    v.real("tread_stiffness_y_Npm2", s.tread_stiffness_y_Npm2, kPositive, "N/m^2",
-           "brush: lateral tread stiffness kty0 (C_alpha = 2 kty a^2)");
-    v.real("friction", s.friction, kPositive, "-", "brush: tyre-road friction mu0 (mu_x = mu_y)");
+    // The brush model's own keys: refused for a Magic Formula tyre (its file has them).
+    const bool brush = s.model == TyreModel::Brush;
+    v.brush_real(brush, "half_contact_length_m", s.half_contact_length_m, kPositive, "m",
+                 "brush: half contact length a0");
+    v.brush_real(brush, "tread_stiffness_x_Npm2", s.tread_stiffness_x_Npm2, kPositive, "N/m^2",
+                 "brush: longitudinal tread stiffness ktx0 (C_kappa = 2 ktx a^2)");
+    v.brush_real(brush, "tread_stiffness_y_Npm2", s.tread_stiffness_y_Npm2, kPositive, "N/m^2",
+                 "brush: lateral tread stiffness kty0 (C_alpha = 2 kty a^2)");
+    v.brush_real(brush, "friction", s.friction, kPositive, "-",
+                 "brush: tyre-road friction mu0 (mu_x = mu_y)");
     v.real("rolling_resistance", s.rolling_resistance, kNonNegative, "-",
            "rolling resistance coefficient f_r (magic_formula: the file's QSY1 unless set)");
   }

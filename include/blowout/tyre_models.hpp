@@ -24,8 +24,10 @@
 //   };
 //
 // Adding a model: a header under tyres/ with such a struct, its alternative and its case
-// below, and its name in params.hpp's TyreModel and kTyreModelChoices (the scenario's
-// tyre.*.model) with its keys in TyreParams' field list. The vehicle is not edited.
+// below, its name in params.hpp's TyreModel and kTyreModelChoices (the scenario's
+// tyre.*.model) with its keys in TyreParams' field list, and, if it reads a file of its
+// own, its reading in scenario.cpp's resolve_tyre (today: the .tir file of every model
+// that is not the brush). The vehicle is not edited.
 #include <variant>
 
 #include "blowout/params.hpp"
