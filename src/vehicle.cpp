@@ -180,8 +180,12 @@ namespace {
 
 // The tyres of one evaluation, typed by the axles' models: each wheel's coefficients and
 // its slip stage, and the tyre functions by wheel index (i < 2: the front model).
+// Its wheel pointers may point into its own scratch: it is never copied.
 template <class Front, class Rear>
 struct Wheels {
+  Wheels() = default;
+  Wheels(const Wheels&) = delete;
+  Wheels& operator=(const Wheels&) = delete;
   typename Front::Scratch front_scratch;
   typename Rear::Scratch rear_scratch;
   const typename Front::Wheel* fwp[2];
@@ -223,6 +227,9 @@ struct Wheels {
 // Both axles with the same model (the common case): one array, indexed uniformly.
 template <class T>
 struct Wheels<T, T> {
+  Wheels() = default;
+  Wheels(const Wheels&) = delete;
+  Wheels& operator=(const Wheels&) = delete;
   typename T::Scratch front_scratch, rear_scratch;
   const typename T::Wheel* wh[4];
   typename T::Slip sl[4];
