@@ -499,12 +499,11 @@ void finish_derivative(const Model& md, const Inputs& in, const StateVec& x, con
 
   // Wheel spins, eq (7) with the rolling resistance: the torques opposing the spin fade
   // in below omega_eps (a locked wheel stays well posed). And the actuator lag.
-  PerWheel<double> t_opp = tb;
-  if (md.rolling_resistance)
-    for (int i = 0; i < kWheels; ++i) t_opp[i] += ts.f_r[i] * std::max(ts.Fz[i], 0.0) * ts.R[i];
   for (int i = 0; i < kWheels; ++i) {
     const double lock = std::clamp(x[st::Omega + i] * md.inv_omega_eps, -1.0, 1.0);
-    dxdt[st::Omega + i] = (-ts.R[i] * ts.Fx[i] - t_opp[i] * lock) * md.inv_Iw;
+    double t_opp = tb[i];
+    if (md.rolling_resistance) t_opp += ts.f_r[i] * std::max(ts.Fz[i], 0.0) * ts.R[i];
+    dxdt[st::Omega + i] = (-ts.R[i] * ts.Fx[i] - t_opp * lock) * md.inv_Iw;
   }
   for (int i = 0; i < kWheels; ++i)
     dxdt[st::Act + i] = (in.Tcontrol[i] - x[st::Act + i]) * md.inv_act_tau;
