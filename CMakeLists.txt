@@ -32,6 +32,9 @@ function(blowout_target_options target)
   if(BLOWOUT_NATIVE)
     target_compile_options(${target} PRIVATE -march=native)
   endif()
+  # The library never reads errno: sqrt and the like compile to instructions, not calls
+  # (same results; docs/performance.md).
+  target_compile_options(${target} PRIVATE -fno-math-errno)
 endfunction()
 
 set(BLOWOUT_GENERATED_DIR ${CMAKE_CURRENT_BINARY_DIR}/generated)
