@@ -63,7 +63,7 @@ struct KeyCollector {
     leaves.push_back(full(k));
   }
   template <class T>
-  void optional_real(std::string_view k, T&, Range, std::string_view, std::string_view) {
+  void optional_real(std::string_view k, T&, double, Range, std::string_view, std::string_view) {
     leaves.push_back(full(k));
   }
   template <class T>
@@ -125,7 +125,7 @@ class Loader {
     real(k, out, range, unit, doc);
   }
 
-  void optional_real(std::string_view k, std::optional<double>& out, Range range,
+  void optional_real(std::string_view k, std::optional<double>& out, double, Range range,
                      std::string_view unit, std::string_view doc) {
     if (!find(full(k))) return;
     double v = 0.0;
@@ -274,10 +274,13 @@ class TomlWriter {
     if (applies) return real(k, v, range, unit, doc);
     out << "# " << k << " = " << number(v) << "  # not used by a magic_formula tyre\n";
   }
-  void optional_real(std::string_view k, const std::optional<double>& v, Range range,
-                     std::string_view unit, std::string_view doc) {
-    // The writer is handed a resolved scenario: every optional value is set.
-    real(k, v.value_or(0.0), range, unit, doc);
+  // An unset value is written as a comment with the value it takes (loading the file
+  // back leaves it unset: the run is the same, and it follows the keys it derives from).
+  void optional_real(std::string_view k, const std::optional<double>& v, double fallback,
+                     Range range, std::string_view unit, std::string_view doc) {
+    if (v) return real(k, *v, range, unit, doc);
+    out << "# " << k << " = " << number(fallback) << "  # " << unit << ", " << range.describe()
+        << ": " << doc << "\n";
   }
   void text(std::string_view k, const std::string& v, std::string_view doc) {
     line(k, quoted(v), std::string(doc));
@@ -542,9 +545,7 @@ std::string resolved_toml(const Scenario& s) {
   TomlWriter w;
   w.out << "# Scenario resolved by blowout " << kVersion
         << ": every parameter as used. SI units; see docs/conventions.md.\n";
-  Scenario r = s;
-  r.vehicle.roll_stiffness_front_share = roll_front_share(s.vehicle);
-  visit_fields(r, w);
+  visit_fields(s, w);
   return w.out.str();
 }
 

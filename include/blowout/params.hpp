@@ -87,8 +87,9 @@ struct VehicleParams {
     v.real("drag_area_m2", s.drag_area_m2, kNonNegative, "m^2",
            "aerodynamic drag area CdA (0: no drag)");
     v.real("air_density_kgpm3", s.air_density_kgpm3, kPositive, "kg/m^3", "air density rho");
-    v.optional_real("roll_stiffness_front_share", s.roll_stiffness_front_share, kUnitInterval, "-",
-                    "front axle's share of the lateral load transfer (default Lr / L)");
+    v.optional_real("roll_stiffness_front_share", s.roll_stiffness_front_share, roll_front_share(s),
+                    kUnitInterval, "-",
+                    "front axle's share of the lateral load transfer (unset: Lr / L)");
   }
 };
 
