@@ -7,7 +7,9 @@ namespace blowout {
 OpenLoopInputs::OpenLoopInputs(const Scenario& s)
     : angle_(s.steer.angle_rad),
       points_(s.steer.points),
-      brake_start_(s.brake.start_s),
+      // The brake start: absolute, or the blow-out onset + the driver's reaction.
+      brake_start_(s.brake.start_after_onset_s ? s.blowout.onset_s + *s.brake.start_after_onset_s
+                                               : s.brake.start_s),
       brake_ramp_(s.brake.ramp_s),
       brake_full_{s.brake.front_Nm, s.brake.front_Nm, s.brake.rear_Nm, s.brake.rear_Nm},
       burst_(s.blowout.wheel != kNoWheel),

@@ -2,10 +2,12 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <iterator>
 #include <numbers>
 #include <optional>
 #include <type_traits>
@@ -68,6 +70,9 @@ void visit_columns(const Sample& s, F&& f) {
   f(ColumnName{"s_smc"}, s.ctrl.s);
   f(ColumnName{"dM_Nm"}, s.ctrl.dM);
   f(ColumnName{"path_m"}, s.path_m);
+  f(ColumnName{"s_m"}, s.road.s);
+  f(ColumnName{"lateral_offset_m"}, s.road.e_y);
+  f(ColumnName{"heading_error_rad"}, s.road.e_psi);
 }
 
 void put(std::string& out, double v) {
@@ -148,18 +153,24 @@ std::string summary_text(const Scenario& s, const Metrics& m) {
   row("initial speed", "%.1f km/h", s.initial.speed_mps * 3.6);
   if (s.blowout.wheel != kNoWheel) row("blow-out onset", "%.3f s", s.blowout.onset_s);
   row(m.stopped ? "stop time" : "end time (not stopped)", "%.3f s", m.stop_time_s);
+  row("speed at the end", "%.1f km/h", m.speed_end_mps * 3.6);
   row("final position x, y", "%.2f m, %.3f m", m.x_end_m, m.y_end_m);
   row("final heading", "%.2f deg", m.psi_end_rad * kDeg);
   row("max lateral deviation", "%.3f m", m.max_lateral_deviation_m);
+  if (s.road.type != RoadType::Straight) {
+    row("final offset from centre line", "%.3f m", m.lateral_offset_end_m);
+    row("final heading error", "%.2f deg", m.heading_error_end_rad * kDeg);
+  }
   char lane_buf[48];
-  std::snprintf(lane_buf, sizeof lane_buf, "lane exit (|y| > %g m)", kLaneExitDeviation_m);
+  std::snprintf(lane_buf, sizeof lane_buf, "lane exit (|e_y| > %g m)", lane_exit_offset(s));
   const std::string lane_label = lane_buf;
   if (m.lane_exit_time_s)
     row(lane_label.c_str(), "at %.2f s", *m.lane_exit_time_s);
   else
     row(lane_label.c_str(), "none");
   row("peak yaw rate", "%.2f deg/s", m.peak_yaw_rate_radps * kDeg);
-  row("peak sideslip", "%.2f deg", m.peak_sideslip_rad * kDeg);
+  row("peak sideslip (above 5 m/s)", "%.2f deg", m.peak_sideslip_rad * kDeg);
+  row("spun (|e_psi| > 90 deg)", "%s", m.spun ? "yes" : "no");
   row(s.blowout.wheel == kNoWheel ? "path" : "path after blow-out", "%.2f m",
       m.path_after_blowout_m);
   row("peak control brake torque", "%.0f N m", m.peak_brake_torque_control_Nm);
@@ -205,9 +216,38 @@ void write_file_atomic(const fs::path& path, const std::string& text) {
   }
 }
 
+std::string road_csv(const Scenario& s, double s_max) {
+  const Road road = road_of(s);
+  const double half = 0.5 * s.road.lane_width_m;
+  std::string out = "s_m,x_m,y_m,heading_rad,curvature_1pm,left_x_m,left_y_m,right_x_m,right_y_m\n";
+  const double end = std::ceil(std::max(s_max, 0.0)) + 20.0;
+  for (double q = -10.0; q <= end; q += 1.0) {
+    const RoadPose p = road.at(q);
+    const double nx = -std::sin(p.theta), ny = std::cos(p.theta);  // the left normal
+    const double v[] = {q,
+                        p.x,
+                        p.y,
+                        p.theta,
+                        p.kappa,
+                        p.x + half * nx,
+                        p.y + half * ny,
+                        p.x - half * nx,
+                        p.y - half * ny};
+    for (std::size_t i = 0; i < std::size(v); ++i) {
+      if (i) out += ',';
+      put(out, v[i]);
+    }
+    out += '\n';
+  }
+  return out;
+}
+
 void write_run_outputs(const fs::path& dir, const Scenario& s, const RunResult& r) {
   write_file_atomic(dir / "scenario.resolved.toml", resolved_toml(s));
   write_file_atomic(dir / "timeseries.csv", timeseries_csv(r.samples));
+  double s_max = 0.0;
+  for (const Sample& smp : r.samples) s_max = std::max(s_max, smp.road.s);
+  write_file_atomic(dir / "road.csv", road_csv(s, s_max));
   write_file_atomic(dir / "summary.json", summary_json(s, r.metrics));
 }
 

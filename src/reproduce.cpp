@@ -82,6 +82,26 @@ const std::vector<std::string> kFlatTyreDrag = {
     kFrictionRatio1, "tyre.front.rolling_resistance=0.013", "tyre.rear.rolling_resistance=0.013",
     "blowout.ratio_rolling_resistance=30"};
 
+// The driver-in-the-loop set: the shipped manoeuvres, each with the path follower
+// reacting after 0.5, 1.0 and 1.5 s.
+struct Manoeuvre {
+  const char* id;
+  const char* file;
+  const char* title;
+};
+const std::vector<Manoeuvre> kManoeuvres = {
+    {"curve", "builtin:manoeuvres/curve-400m.toml", "400 m left curve, RL (inner) burst in the curve"},
+    {"dlc", "builtin:manoeuvres/double-lane-change.toml",
+     "double lane change (3.5 m), FL burst in the middle"},
+    {"straight", "builtin:manoeuvres/straight-path-follower.toml",
+     "straight road (the paper's FL case), path follower"}};
+const std::vector<std::string> kReactionTimes = {"0.5", "1.0", "1.5"};
+// The controllers of the set: the first three of the paper's.
+constexpr std::size_t kDriverControllers = 3;
+std::string driver_case(const Manoeuvre& m, const std::string& reaction, const std::string& ctrl) {
+  return std::string(m.id) + "-r" + reaction + "-" + ctrl;
+}
+
 std::string lower(std::string s) {
   for (char& c : s) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
   return s;
@@ -141,6 +161,22 @@ std::vector<ReproGroup> reproduction_groups() {
                  {W + " burst, no control, the paper's blow-out → flat-tyre drag",
                   W + " burst, paper SMC, the paper's blow-out → flat-tyre drag"}});
   }
+  for (const auto& m : kManoeuvres) {
+    ReproGroup react{std::string(m.id) + "-reaction",
+                     std::string(m.title) + ": reaction times 0.5, 1.0, 1.5 s, no control",
+                     {}};
+    for (const auto& r : kReactionTimes) react.cases.push_back(driver_case(m, r, "none"));
+    g.push_back(react);
+    ReproGroup ctrl{std::string(m.id) + "-control",
+                    std::string(m.title) + ": reaction 1.0 s, with and without control",
+                    {}};
+    for (std::size_t k = 0; k < kDriverControllers; ++k)
+      ctrl.cases.push_back(driver_case(m, "1.0", paper_controllers()[k].id));
+    for (std::size_t k = 1; k < kDriverControllers; ++k)
+      ctrl.pair_leads.push_back(std::string(m.title) + ", reaction 1.0 s, no control → " +
+                                paper_controllers()[k].label);
+    g.push_back(ctrl);
+  }
   for (auto& grp : g)
     if (grp.pairs.empty())
       for (std::size_t k = 1; k < grp.cases.size(); ++k)
@@ -150,9 +186,10 @@ std::vector<ReproGroup> reproduction_groups() {
 
 // The figures of the report: the groups drawn, in order.
 const std::vector<std::string> kFigureGroups = {
-    "fl-brake", "rl-brake", "fl-nobrake",      "rl-nobrake",
-    "wet-fl",   "wet-rl",   "friction-dry-fl", "friction-wet-fl",
-    "tyres-fl", "tyres-rl", "literature-fl",   "literature-rl"};
+    "fl-brake",      "rl-brake",          "fl-nobrake",      "rl-nobrake",    "wet-fl",
+    "wet-rl",        "friction-dry-fl",   "friction-wet-fl", "tyres-fl",      "tyres-rl",
+    "literature-fl", "literature-rl",     "curve-reaction",  "curve-control", "dlc-reaction",
+    "dlc-control",   "straight-reaction", "straight-control"};
 
 // printf-formatted; a value that rounds to zero is shown without a sign ("0.00", not
 // "-0.00": the sign of a heading of 1e-6 deg says nothing).
@@ -179,21 +216,30 @@ struct Outcome {
   std::string error;
 };
 
+// The final heading a table shows: psi on the straight road (the paper's), the heading
+// error against the road on a curved one.
+double final_heading(const Outcome& o) {
+  return o.s.road.type == RoadType::Straight ? o.m.psi_end_rad : o.m.heading_error_end_rad;
+}
+
 std::string table_header() {
   return "| case | controller | max lateral deviation (m) | lane exit (s) | final heading (deg) | "
-         "peak yaw rate (deg/s) | peak sideslip (deg) | path after blow-out (m) | stop time (s) | "
-         "peak control torque (N m) |\n|---|---|---:|---:|---:|---:|---:|---:|---:|---:|\n";
+         "peak yaw rate (deg/s) | peak sideslip (deg) | spun | path after blow-out (m) | stop time "
+         "(s) | speed at the end (km/h) | peak control torque (N m) |\n"
+         "|---|---|---:|---:|---:|---:|---:|---|---:|---:|---:|---:|\n";
 }
 
 std::string table_row(const Outcome& o) {
-  if (!o.ok) return "| " + o.c->id + " | " + o.c->label + " | failed: " + o.error + " |||||||| \n";
+  if (!o.ok)
+    return "| " + o.c->id + " | " + o.c->label + " | failed: " + o.error + " |||||||||| \n";
   const Metrics& m = o.m;
   return "| " + o.c->id + " | " + o.c->label + " | " + fmt("%.3f", m.max_lateral_deviation_m) +
          " | " + (m.lane_exit_time_s ? fmt("%.2f", *m.lane_exit_time_s) : std::string("none")) +
-         " | " + fmt("%.2f", m.psi_end_rad * kDeg) + " | " +
+         " | " + fmt("%.2f", final_heading(o) * kDeg) + " | " +
          fmt("%.2f", m.peak_yaw_rate_radps * kDeg) + " | " +
-         fmt("%.2f", m.peak_sideslip_rad * kDeg) + " | " + fmt("%.2f", m.path_after_blowout_m) +
-         " | " + fmt("%.3f", m.stop_time_s) + (m.stopped ? "" : " (not stopped)") + " | " +
+         fmt("%.2f", m.peak_sideslip_rad * kDeg) + " | " + (m.spun ? "yes" : "no") + " | " +
+         fmt("%.2f", m.path_after_blowout_m) + " | " + fmt("%.3f", m.stop_time_s) +
+         (m.stopped ? "" : " (not stopped)") + " | " + fmt("%.1f", m.speed_end_mps * 3.6) + " | " +
          fmt("%.0f", m.peak_brake_torque_control_Nm) + " |\n";
 }
 
@@ -212,8 +258,8 @@ std::string comparison_row(const Outcome& base, const Outcome& o) {
   const Metrics &a = base.m, &b = o.m;
   return "| " + base.c->id + " | " + o.c->id + " | " +
          change(a.max_lateral_deviation_m, b.max_lateral_deviation_m, "%.3f") + " | " +
-         change(std::abs(a.psi_end_rad) * kDeg, std::abs(b.psi_end_rad) * kDeg, "%.2f") + " | " +
-         change(a.path_after_blowout_m, b.path_after_blowout_m, "%.2f") + " | " +
+         change(std::abs(final_heading(base)) * kDeg, std::abs(final_heading(o)) * kDeg, "%.2f") +
+         " | " + change(a.path_after_blowout_m, b.path_after_blowout_m, "%.2f") + " | " +
          change(a.peak_yaw_rate_radps * kDeg, b.peak_yaw_rate_radps * kDeg, "%.2f") + " |\n";
 }
 
@@ -227,7 +273,7 @@ json comparison_json(const Outcome& base, const Outcome& o) {
         before != 0.0 ? json((now - before) / std::abs(before)) : json(nullptr);
   };
   d("max_lateral_deviation_m", base.m.max_lateral_deviation_m, o.m.max_lateral_deviation_m);
-  d("abs_psi_end_rad", std::abs(base.m.psi_end_rad), std::abs(o.m.psi_end_rad));
+  d("abs_final_heading_rad", std::abs(final_heading(base)), std::abs(final_heading(o)));
   d("path_after_blowout_m", base.m.path_after_blowout_m, o.m.path_after_blowout_m);
   d("peak_yaw_rate_radps", base.m.peak_yaw_rate_radps, o.m.peak_yaw_rate_radps);
   return j;
@@ -274,11 +320,13 @@ std::string comparison_sentence(const std::string& lead, const Outcome& base, co
          change_clause("the max lateral deviation", a.max_lateral_deviation_m,
                        b.max_lateral_deviation_m, "%.3f", "m", "rises", "falls") +
          "; " + lane_clause(a, b) + "; " +
-         change_clause("the final heading's size", std::abs(a.psi_end_rad) * kDeg,
-                       std::abs(b.psi_end_rad) * kDeg, "%.2f", "deg", "rises", "falls") +
-         (opposite_signs(a.psi_end_rad * kDeg, b.psi_end_rad * kDeg, "%.2f")
-              ? " and its sign flips (" + fmt("%.2f", a.psi_end_rad * kDeg) + " → " +
-                    fmt("%.2f", b.psi_end_rad * kDeg) + " deg)"
+         change_clause(base.s.road.type == RoadType::Straight ? "the final heading's size"
+                                                              : "the final heading error's size",
+                       std::abs(final_heading(base)) * kDeg, std::abs(final_heading(o)) * kDeg,
+                       "%.2f", "deg", "rises", "falls") +
+         (opposite_signs(final_heading(base) * kDeg, final_heading(o) * kDeg, "%.2f")
+              ? " and its sign flips (" + fmt("%.2f", final_heading(base) * kDeg) + " → " +
+                    fmt("%.2f", final_heading(o) * kDeg) + " deg)"
               : "") +
          "; " +
          change_clause("the peak yaw rate", a.peak_yaw_rate_radps * kDeg,
@@ -287,6 +335,21 @@ std::string comparison_sentence(const std::string& lead, const Outcome& base, co
          change_clause("the path after blow-out", a.path_after_blowout_m, b.path_after_blowout_m,
                        "%.2f", "m", "lengthens", "shortens") +
          ".";
+}
+
+// What happened to a car, in words from its metrics: "spins, leaves its lane at 3.15 s,
+// deviates 9.35 m and is still going at 20.3 km/h at the end (15.000 s)".
+std::string fate(const Outcome* o) {
+  const Metrics& m = o->m;
+  std::string t =
+      m.spun ? "spins (its heading turns more than 90 deg from the road's)" : "does not spin";
+  t += m.lane_exit_time_s ? ", leaves its lane at " + fmt("%.2f", *m.lane_exit_time_s) + " s"
+                          : std::string(", stays in its lane");
+  t += ", deviates " + fmt("%.2f", m.max_lateral_deviation_m) + " m";
+  t += m.stopped ? " and stops at " + fmt("%.2f", m.stop_time_s) + " s"
+                 : " and is still going at " + fmt("%.1f", m.speed_end_mps * 3.6) +
+                       " km/h when the run ends (" + fmt("%.2f", m.stop_time_s) + " s)";
+  return t;
 }
 
 // What each set shows, in sentences built from the results.
@@ -335,26 +398,17 @@ std::string findings(const std::string& set, const std::map<std::string, const O
                     *s = get(std::string("wet-") + w + "-smc"),
                     *a = get(std::string("wet-") + w + "-smc-abs");
       if (!n || !s || !a) continue;
-      auto spin = [](const Outcome* o) {
-        return std::abs(o->m.psi_end_rad) > std::numbers::pi / 2
-                   ? std::string("spins (heading ") + fmt("%.0f", o->m.psi_end_rad * kDeg) + " deg)"
-                   : std::string("stays straight (heading ") +
-                         fmt("%.1f", o->m.psi_end_rad * kDeg) + " deg)";
-      };
       t += std::string("- ") + (w == std::string("fl") ? "FL" : "RL") +
-           " burst on a wet road: without control the car " + spin(n) + " and deviates " +
-           fmt("%.2f", n->m.max_lateral_deviation_m) + " m; with the SMC it " + spin(s) + ", " +
-           fmt("%.2f", s->m.max_lateral_deviation_m) + " m; with the SMC and the slip limiter it " +
-           spin(a) + ", " + fmt("%.2f", a->m.max_lateral_deviation_m) + " m.\n";
+           " burst on a wet road: without control the car " + fate(n) + "; with the SMC it " +
+           fate(s) + "; with the SMC and the slip limiter it " + fate(a) + ".\n";
     }
     t += "- The driver's 700 N m on a front wheel asks for more force than mu = 0.5 gives, so the "
          "wheels lock; "
          "the burst tyre, with the paper's x20 friction, keeps gripping and yaws the car towards "
          "it. The slip "
          "limiter keeps every wheel rolling, so the tyres keep their side force.\n"
-         "- A spinning car's run ends when its forward speed vx falls to v_stop (the stop event of "
-         "docs/model.md), "
-         "while it still slides sideways: its path and stop time are those of that instant.\n";
+         "- A run ends when the speed sqrt(vx^2 + vy^2) falls to v_stop (docs/model.md): a car "
+         "that spins and slides sideways with a small vx is still moving, and its run goes on.\n";
   } else if (set == "tyres") {
     t += "- Magic Formula against brush tyres: the BMW 320i preset (its body, rolling radius "
          "0.344 m and rolling resistance 0.01 on both) with its PAC2002 tyres "
@@ -366,21 +420,70 @@ std::string findings(const std::string& set, const std::map<std::string, const O
          "kept (x1), against the paper's cases (no rolling resistance, friction x20); the other "
          "blow-out ratios are the paper's.\n";
   } else if (set == "friction") {
-    for (const char* road : {"dry", "wet"}) {
-      const std::string pre = road == std::string("wet") ? "wet-" : "";
-      const Outcome *a = get(pre + (pre.empty() ? "fl-brake-none" : "fl-none")),
+    const Outcome* pair[2][2] = {};  // [dry, wet][x20, x1]
+    for (const bool wet : {false, true}) {
+      const std::string pre = wet ? "wet-" : "";
+      const Outcome *a = get(pre + (wet ? "fl-none" : "fl-brake-none")),
                     *b = get(pre + "mu1-fl-none");
       if (!a || !b) continue;
-      t += std::string("- FL burst, ") + road + " road, no control: max lateral deviation " +
-           fmt("%.2f", a->m.max_lateral_deviation_m) + " m with the paper's x20 friction, " +
-           fmt("%.2f", b->m.max_lateral_deviation_m) + " m with x1; final heading " +
-           fmt("%.1f", a->m.psi_end_rad * kDeg) + " against " +
-           fmt("%.1f", b->m.psi_end_rad * kDeg) + " deg.\n";
+      pair[wet][0] = a;
+      pair[wet][1] = b;
+      t += std::string("- FL burst, ") + (wet ? "wet" : "dry") +
+           " road, no control: max lateral deviation " + fmt("%.2f", a->m.max_lateral_deviation_m) +
+           " m with the paper's x20 friction, " + fmt("%.2f", b->m.max_lateral_deviation_m) +
+           " m with x1; final heading " + fmt("%.1f", a->m.psi_end_rad * kDeg) + " against " +
+           fmt("%.1f", b->m.psi_end_rad * kDeg) + " deg" +
+           (a->m.spun != b->m.spun
+                ? std::string("; the car spins ") + (a->m.spun ? "with x20 only" : "with x1 only")
+                : std::string(a->m.spun ? "; the car spins in both" : "")) +
+           ".\n";
     }
-    t += "- On a dry road the burst tyre never reaches its friction limit, so the x20 hardly "
-         "matters; on a wet "
-         "road it decides the outcome: the questionable x20 grip of the burst tyre is what spins "
-         "the car.\n";
+    if (pair[0][0] && pair[1][0]) {
+      const double dry20 = pair[0][0]->m.max_lateral_deviation_m,
+                   dry1 = pair[0][1]->m.max_lateral_deviation_m;
+      const bool dry_small = std::abs(dry20 - dry1) <= 0.1 * std::max(dry20, dry1);
+      t += std::string("- On a dry road the x20 ") +
+           (dry_small
+                ? "hardly matters (the deviations differ by " +
+                      fmt("%.0f", 100.0 * std::abs(dry20 - dry1) / std::max(dry20, dry1)) + "%)"
+                : "changes the deviation from " + fmt("%.2f", dry1) + " to " + fmt("%.2f", dry20) +
+                      " m") +
+           "; on a wet road " +
+           (pair[1][0]->m.spun && !pair[1][1]->m.spun
+                ? std::string("it decides the outcome: the burst tyre's x20 grip is what spins "
+                              "the car")
+                : "it changes the deviation from " +
+                      fmt("%.2f", pair[1][1]->m.max_lateral_deviation_m) + " to " +
+                      fmt("%.2f", pair[1][0]->m.max_lateral_deviation_m) + " m") +
+           ".\n";
+    }
+  } else if (set == "driver") {
+    t += "- The path follower (docs/model.md, the driver) steers along the centre line with its "
+         "defaults (preview 1.0 s, lag 0.2 s); after the blow-out it holds its command for the "
+         "reaction time, and brakes with the paper's torques 1.0 s after the onset in every case. "
+         "Lateral deviation and lane exit are measured from the road's centre line; the final "
+         "heading is the heading error against the road.\n";
+    for (const auto& mv : kManoeuvres) {
+      std::vector<const Outcome*> r;
+      for (const auto& rt : kReactionTimes) r.push_back(get(driver_case(mv, rt, "none")));
+      if (std::find(r.begin(), r.end(), nullptr) != r.end()) continue;
+      bool grows = true;
+      std::string devs, exits;
+      for (std::size_t k = 0; k < r.size(); ++k) {
+        devs += (k ? " / " : "") + fmt("%.3f", r[k]->m.max_lateral_deviation_m);
+        if (k && std::stod(fmt("%.3f", r[k]->m.max_lateral_deviation_m)) <
+                     std::stod(fmt("%.3f", r[k - 1]->m.max_lateral_deviation_m)))
+          grows = false;
+      }
+      int left = 0, spun = 0;
+      for (const auto* o : r) left += o->m.lane_exit_time_s.has_value(), spun += o->m.spun;
+      t += std::string("- ") + mv.title + ", no control: the max deviation is " + devs +
+           " m for reaction times 0.5 / 1.0 / 1.5 s (" +
+           (grows ? "it never falls as the driver reacts later"
+                  : "it does not grow steadily with the reaction time") +
+           "); the car leaves its lane in " + std::to_string(left) + " of the 3" +
+           (spun ? " and spins in " + std::to_string(spun) : std::string()) + ".\n";
+    }
   }
   return t;
 }
@@ -394,11 +497,15 @@ const std::map<std::string, std::string>& set_titles() {
        "Beyond the paper: the burst tyre's twentyfold friction (ratio_friction 1 against 20)"},
       {"tyres",
        "Beyond the paper: tyre models (the BMW 320i with Magic Formula and brush tyres) and a "
-       "flat tyre's drag"}};
+       "flat tyre's drag"},
+      {"driver",
+       "Beyond the paper: a driver in the loop (a path follower that reacts late) on a curve, a "
+       "double lane change and the straight road"}};
   return t;
 }
 
-const std::vector<std::string> kSetOrder = {"paper", "paper-nobrake", "wet", "friction", "tyres"};
+const std::vector<std::string> kSetOrder = {"paper",    "paper-nobrake", "wet",
+                                            "friction", "tyres",         "driver"};
 
 }  // namespace
 
@@ -447,6 +554,16 @@ std::vector<ReproCase> reproduction_cases() {
            std::string(c == std::string("none") ? "no control" : "paper SMC") + ", flat-tyre drag",
            concat(concat({wheel}, kFlatTyreDrag), {std::string("controller.type=") + c})});
   }
+  for (const auto& m : kManoeuvres)
+    for (const auto& r : kReactionTimes)
+      for (std::size_t k = 0; k < kDriverControllers; ++k) {
+        const auto& c = paper_controllers()[k];
+        ReproCase rc{driver_case(m, r, c.id), "driver",
+                     std::string(c.label) + ", reaction " + r + " s",
+                     concat(c.overrides, {"driver.reaction_time_s=" + r})};
+        rc.base = m.file;
+        cs.push_back(rc);
+      }
   return cs;
 }
 
@@ -468,7 +585,7 @@ int reproduce(const ReproOptions& opt, std::ostream& progress) {
   std::vector<Outcome> outcomes(chosen.size());
   for (std::size_t k = 0; k < chosen.size(); ++k) {
     outcomes[k].c = chosen[k];
-    outcomes[k].s = load_scenario("", chosen[k]->overrides);
+    outcomes[k].s = load_scenario(chosen[k]->base, chosen[k]->overrides);
     outcomes[k].s.name = chosen[k]->id;
   }
   prepare_output_dir(opt.out);
@@ -565,7 +682,12 @@ int reproduce(const ReproOptions& opt, std::ostream& progress) {
         labels.push_back(m->c->label + (m->c->section != set ? g.borrowed_label : ""));
       f["labels"] = labels;
       f["onset_s"] = members.front()->s.blowout.onset_s;
-      f["lane_half_width_m"] = kLaneExitDeviation_m;
+      f["lane_half_width_m"] = lane_exit_offset(members.front()->s);
+      // On a curved road the figures draw the lane along the road (each case's road.csv)
+      // and the offset from its centre line.
+      f["road"] = members.front()->s.road.type != RoadType::Straight ||
+                  members.front()->s.driver.model != DriverModel::OpenLoop;
+      f["lane_width_m"] = members.front()->s.road.lane_width_m;
       summary["figures"].push_back(f);
     }
   }

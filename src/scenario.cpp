@@ -13,6 +13,7 @@
 #include "blowout/presets.hpp"
 #include "blowout/tyre_files.hpp"
 #include "blowout/version.hpp"
+#include "builtin_scenarios.hpp"
 #include "did_you_mean.hpp"
 #include "scenario_toml.hpp"
 
@@ -83,6 +84,11 @@ struct KeyCollector {
     leaves.push_back(full(ka));
     leaves.push_back(full(kp));
   }
+  template <class T>
+  void pairs(std::string_view k, T&, std::string_view, std::string_view, std::string_view) {
+    leaves.push_back(full(k));
+  }
+  void applies(bool, std::string_view) {}
 };
 
 const KeyCollector& schema() {
@@ -100,7 +106,16 @@ class Loader {
  public:
   explicit Loader(const detail::TomlDoc& doc) : doc_(doc) {}
 
-  void section(std::string_view name, std::string_view) { sec_ = name; }
+  void section(std::string_view name, std::string_view) {
+    sec_ = name;
+    applies(true, "");
+  }
+  // The keys that follow, up to the next applies() or section, are read only when
+  // `yes`; a document that gives one otherwise is refused (the value would be ignored).
+  void applies(bool yes, std::string_view why_not) {
+    applies_ = yes;
+    why_not_ = why_not;
+  }
 
   void real(std::string_view k, double& out, Range range, std::string_view unit, std::string_view) {
     const std::string key = full(k);
@@ -185,10 +200,41 @@ class Loader {
     }
   }
 
+  // A piecewise-linear table [[a, b], ...], a increasing strictly.
+  void pairs(std::string_view k, std::vector<std::pair<double, double>>& out, std::string_view ua,
+             std::string_view ub, std::string_view) {
+    const std::string key = full(k);
+    const toml::node* n = find(key);
+    if (!n) return;
+    const toml::array* arr = n->as_array();
+    const std::string shape =
+        "expected an array of [" + std::string(ua) + ", " + std::string(ub) + "] pairs";
+    if (!arr || arr->empty())
+      fail(key, *n, shape + (arr ? ", got an empty array" : ", got " + detail::type_name(*n)));
+    out.clear();
+    for (const toml::node& item : *arr) {
+      const toml::array* pair = item.as_array();
+      if (!pair || pair->size() != 2) fail(key, item, shape + ", got " + detail::repr(item));
+      const double a = to_number(key, *pair->get(0), ua);
+      const double b = to_number(key, *pair->get(1), ub);
+      if (!out.empty() && !(a > out.back().first))
+        fail(key, item,
+             std::string(ua) + " must increase strictly, got " + plain(a) + " after " +
+                 plain(out.back().first));
+      out.emplace_back(a, b);
+    }
+  }
+
   std::string full(std::string_view k) const {
     return sec_.empty() ? std::string(k) : sec_ + "." + std::string(k);
   }
-  const toml::node* find(const std::string& key) const { return doc_.root.at_path(key).node(); }
+  // The document's node of a key (null when it does not give it); refuses a key that
+  // does not apply.
+  const toml::node* find(const std::string& key) const {
+    const toml::node* n = doc_.root.at_path(key).node();
+    if (n && !applies_) fail(key, *n, why_not_);
+    return n;
+  }
 
   double to_number(const std::string& key, const toml::node& n, std::string_view unit) const {
     double v;
@@ -210,6 +256,8 @@ class Loader {
  private:
   const detail::TomlDoc& doc_;
   std::string sec_;
+  bool applies_ = true;
+  std::string why_not_;
 };
 
 // A Magic Formula axle: its .tir file read (relative to the folder of the file that
@@ -256,14 +304,61 @@ void resolve_tyre(const detail::TomlDoc& doc, const Loader& loader, const std::s
   if (!loader.find(sec + ".rolling_resistance") && t.mf) t.rolling_resistance = t.mf->QSY1;
 }
 
+// The checks that involve more than one key: the road's shape against the distance the
+// run can cover, the lane against the car.
+void check_consistency(const Loader& loader, const Scenario& s) {
+  // The node of the first key the document gives, for the message's location.
+  auto fail = [&](std::initializer_list<const char*> keys, const std::string& what) {
+    for (const char* k : keys)
+      if (const toml::node* n = loader.find(k)) loader.fail(k, *n, what);
+    throw InputError(std::string(*keys.begin()) + ": " + what);
+  };
+  const RoadParams& r = s.road;
+  if (r.type == RoadType::Arc) {
+    if (r.radius_m == 0.0)
+      fail({"road.radius_m", "road.type"},
+           "must not be 0 (a signed radius: positive turns left, negative right; a straight "
+           "road: road.type = \"straight\")");
+    const double reach = s.initial.speed_mps * s.simulation.t_end_s;
+    if (r.start_m + r.transition_m > reach)
+      fail({"road.transition_m", "road.start_m", "road.type"},
+           "the transition ends at " + plain(r.start_m + r.transition_m) + " m, beyond the " +
+               plain(reach) +
+               " m the car can cover in this run (initial.speed_mps x simulation.t_end_s); "
+               "allowed: start_m + transition_m <= " +
+               plain(reach) + " m");
+  }
+  if (r.type == RoadType::Points && r.points.empty())
+    fail({"road.type"},
+         "a points road needs road.points = [[s_m, curvature_1pm], ...] (at least one point)");
+  if (!(r.lane_width_m > s.vehicle.width_m))
+    fail({"road.lane_width_m", "vehicle.width_m"},
+         "the lane (" + plain(r.lane_width_m) +
+             " m) must be wider than the car (vehicle.width_m = " + plain(s.vehicle.width_m) +
+             " m)");
+}
+
 // Writes a scenario as TOML, one commented line a key.
 class TomlWriter {
  public:
   std::ostringstream out;
 
   void section(std::string_view name, std::string_view doc) {
+    applies(true, "");
     if (name.empty()) return;
     out << "\n[" << name << "]  # " << doc << "\n";
+  }
+  // Keys that do not apply are written as comments (the file loads back).
+  void applies(bool yes, std::string_view why_not) {
+    applies_ = yes;
+    why_not_ = why_not;
+  }
+  void pairs(std::string_view k, const std::vector<std::pair<double, double>>& v,
+             std::string_view ua, std::string_view ub, std::string_view doc) {
+    std::string pts = "[";
+    for (const auto& [a, b] : v)
+      pts += (pts.size() > 1 ? ", [" : "[") + number(a) + ", " + number(b) + "]";
+    line(k, pts + "]", "[" + std::string(ua) + ", " + std::string(ub) + "]: " + std::string(doc));
   }
   void real(std::string_view k, const double& v, Range range, std::string_view unit,
             std::string_view doc) {
@@ -279,6 +374,11 @@ class TomlWriter {
   void optional_real(std::string_view k, const std::optional<double>& v, double fallback,
                      Range range, std::string_view unit, std::string_view doc) {
     if (v) return real(k, *v, range, unit, doc);
+    if (std::isnan(fallback)) {
+      out << "# " << k << " =  # unset; " << unit << ", " << range.describe() << ": " << doc
+          << "\n";
+      return;
+    }
     out << "# " << k << " = " << number(fallback) << "  # " << unit << ", " << range.describe()
         << ": " << doc << "\n";
   }
@@ -320,8 +420,14 @@ class TomlWriter {
     return q + "\"";
   }
   void line(std::string_view k, const std::string& value, const std::string& doc) {
+    if (!applies_) {
+      out << "# " << k << " = " << value << "  # " << why_not_ << "\n";
+      return;
+    }
     out << k << " = " << value << "  # " << doc << "\n";
   }
+  bool applies_ = true;
+  std::string why_not_;
 };
 
 // Every key of the document must be in the schema; unknown ones get a hint.
@@ -526,6 +632,8 @@ Scenario scenario_from(const TomlDoc& doc) {
   visit_fields(s, loader);
   resolve_tyre(doc, loader, "tyre.front", s.tyre_front);
   resolve_tyre(doc, loader, "tyre.rear", s.tyre_rear);
+  loader.section("", "");
+  check_consistency(loader, s);
   return s;
 }
 
@@ -533,7 +641,28 @@ Scenario scenario_from(const TomlDoc& doc) {
 
 Scenario load_scenario(const std::string& path, const std::vector<std::string>& sets) {
   detail::TomlDoc doc;
-  if (!path.empty()) {
+  if (path.rfind("builtin:", 0) == 0) {
+    // A shipped scenario (scenarios/manoeuvres/), compiled in.
+    const std::string_view name = std::string_view(path).substr(8);
+    std::vector<std::string> names;
+    for (const auto& b : detail::kBuiltinScenarios) {
+      names.emplace_back(std::string("builtin:") + std::string(b.name));
+      if (b.name != name) continue;
+      try {
+        doc.root = toml::parse(b.text, path);
+      } catch (const toml::parse_error& e) {
+        throw InputError(detail::location_of(e.source()) +
+                         ": malformed TOML: " + std::string(e.description()));
+      }
+    }
+    if (doc.root.empty()) {
+      std::string list;
+      for (const auto& n : names) list += " " + n;
+      throw InputError(path + ": no such built-in scenario" + detail::did_you_mean(path, names) +
+                       "; built-in:" + list);
+    }
+    doc.default_name = std::filesystem::path(std::string(name)).stem().string();
+  } else if (!path.empty()) {
     doc.root = detail::read_toml_file(path);
     doc.default_name = std::filesystem::path(path).stem().string();
   }

@@ -3,8 +3,10 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <numbers>
 #include <optional>
 
+#include "blowout/drivers/path_follower.hpp"
 #include "blowout/inputs.hpp"
 #include "car_system.hpp"
 #include "integrator.hpp"
@@ -25,6 +27,7 @@ bool same_time(double a, double b) {
 struct Rhs {
   const Model* model;
   const OpenLoopInputs* inputs;
+  const PathFollower* driver;  // null: the open-loop steer input
   const Hold* hold;
   LoadGuess* guess;
   // The tyre solution of the last evaluation with the Jacobian (the IMEX steps' ends), and
@@ -35,21 +38,37 @@ struct Rhs {
     double t = -1.0;
   };
   Kept* last;
+  // The inputs at (x, t): the steer angle is the driver's state when it steers.
+  Inputs at(const StateVec& x, double t) const {
+    Inputs in = inputs->at(t, hold->Tcontrol);
+    if (driver) in.delta = driver->applied(x[st::Delta]);
+    return in;
+  }
+  void steer_rate(const StateVec& x, StateVec& dxdt) const {
+    if (driver) dxdt[st::Delta] = driver->rate(x[st::Delta]);
+  }
   void operator()(const StateVec& x, StateVec& dxdt, double t) const {
-    const Inputs in = inputs->at(t, hold->Tcontrol);
+    const Inputs in = at(x, t);
     TyreSolution ts;
     solve_tyres(*model, in, x, *guess, ts, false);
     finish_derivative(*model, in, x, ts, dxdt);
+    steer_rate(x, dxdt);
   }
   // The same, with the stiff part of the Jacobian; keeps the tyre solution in *last.
   void operator()(const StateVec& x, StateVec& dxdt, SpinJacobian& jac, double t) const {
-    const Inputs in = inputs->at(t, hold->Tcontrol);
+    const Inputs in = at(x, t);
     solve_tyres(*model, in, x, *guess, last->tyres, true);
     last->x = x;
     last->t = t;
     finish_derivative(*model, in, x, last->tyres, dxdt, nullptr, &jac);
+    steer_rate(x, dxdt);
   }
 };
+
+// The speed of the CG, m/s.
+double speed(const StateVec& x) {
+  return std::sqrt(x[st::Vx] * x[st::Vx] + x[st::Vy] * x[st::Vy]);
+}
 
 // Advances the state with the chosen method from one event time to the next and
 // locates the stop (vx = v_stop) inside a step when it happens: the car's use of the
@@ -61,12 +80,13 @@ class Integrator {
 
   // Integrates from t to t_next (t is set to t_next). dxdt and jac hold the derivative
   // and the stiff part of the Jacobian at (x, t) on entry and on return (auto, ark3 and
-  // ark4 read jac). Returns true, with x and t at the stop instant, when vx falls to
-  // v_stop on the way.
+  // ark4 read jac). Returns true, with x and t at the stop instant, when the speed falls
+  // to v_stop on the way.
   bool advance(const Rhs& rhs, StateVec& x, StateVec& dxdt, SpinJacobian& jac, double& t,
                double t_next, RunResult& res) {
-    // The witness of the stop: it falls through zero where vx falls to v_stop.
-    const auto stop = [v = v_stop_](const StateVec& s) { return s[st::Vx] - v; };
+    // The witness of the stop: it falls through zero where the speed falls to v_stop (a
+    // spinning car slides sideways with a small vx: it has not stopped).
+    const auto stop = [v = v_stop_](const StateVec& s) { return speed(s) - v; };
     const bool stopped = integ_.advance(imex::CarSystem<Rhs>{rhs}, x, dxdt, jac, t, t_next, stop);
     res.steps = integ_.stats().steps;
     res.rejected = integ_.stats().rejected;
@@ -104,14 +124,16 @@ class Integrator {
   double v_stop_;
 };
 
-// Running maxima and the final values of docs/model.md.
-void accumulate(Metrics& m, const Sample& s) {
-  const double y = std::abs(s.x[st::Y]);
+// Running maxima and the final values of docs/model.md; lane: the lane-exit offset.
+void accumulate(Metrics& m, const Sample& s, double lane) {
+  const double y = std::abs(s.road.e_y);
   m.max_lateral_deviation_m = std::max(m.max_lateral_deviation_m, y);
-  if (!m.lane_exit_time_s && y > kLaneExitDeviation_m) m.lane_exit_time_s = s.t;
+  if (!m.lane_exit_time_s && y > lane) m.lane_exit_time_s = s.t;
   m.peak_yaw_rate_radps = std::max(m.peak_yaw_rate_radps, std::abs(s.x[st::R]));
-  m.peak_sideslip_rad =
-      std::max(m.peak_sideslip_rad, std::abs(std::atan2(s.x[st::Vy], s.x[st::Vx])));
+  if (speed(s.x) >= kSideslipMinSpeed_mps)
+    m.peak_sideslip_rad =
+        std::max(m.peak_sideslip_rad, std::abs(std::atan2(s.x[st::Vy], s.x[st::Vx])));
+  if (std::abs(s.road.e_psi) > 0.5 * std::numbers::pi) m.spun = true;
   for (double tc : s.hold.Tcontrol)
     m.peak_brake_torque_control_Nm = std::max(m.peak_brake_torque_control_Nm, tc);
 }
@@ -121,14 +143,18 @@ void accumulate(Metrics& m, const Sample& s) {
 RunResult simulate(const Scenario& sc, const RunOptions& opt) {
   const Model md(sc);
   const OpenLoopInputs inputs(sc);
+  const Road road = road_of(sc);
+  std::optional<PathFollower> driver;
+  if (sc.driver.model == DriverModel::PathFollower) driver.emplace(sc.driver, md, road, sc.blowout);
   Controller controller(md, sc.controller, sc.blowout);
   Hold hold;
   ControlSignals signals;
   Integrator integ(sc.numerics, sc.simulation.v_stop_mps);
   LoadGuess guess;
   Rhs::Kept kept;
-  const Rhs rhs{&md, &inputs, &hold, &guess, &kept};
+  const Rhs rhs{&md, &inputs, driver ? &*driver : nullptr, &hold, &guess, &kept};
   RunResult res;
+  const double lane = lane_exit_offset(sc);
 
   const double t_end = sc.simulation.t_end_s;
   const double dt_out = sc.simulation.output_interval_s;
@@ -136,11 +162,20 @@ RunResult simulate(const Scenario& sc, const RunOptions& opt) {
   const double Ts = sc.controller.sample_time_s;
   const std::vector<double> bps = inputs.breakpoints();
   std::size_t ib = 0;
-  long k = 0, j = 0;  // next controller sample, next output sample
+  long k = 0, j = 0, kd = 0;  // next controller, output and driver sample
+  const double Td = driver ? driver->sample_time() : kInf;
   double last_recorded = -kInf;
 
   StateVec x = initial_state(md, sc.initial.speed_mps);
   double t = 0.0;
+  // The driver steers from the start: its angle starts at its command there.
+  if (driver) {
+    driver->sample(0.0, x);
+    x[st::Delta] = driver->command();
+    kd = 1;
+  }
+  double s_cg = 0.0;  // the CG's last projection on the road
+  PathCoords last_road;
   StateVec dxdt;       // derivative at (x, t) under the current hold
   SpinJacobian jac;    // the stiff part of the Jacobian there (for auto, ark3, ark4)
   bool fresh = false;  // diag below was computed at (x, t) with the current hold
@@ -151,7 +186,7 @@ RunResult simulate(const Scenario& sc, const RunOptions& opt) {
   // the last evaluation (from rest, Newton may not converge in a spin).
   auto tyres_here = [&]() -> const TyreSolution& {
     if (!(kept.t == t && kept.x == x)) {
-      solve_tyres(md, inputs.at(t, hold.Tcontrol), x, guess, kept.tyres, true);
+      solve_tyres(md, rhs.at(x, t), x, guess, kept.tyres, true);
       kept.x = x;
       kept.t = t;
     }
@@ -160,8 +195,8 @@ RunResult simulate(const Scenario& sc, const RunOptions& opt) {
   // Evaluates dxdt at (x, t) under the current hold; with diagnostics when asked.
   auto evaluate = [&](bool with_diag) {
     const TyreSolution& ts = tyres_here();
-    finish_derivative(md, inputs.at(t, hold.Tcontrol), x, ts, dxdt, with_diag ? &diag : nullptr,
-                      &jac);
+    finish_derivative(md, rhs.at(x, t), x, ts, dxdt, with_diag ? &diag : nullptr, &jac);
+    rhs.steer_rate(x, dxdt);
     fresh = with_diag;
   };
   // The state integrates the whole path (a smooth integrand, whatever the step); the
@@ -178,26 +213,35 @@ RunResult simulate(const Scenario& sc, const RunOptions& opt) {
     s.t = t;
     s.x = x;
     s.path_m = path_since_onset();
+    s.road = road.project(x[st::X], x[st::Y], x[st::Psi], s_cg);
+    s_cg = s.road.s;
+    last_road = s.road;
     if (opt.record) {
       // Outputs need the derivative's diagnostics; the metrics need only the state.
       if (!fresh) {
         StateVec scratch;
         const TyreSolution& ts = tyres_here();
-        finish_derivative(md, inputs.at(t, hold.Tcontrol), x, ts, scratch, &diag);
+        finish_derivative(md, rhs.at(x, t), x, ts, scratch, &diag);
       }
       s.d = diag;
     }
     s.hold = hold;
     s.ctrl = signals;
-    accumulate(res.metrics, s);
+    accumulate(res.metrics, s, lane);
     if (opt.record) res.samples.push_back(s);
     last_recorded = t;
   };
 
   evaluate(opt.record);
-  bool stopped = x[st::Vx] <= sc.simulation.v_stop_mps;
+  bool stopped = speed(x) <= sc.simulation.v_stop_mps;
   while (!stopped) {
     mark_onset();
+    // Driver sample: a new steer command (only the steer angle's rate changes).
+    if (driver && same_time(t, kd * Td)) {
+      driver->sample(t, x);
+      rhs.steer_rate(x, dxdt);
+      ++kd;
+    }
     // Controller sample: measure, update, hold; the derivative changes with the hold.
     if (controlled && same_time(t, k * Ts)) {
       if (!fresh) evaluate(true);
@@ -214,6 +258,7 @@ RunResult simulate(const Scenario& sc, const RunOptions& opt) {
     // Next event: an output or controller sample, an input kink, or the end.
     double t_next = std::min(t_end, j * dt_out);
     if (controlled) t_next = std::min(t_next, k * Ts);
+    if (driver) t_next = std::min(t_next, kd * Td);
     while (ib < bps.size() && (bps[ib] <= t || same_time(bps[ib], t))) ++ib;
     if (ib < bps.size()) t_next = std::min(t_next, bps[ib]);
 
@@ -230,6 +275,9 @@ RunResult simulate(const Scenario& sc, const RunOptions& opt) {
   m.x_end_m = x[st::X];
   m.y_end_m = x[st::Y];
   m.psi_end_rad = x[st::Psi];
+  m.speed_end_mps = speed(x);
+  m.lateral_offset_end_m = last_road.e_y;  // the final instant is always recorded
+  m.heading_error_end_rad = last_road.e_psi;
   m.path_after_blowout_m = path_since_onset();
   return res;
 }

@@ -488,6 +488,7 @@ void finish_derivative(const Model& md, const Inputs& in, const StateVec& x, con
                        StateVec& dxdt, Diagnostics* diag, SpinJacobian* jac) {
   for (int k = 0; k < st::Omega; ++k) dxdt[k] = ts.body[k];
   dxdt[st::Path] = ts.body[6];
+  dxdt[st::Delta] = 0.0;  // the driver's, when it steers (the simulator sets it)
 
   // Brake torques: driver + control, limited, scaled by the slip limiter when one is set.
   PerWheel<double> tb, tctl;

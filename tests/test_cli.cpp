@@ -29,12 +29,12 @@ TEST(Cli, RunWritesOutputsAndTheResolvedScenarioRepeatsTheRun) {
                         " --out " + out.string() + " --set initial.speed_mps=25 --quiet");
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_EQ(r.out, "");
-  for (const char* f : {"timeseries.csv", "summary.json", "scenario.resolved.toml"})
+  for (const char* f : {"timeseries.csv", "summary.json", "scenario.resolved.toml", "road.csv"})
     EXPECT_TRUE(fs::exists(out / f)) << f;
   // No temporary files left.
   int files = 0;
   for (const auto& e : fs::directory_iterator(out)) files += e.is_regular_file();
-  EXPECT_EQ(files, 3);
+  EXPECT_EQ(files, 4);
 
   const std::string csv = slurp(out / "timeseries.csv");
   const std::string header = csv.substr(0, csv.find('\n'));

@@ -25,7 +25,7 @@ TEST(Reproduce, CaseListCoversThePaperStudyAndValidates) {
   std::set<std::string> ids;
   for (const auto& c : cases) {
     EXPECT_TRUE(ids.insert(c.id).second) << "duplicate " << c.id;
-    EXPECT_NO_THROW(load_scenario("", c.overrides)) << c.id;
+    EXPECT_NO_THROW(load_scenario(c.base, c.overrides)) << c.id;
   }
   for (const char* w : {"fl", "fr", "rl", "rr"})
     for (const char* b : {"brake", "nobrake"})
@@ -217,39 +217,12 @@ void check_change_clause(const std::string& clause, double before, double now, d
 
 }  // namespace
 
-TEST(Reproduce, TyreModelSentencesAgreeWithTheirNumbers) {
-  ReproOptions o;
-  o.out = scratch() / "tyres";
-  o.plots = false;
-  for (const auto& c : reproduction_cases())
-    if (c.section == "tyres") o.only.push_back(c.id);
-  for (const char* id : {"fl-brake-none", "fl-brake-smc", "rl-brake-none", "rl-brake-smc"})
-    o.only.push_back(id);
-  std::ostringstream progress;
-  ASSERT_EQ(reproduce(o, progress), 0) << progress.str();
-  std::ifstream js(o.out / "summary.json");
-  const auto j = nlohmann::json::parse(js);
-  std::map<std::string, nlohmann::json> cases;
-  for (const auto& c : j["cases"]) {
-    EXPECT_EQ(c["status"], "ok") << c["case"];
-    cases[c["case"].get<std::string>()] = c;
-  }
-  EXPECT_EQ(cases.size(), o.only.size());
-
-  std::set<std::string> figures;
-  for (const auto& f : j["figures"]) figures.insert(f["name"].get<std::string>());
-  for (const char* f : {"tyres-fl", "tyres-rl", "literature-fl", "literature-rl"})
-    EXPECT_TRUE(figures.count(f)) << f;
-
-  const std::string md = blowout::testing::slurp(o.out / "summary.md");
-  const std::size_t section = md.find("\n## Beyond the paper: tyre models");
-  ASSERT_NE(section, std::string::npos);
-  const std::set<std::pair<std::string, std::string>> expected = {
-      {"bmw-fl-brush-none", "bmw-fl-mf-none"}, {"bmw-fl-brush-smc", "bmw-fl-mf-smc"},
-      {"bmw-rl-brush-none", "bmw-rl-mf-none"}, {"bmw-rl-brush-smc", "bmw-rl-mf-smc"},
-      {"fl-brake-none", "lit-fl-none"},        {"fl-brake-smc", "lit-fl-smc"},
-      {"rl-brake-none", "lit-rl-none"},        {"rl-brake-smc", "lit-rl-smc"}};
-  std::set<std::pair<std::string, std::string>> seen;
+// Checks each comparison sentence of a section against the numbers of its two cases:
+// every clause's direction and values, the lane, the heading (heading_key: the metric the
+// section's tables show as the final heading). Adds the pairs that have a sentence to seen.
+void check_findings(const nlohmann::json& j, const std::map<std::string, nlohmann::json>& cases,
+                    const std::string& md, std::size_t section, const char* heading_key,
+                    std::set<std::pair<std::string, std::string>>& seen) {
   constexpr double kDeg = 180.0 / 3.14159265358979323846;
   for (const auto& cmp : j["comparisons"]) {
     if (!cmp.contains("finding")) continue;
@@ -293,14 +266,14 @@ TEST(Reproduce, TyreModelSentencesAgreeWithTheirNumbers) {
       }
     }
     // The heading: the size, and a sign that flips only where the two headings differ in sign.
-    const double pa = metric(a, "psi_end_rad") * kDeg, pb = metric(b, "psi_end_rad") * kDeg;
+    const double pa = metric(a, heading_key) * kDeg, pb = metric(b, heading_key) * kDeg;
     std::string heading = clauses[2];
     const std::size_t flip = heading.find(" and its sign flips");
     EXPECT_EQ(flip != std::string::npos,
               pa * pb < 0 && std::abs(pa) >= 0.005 && std::abs(pb) >= 0.005);
     if (flip != std::string::npos) heading = heading.substr(0, flip);
     check_change_clause(heading, std::abs(pa), std::abs(pb),
-                        cmp["abs_psi_end_rad_change"].get<double>(), 0.006);
+                        cmp["abs_final_heading_rad_change"].get<double>(), 0.006);
     check_change_clause(clauses[3], metric(a, "peak_yaw_rate_radps") * kDeg,
                         metric(b, "peak_yaw_rate_radps") * kDeg,
                         cmp["peak_yaw_rate_radps_change"].get<double>(), 0.006);
@@ -308,6 +281,91 @@ TEST(Reproduce, TyreModelSentencesAgreeWithTheirNumbers) {
                         metric(b, "path_after_blowout_m"),
                         cmp["path_after_blowout_m_change"].get<double>(), 0.006);
   }
+}
+
+TEST(Reproduce, TyreModelSentencesAgreeWithTheirNumbers) {
+  ReproOptions o;
+  o.out = scratch() / "tyres";
+  o.plots = false;
+  for (const auto& c : reproduction_cases())
+    if (c.section == "tyres") o.only.push_back(c.id);
+  for (const char* id : {"fl-brake-none", "fl-brake-smc", "rl-brake-none", "rl-brake-smc"})
+    o.only.push_back(id);
+  std::ostringstream progress;
+  ASSERT_EQ(reproduce(o, progress), 0) << progress.str();
+  std::ifstream js(o.out / "summary.json");
+  const auto j = nlohmann::json::parse(js);
+  std::map<std::string, nlohmann::json> cases;
+  for (const auto& c : j["cases"]) {
+    EXPECT_EQ(c["status"], "ok") << c["case"];
+    cases[c["case"].get<std::string>()] = c;
+  }
+  EXPECT_EQ(cases.size(), o.only.size());
+
+  std::set<std::string> figures;
+  for (const auto& f : j["figures"]) figures.insert(f["name"].get<std::string>());
+  for (const char* f : {"tyres-fl", "tyres-rl", "literature-fl", "literature-rl"})
+    EXPECT_TRUE(figures.count(f)) << f;
+
+  const std::string md = blowout::testing::slurp(o.out / "summary.md");
+  const std::size_t section = md.find("\n## Beyond the paper: tyre models");
+  ASSERT_NE(section, std::string::npos);
+  const std::set<std::pair<std::string, std::string>> expected = {
+      {"bmw-fl-brush-none", "bmw-fl-mf-none"}, {"bmw-fl-brush-smc", "bmw-fl-mf-smc"},
+      {"bmw-rl-brush-none", "bmw-rl-mf-none"}, {"bmw-rl-brush-smc", "bmw-rl-mf-smc"},
+      {"fl-brake-none", "lit-fl-none"},        {"fl-brake-smc", "lit-fl-smc"},
+      {"rl-brake-none", "lit-rl-none"},        {"rl-brake-smc", "lit-rl-smc"}};
+  std::set<std::pair<std::string, std::string>> seen;
+  check_findings(j, cases, md, section, "psi_end_rad", seen);
   EXPECT_EQ(seen, expected);
+  fs::remove_all(o.out);
+}
+
+TEST(Reproduce, DriverInTheLoopSentencesAgreeWithTheirNumbers) {
+  ReproOptions o;
+  o.out = scratch() / "driver";
+  o.plots = false;
+  for (const auto& c : reproduction_cases())
+    if (c.section == "driver") o.only.push_back(c.id);
+  ASSERT_EQ(o.only.size(), 27u);
+  std::ostringstream progress;
+  ASSERT_EQ(reproduce(o, progress), 0) << progress.str();
+  std::ifstream js(o.out / "summary.json");
+  const auto j = nlohmann::json::parse(js);
+  std::map<std::string, nlohmann::json> cases;
+  for (const auto& c : j["cases"]) cases[c["case"].get<std::string>()] = c;
+  std::set<std::string> figures;
+  for (const auto& f : j["figures"]) {
+    figures.insert(f["name"].get<std::string>());
+    EXPECT_TRUE(f["road"].get<bool>()) << f["name"];
+  }
+  for (const char* m : {"curve", "dlc", "straight"})
+    for (const char* g : {"-reaction", "-control"})
+      EXPECT_TRUE(figures.count(std::string(m) + g)) << m << g;
+  // Every case directory has the road for the figures.
+  EXPECT_TRUE(fs::exists(o.out / "cases" / "curve-r1.0-none" / "road.csv"));
+
+  const std::string md = blowout::testing::slurp(o.out / "summary.md");
+  const std::size_t section = md.find("\n## Beyond the paper: a driver in the loop");
+  ASSERT_NE(section, std::string::npos);
+  std::set<std::pair<std::string, std::string>> seen;
+  check_findings(j, cases, md, section, "heading_error_end_rad", seen);
+  EXPECT_EQ(seen.size(), 6u);  // per manoeuvre: no control against each of two controllers
+  // The reaction-time sentence of each manoeuvre states what its numbers show.
+  for (const char* m : {"curve", "dlc", "straight"}) {
+    double prev = 0.0;
+    bool grows = true;
+    for (const char* r : {"0.5", "1.0", "1.5"}) {
+      const double d =
+          cases.at(std::string(m) + "-r" + r + "-none")["max_lateral_deviation_m"].get<double>();
+      grows = grows && d + 5e-4 >= prev;
+      prev = d;
+    }
+    const std::size_t at = md.find("no control: the max deviation is", section);
+    ASSERT_NE(at, std::string::npos);
+    const std::string claim = grows ? "it never falls as the driver reacts later"
+                                    : "it does not grow steadily with the reaction time";
+    EXPECT_NE(md.find(claim, section), std::string::npos) << m;
+  }
   fs::remove_all(o.out);
 }

@@ -105,17 +105,17 @@ TEST(Simulator, StopIsLocatedWithinTheStep) {
   const RunResult r = simulate(Scenario{});
   ASSERT_TRUE(r.metrics.stopped);
   const Sample& last = r.samples.back();
-  EXPECT_NEAR(last.x[st::Vx], 0.5, 1e-9);
+  EXPECT_NEAR(std::hypot(last.x[st::Vx], last.x[st::Vy]), 0.5, 1e-9);
   EXPECT_DOUBLE_EQ(last.t, r.metrics.stop_time_s);
   // The final instant lies between output samples, not on the 0.01 s grid.
   const Sample& before = r.samples[r.samples.size() - 2];
-  EXPECT_GT(before.x[st::Vx], 0.5);
+  EXPECT_GT(std::hypot(before.x[st::Vx], before.x[st::Vy]), 0.5);
   EXPECT_LT(last.t - before.t, 0.01 + 1e-12);
 }
 
 TEST(Simulator, StopIsLocatedPreciselyWhateverTheToleranceOrCase) {
   // The crossing may fall on either side of the root-finder's bracket: in every case the
-  // final state is at v_stop.
+  // final state is at v_stop (the speed, sqrt(vx^2 + vy^2)).
   for (double tol : {1e-6, 1e-8, 1e-10, 1e-12})
     for (double ratio : {1.0, 20.0})
       for (int wheel : {kFL, kRL}) {
@@ -125,7 +125,9 @@ TEST(Simulator, StopIsLocatedPreciselyWhateverTheToleranceOrCase) {
         s.numerics.rel_tol = s.numerics.abs_tol = tol;
         const RunResult r = simulate(s);
         ASSERT_TRUE(r.metrics.stopped);
-        EXPECT_NEAR(r.samples.back().x[st::Vx], 0.5, 1e-9) << "tol " << tol << " ratio " << ratio;
+        const StateVec& x = r.samples.back().x;
+        EXPECT_NEAR(std::hypot(x[st::Vx], x[st::Vy]), 0.5, 1e-9)
+            << "tol " << tol << " ratio " << ratio;
       }
 }
 

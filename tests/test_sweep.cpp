@@ -50,8 +50,9 @@ TEST(Sweep, ResultsHaveOneRowACaseWithTheVariedKeysAndMetrics) {
   ASSERT_EQ(rows.size(), 25u);
   EXPECT_EQ(
       rows[0],
-      "case,controller.type,initial.speed_mps,blowout.onset_s,stop_time_s,stopped,x_end_m,y_end_m,"
-      "psi_end_rad,max_lateral_deviation_m,lane_exit_time_s,peak_yaw_rate_radps,peak_sideslip_rad,"
+      "case,controller.type,initial.speed_mps,blowout.onset_s,stop_time_s,stopped,speed_end_mps,"
+      "x_end_m,y_end_m,psi_end_rad,max_lateral_deviation_m,lateral_offset_end_m,"
+      "heading_error_end_rad,lane_exit_time_s,peak_yaw_rate_radps,peak_sideslip_rad,spun,"
       "path_after_blowout_m,peak_brake_torque_control_Nm,status,error");
   // Case 0: the first grid point, first draw; the last grid axis varies fastest.
   EXPECT_EQ(rows[1].rfind("0,none,20,", 0), 0u) << rows[1];

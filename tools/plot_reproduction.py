@@ -15,7 +15,6 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 DEG = 180.0 / np.pi
-LANE_HALF_WIDTH_M = 3.75 / 2
 WHEELS = ["fl", "fr", "rl", "rr"]
 WHEEL_NAMES = {"fl": "front left", "fr": "front right", "rl": "rear left", "rr": "rear right"}
 STYLES = [
@@ -43,9 +42,15 @@ def mark_onset(ax, onset):
             fontsize=8, color="0.3")
 
 
-def motion_figure(spec, data, out):
+def load_road(path):
+    return np.genfromtxt(path, delimiter=",", names=True) if os.path.exists(path) else None
+
+
+def motion_figure(spec, data, out, road=None):
     onset = spec["onset_s"]
     exit_y = spec["lane_half_width_m"]
+    on_road = bool(spec.get("road")) and road is not None
+    lane_half = spec.get("lane_width_m", 3.75) / 2
     fig, axes = plt.subplots(3, 2, figsize=(12, 10.5))
     (a_r, a_b), (a_y, a_xy), (a_v, a_psi) = axes
     for k, (d, label) in enumerate(zip(data, spec["labels"])):
@@ -53,13 +58,16 @@ def motion_figure(spec, data, out):
         t = d["t_s"]
         a_r.plot(t, d["r_radps"] * DEG, label=label, **st)
         a_b.plot(t, d["beta_rad"] * DEG, label=label, **st)
-        a_y.plot(t, d["y_m"], label=label, **st)
+        a_y.plot(t, d["lateral_offset_m"] if on_road else d["y_m"], label=label, **st)
         a_xy.plot(d["x_m"], d["y_m"], label=label, **st)
-        a_v.plot(t, d["vx_mps"] * 3.6, label=label, **st)
-        a_psi.plot(t, d["psi_rad"] * DEG, label=label, **st)
+        a_v.plot(t, np.hypot(d["vx_mps"], d["vy_mps"]) * 3.6, label=label, **st)
+        a_psi.plot(t, (d["heading_error_rad"] if on_road else d["psi_rad"]) * DEG, label=label,
+                   **st)
+    dev_label = "offset from the centre line e_y (m)" if on_road else "lateral deviation Y (m)"
+    psi_label = "heading error e_ψ (deg)" if on_road else "heading ψ (deg)"
     for ax, ylabel in [(a_r, "yaw rate r (deg/s)"), (a_b, "sideslip angle β (deg)"),
-                       (a_y, "lateral deviation Y (m)"), (a_v, "forward speed vx (km/h)"),
-                       (a_psi, "heading ψ (deg)")]:
+                       (a_y, dev_label), (a_v, "speed v = √(vx² + vy²) (km/h)"),
+                       (a_psi, psi_label)]:
         ax.set_xlabel("time t (s)")
         ax.set_ylabel(ylabel)
         ax.grid(alpha=0.3)
@@ -67,14 +75,27 @@ def motion_figure(spec, data, out):
     for ax in (a_y,):
         for s in (-1, 1):
             ax.axhline(s * exit_y, color="k", lw=0.8, ls="--")
-        ax.text(0.01, exit_y, " lane exit (|Y| = %.3f m)" % exit_y, transform=ax.get_yaxis_transform(),
-                va="bottom", fontsize=8)
+        ax.text(0.01, exit_y, " lane exit (|%s| = %.3f m)" % ("e_y" if on_road else "Y", exit_y),
+                transform=ax.get_yaxis_transform(), va="bottom", fontsize=8)
     a_xy.set_xlabel("X (m)")
     a_xy.set_ylabel("Y (m), left positive")
     a_xy.grid(alpha=0.3)
-    for s in (-1, 1):
-        a_xy.axhline(s * LANE_HALF_WIDTH_M, color="k", lw=1.2)
-        a_xy.axhline(s * exit_y, color="k", lw=0.7, ls="--")
+    if on_road:
+        # The lane along the road: its edges, and where the CG leaves it.
+        xmax = max(np.max(d["x_m"]) for d in data) + 10.0
+        keep = road["x_m"] <= xmax
+        rd = road[keep]
+        a_xy.plot(rd["left_x_m"], rd["left_y_m"], color="k", lw=1.2)
+        a_xy.plot(rd["right_x_m"], rd["right_y_m"], color="k", lw=1.2)
+        nx, ny = -np.sin(rd["heading_rad"]), np.cos(rd["heading_rad"])
+        for s in (-1, 1):
+            a_xy.plot(rd["x_m"] + s * exit_y * nx, rd["y_m"] + s * exit_y * ny, color="k", lw=0.7,
+                      ls="--")
+        a_xy.plot(rd["x_m"], rd["y_m"], color="0.6", lw=0.7, ls=":")
+    else:
+        for s in (-1, 1):
+            a_xy.axhline(s * lane_half, color="k", lw=1.2)
+            a_xy.axhline(s * exit_y, color="k", lw=0.7, ls="--")
     a_xy.set_title("trajectory of the CG: lane edges (solid), car leaves its lane (dashed)", fontsize=9)
     a_r.legend(fontsize=8, loc="best")
     fig.suptitle(spec["title"], fontsize=13)
@@ -111,7 +132,8 @@ def main(argv):
     os.makedirs(out, exist_ok=True)
     for spec in summary["figures"]:
         data = [load(os.path.join(root, "cases", c, "timeseries.csv")) for c in spec["cases"]]
-        motion_figure(spec, data, out)
+        road = load_road(os.path.join(root, "cases", spec["cases"][0], "road.csv"))
+        motion_figure(spec, data, out, road)
         torque_figure(spec, data, out)
         print("  figures/%s.png, figures/%s-torques.png" % (spec["name"], spec["name"]))
     return 0

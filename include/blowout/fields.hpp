@@ -38,6 +38,9 @@ inline constexpr Range kPositive{0.0, kInfinity, false, false};
 inline constexpr Range kNonNegative{0.0, kInfinity, true, false};
 inline constexpr Range kUnitInterval{0.0, 1.0, true, true};
 inline constexpr Range kSlipLimit{0.0, 1.0, true, false};
+inline constexpr Range kSteerLimit{0.0, 1.5707963267948966, false, false};
+// The fallback of an optional value that has none (written as "unset").
+inline constexpr double kUnset = std::numeric_limits<double>::quiet_NaN();
 
 // One named value of an enumeration, as written in files.
 template <class E>

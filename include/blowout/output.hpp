@@ -35,7 +35,13 @@ bool prepare_output_dir(const std::filesystem::path& dir);
 // Writes text to path through a temporary file in the same directory and a rename.
 void write_file_atomic(const std::filesystem::path& path, const std::string& text);
 
-// Writes the three outputs of a run into dir.
+// The road's centre line and lane edges every metre from s = -10 m to s_max + 20 m
+// (road.csv: s_m, x_m, y_m, heading_rad, curvature_1pm, left_x_m, left_y_m, right_x_m,
+// right_y_m).
+std::string road_csv(const Scenario& s, double s_max);
+
+// Writes the outputs of a run into dir (scenario.resolved.toml, timeseries.csv, road.csv,
+// summary.json).
 void write_run_outputs(const std::filesystem::path& dir, const Scenario& s, const RunResult& r);
 
 }  // namespace blowout

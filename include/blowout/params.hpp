@@ -65,6 +65,7 @@ struct VehicleParams {
   double gravity_mps2 = 9.81;           // g
   double drag_area_m2 = 0.0;            // CdA (0: no drag, the paper)
   double air_density_kgpm3 = 1.2;       // rho
+  double width_m = 1.8;                 // overall width (for the lane)
   // Front share of the lateral load transfer, in [0, 1]; unset: Lr / L (the paper's).
   std::optional<double> roll_stiffness_front_share;
 
@@ -87,6 +88,7 @@ struct VehicleParams {
     v.real("drag_area_m2", s.drag_area_m2, kNonNegative, "m^2",
            "aerodynamic drag area CdA (0: no drag)");
     v.real("air_density_kgpm3", s.air_density_kgpm3, kPositive, "kg/m^3", "air density rho");
+    v.real("width_m", s.width_m, kPositive, "m", "overall width of the car (for the lane)");
     v.optional_real("roll_stiffness_front_share", s.roll_stiffness_front_share, roll_front_share(s),
                     kUnitInterval, "-",
                     "front axle's share of the lateral load transfer (unset: Lr / L)");
@@ -178,10 +180,14 @@ struct DriverBrakeParams {
   double ramp_s = 0.2;      // t_ramp, >= 0 (0: a step)
   double front_Nm = 700.0;  // on each front wheel
   double rear_Nm = 350.0;   // on each rear wheel
+  // When set, braking starts at the blow-out onset + this (start_s is not read).
+  std::optional<double> start_after_onset_s;
 
   template <class S, class V>
   static void fields(S& s, V& v) {
     v.real("start_s", s.start_s, kNonNegative, "s", "start of braking");
+    v.optional_real("start_after_onset_s", s.start_after_onset_s, kUnset, kNonNegative, "s",
+                    "when set, braking starts at blowout.onset_s + this instead of start_s");
     v.real("ramp_s", s.ramp_s, kNonNegative, "s", "ramp time to full torque (0: a step)");
     v.real("front_Nm", s.front_Nm, kNonNegative, "N m", "torque on each front wheel");
     v.real("rear_Nm", s.rear_Nm, kNonNegative, "N m", "torque on each rear wheel");
@@ -244,15 +250,84 @@ struct ControllerParams {
   }
 };
 
-// The road (docs/model.md): its friction factor multiplies every tyre's friction.
+enum class RoadType { Straight, Arc, Points };
+inline constexpr Choice<RoadType> kRoadTypeChoices[] = {
+    {"straight", RoadType::Straight}, {"arc", RoadType::Arc}, {"points", RoadType::Points}};
+
+// The road (docs/model.md, road and lane): its centre line starts at the origin heading
+// along +X; its curvature is a function of the arc length s. Its friction factor
+// multiplies every tyre's friction.
 struct RoadParams {
-  double friction_factor = 1.0;  // -, > 0 (a wet road: about 0.55)
+  RoadType type = RoadType::Straight;
+  double radius_m = 400.0;    // arc: signed radius (positive: the road turns left)
+  double start_m = 0.0;       // arc: straight lead-in before the transition
+  double transition_m = 0.0;  // arc: clothoid from curvature 0 to 1 / radius_m
+  std::vector<std::pair<double, double>> points;  // points: (s_m, curvature_1pm), s increasing
+  double lane_width_m = 3.75;                     // the lane around the centre line
+  double friction_factor = 1.0;                   // -, > 0 (a wet road: about 0.55)
 
   template <class S, class V>
   static void fields(S& s, V& v) {
+    v.choice("type", s.type, kRoadTypeChoices,
+             "shape of the centre line: straight, an arc after a lead-in and a clothoid, or "
+             "curvature points");
+    v.applies(s.type == RoadType::Arc, "read only by an arc road (road.type = \"arc\")");
+    v.real("radius_m", s.radius_m, kAnyNumber, "m",
+           "arc: radius, signed (positive: the road turns left), not 0");
+    v.real("start_m", s.start_m, kNonNegative, "m", "arc: straight lead-in before the transition");
+    v.real("transition_m", s.transition_m, kNonNegative, "m",
+           "arc: length of the clothoid from curvature 0 to 1 / radius_m (0: none)");
+    v.applies(s.type == RoadType::Points, "read only by a points road (road.type = \"points\")");
+    v.pairs("points", s.points, "s_m", "curvature_1pm",
+            "points: [[s_m, curvature_1pm], ...], s increasing, curvature positive to the left, "
+            "piecewise linear, held outside");
+    v.applies(true, "");
+    v.real("lane_width_m", s.lane_width_m, kPositive, "m",
+           "width of the lane around the centre line (the car leaves it when |e_y| > "
+           "(lane_width_m - vehicle.width_m) / 2)");
     v.real("friction_factor", s.friction_factor, kPositive, "-",
            "multiplies the friction of every tyre (brush mu, magic_formula LMUX and LMUY); a "
            "wet road is about 0.55");
+  }
+};
+
+enum class DriverModel { OpenLoop, PathFollower };
+inline constexpr Choice<DriverModel> kDriverModelChoices[] = {
+    {"open_loop", DriverModel::OpenLoop}, {"path_follower", DriverModel::PathFollower}};
+
+// Who steers (docs/model.md, the driver): the open-loop angle or profile of
+// [driver.steer], or a path follower that steers along the road's centre line (pure
+// pursuit, a reaction time after the blow-out, a lagged, rate-limited arm).
+struct DriverParams {
+  DriverModel model = DriverModel::OpenLoop;
+  double sample_time_s = 0.01;  // the driver's sample period (zero-order hold)
+  double preview_time_s = 1.0;  // preview distance d = max(preview_min_m, this * vx)
+  double preview_min_m = 5.0;
+  double gain = 1.0;              // on the steady-state steer of the pure-pursuit curvature
+  double reaction_time_s = 1.0;   // from the onset the command is held this long
+  double lag_s = 0.2;             // first-order lag of the steer angle (the arm)
+  double rate_limit_radps = 0.5;  // at the road wheels
+  double max_angle_rad = 0.6;     // |delta| at most this
+
+  template <class S, class V>
+  static void fields(S& s, V& v) {
+    v.choice("model", s.model, kDriverModelChoices,
+             "open_loop: the steer angle or profile of [driver.steer]; path_follower: steers "
+             "along the road's centre line");
+    v.applies(s.model == DriverModel::PathFollower,
+              "read only by the path follower (driver.model = \"path_follower\")");
+    v.real("sample_time_s", s.sample_time_s, kPositive, "s", "the driver's sample period");
+    v.real("preview_time_s", s.preview_time_s, kNonNegative, "s",
+           "preview distance = max(preview_min_m, preview_time_s * vx)");
+    v.real("preview_min_m", s.preview_min_m, kPositive, "m", "shortest preview distance");
+    v.real("gain", s.gain, kPositive, "-",
+           "multiplies the steady-state steer angle of the pure-pursuit curvature");
+    v.real("reaction_time_s", s.reaction_time_s, kNonNegative, "s",
+           "after the blow-out onset the driver holds the command it had for this long");
+    v.real("lag_s", s.lag_s, kPositive, "s", "first-order lag of the steer angle (the arm)");
+    v.real("rate_limit_radps", s.rate_limit_radps, kPositive, "rad/s",
+           "largest steer rate at the road wheels");
+    v.real("max_angle_rad", s.max_angle_rad, kSteerLimit, "rad", "largest steer angle |delta|");
   }
 };
 
@@ -300,6 +375,7 @@ struct Scenario {
   TyreParams tyre_rear{.tread_stiffness_y_Npm2 = 3.25e6};
   RoadParams road;
   BlowoutParams blowout;
+  DriverParams driver;
   DriverBrakeParams brake;
   DriverSteerParams steer;
   ControllerParams controller;
@@ -326,9 +402,14 @@ struct Scenario {
     RoadParams::fields(s.road, v);
     v.section("blowout", "the burst tyre's parameters ramp linearly to ratio * nominal");
     BlowoutParams::fields(s.blowout, v);
+    v.section("driver", "who steers: the open-loop inputs, or a path follower");
+    DriverParams::fields(s.driver, v);
     v.section("driver.brake", "driver brake torque: a ramp from start_s, then held");
     DriverBrakeParams::fields(s.brake, v);
-    v.section("driver.steer", "front steer angle (positive left)");
+    v.section("driver.steer", "open-loop front steer angle (positive left)");
+    v.applies(s.driver.model == DriverModel::OpenLoop,
+              "an open-loop steer input, and driver.model = \"path_follower\" steers itself (one "
+              "driver steers)");
     DriverSteerParams::fields(s.steer, v);
     v.section("controller", "stability controller, sampled with a zero-order hold");
     ControllerParams::fields(s.controller, v);

@@ -1,7 +1,7 @@
 #pragma once
-// The main job: the paper's study (docs/model.md) and three sets beyond it (a wet road; the
-// burst tyre's friction; tyre models and a flat tyre's drag), run as one report: every case's
-// outputs, summary tables and figures.
+// The main job: the paper's study (docs/model.md) and the sets beyond it (a wet road; the
+// burst tyre's friction; tyre models and a flat tyre's drag; a driver in the loop on real
+// roads), run as one report: every case's outputs, summary tables and figures.
 #include <filesystem>
 #include <iosfwd>
 #include <string>
@@ -11,12 +11,15 @@
 
 namespace blowout {
 
-// One case of the report: scenario overrides of the paper configuration.
+// One case of the report: scenario overrides of the paper configuration, or of a shipped
+// scenario.
 struct ReproCase {
   std::string id;       // directory name, e.g. "fl-brake-smc"
-  std::string section;  // report section: "paper", "paper-nobrake", "wet", "friction", "tyres"
+  std::string section;  // report section: "paper", "paper-nobrake", "wet", "friction", "tyres",
+                        // "driver"
   std::string label;    // legend text, e.g. "paper SMC"
   std::vector<std::string> overrides;  // scenario overrides, `section.key=value`
+  std::string base = {};  // the scenario overridden (builtin:manoeuvres/...); empty: the paper's
 };
 
 // The full case list of `blowout reproduce`, in report order.

@@ -9,6 +9,7 @@
 #include "blowout/controller.hpp"
 #include "blowout/errors.hpp"
 #include "blowout/params.hpp"
+#include "blowout/road.hpp"
 #include "blowout/vehicle.hpp"
 
 namespace blowout {
@@ -18,6 +19,7 @@ struct Sample {
   double t = 0.0;
   StateVec x{};         // the state
   double path_m = 0.0;  // m, the path since the blow-out onset (since t = 0 without one)
+  PathCoords road;      // the CG's path coordinates on the road (s, e_y, e_psi)
   Diagnostics d;
   Hold hold;  // the commanded control torques held at t
   ControlSignals ctrl;
@@ -27,11 +29,15 @@ struct Sample {
 struct Metrics {
   double stop_time_s = 0.0;
   bool stopped = false;
+  double speed_end_mps = 0.0;
   double x_end_m = 0.0, y_end_m = 0.0, psi_end_rad = 0.0;
   double max_lateral_deviation_m = 0.0;
+  double lateral_offset_end_m = 0.0;
+  double heading_error_end_rad = 0.0;
   std::optional<double> lane_exit_time_s;
   double peak_yaw_rate_radps = 0.0;
   double peak_sideslip_rad = 0.0;
+  bool spun = false;
   double path_after_blowout_m = 0.0;
   double peak_brake_torque_control_Nm = 0.0;
 };
@@ -42,19 +48,30 @@ template <class F>
 void for_each_metric(const Metrics& m, F&& f) {
   f("stop_time_s", m.stop_time_s);
   f("stopped", m.stopped);
+  f("speed_end_mps", m.speed_end_mps);
   f("x_end_m", m.x_end_m);
   f("y_end_m", m.y_end_m);
   f("psi_end_rad", m.psi_end_rad);
   f("max_lateral_deviation_m", m.max_lateral_deviation_m);
+  f("lateral_offset_end_m", m.lateral_offset_end_m);
+  f("heading_error_end_rad", m.heading_error_end_rad);
   f("lane_exit_time_s", m.lane_exit_time_s);
   f("peak_yaw_rate_radps", m.peak_yaw_rate_radps);
   f("peak_sideslip_rad", m.peak_sideslip_rad);
+  f("spun", m.spun);
   f("path_after_blowout_m", m.path_after_blowout_m);
   f("peak_brake_torque_control_Nm", m.peak_brake_torque_control_Nm);
 }
 
-// Half-width a 1.8 m wide car may drift before leaving a 3.75 m lane, m.
-inline constexpr double kLaneExitDeviation_m = 0.975;
+// How far the CG may drift from the centre line before the car leaves its lane, m:
+// (lane width - car width) / 2 (0.975 m for the paper's 1.8 m car in a 3.75 m lane).
+inline double lane_exit_offset(const Scenario& s) {
+  return 0.5 * (s.road.lane_width_m - s.vehicle.width_m);
+}
+
+// Below this speed the sideslip angle is not counted in its peak (it means nothing near
+// standstill), m/s.
+inline constexpr double kSideslipMinSpeed_mps = 5.0;
 
 struct RunResult {
   Metrics metrics;

@@ -17,10 +17,13 @@ namespace blowout {
 
 // Integrated state. Entries 0-9 are X, Y, psi, vx, vy, r and the four wheel spins; entry
 // 10 is a quadrature (the path length from t = 0, for the metrics); 11-14 are the
-// applied control torques when a brake actuator lag is set (constant otherwise).
+// applied control torques when a brake actuator lag is set (constant otherwise); 15 is
+// the steer angle when a path-following driver steers (its arm's lag; constant and unread
+// otherwise: the vehicle reads the steer angle from its Inputs, and its derivative leaves
+// this entry at 0 for the driver to set).
 namespace st {
 inline constexpr int X = 0, Y = 1, Psi = 2, Vx = 3, Vy = 4, R = 5, Omega = 6, Path = 10, Act = 11,
-                     Size = 15;
+                     Delta = 15, Size = 16;
 }
 using StateVec = std::array<double, st::Size>;
 inline constexpr std::array<std::string_view, st::Size> kStateNames{"x_m",
@@ -37,7 +40,8 @@ inline constexpr std::array<std::string_view, st::Size> kStateNames{"x_m",
                                                                     "Tact_fl_Nm",
                                                                     "Tact_fr_Nm",
                                                                     "Tact_rl_Nm",
-                                                                    "Tact_rr_Nm"};
+                                                                    "Tact_rr_Nm",
+                                                                    "delta_rad"};
 
 // What the simulator hands the derivative at each evaluation: the driver's and the
 // controller's inputs and the blow-out's progress at that instant.
