@@ -1,6 +1,6 @@
 find_package(benchmark REQUIRED)
 
-add_executable(blowout_bench bench_main.cpp)
+add_executable(blowout_bench bench_main.cpp bench_driver.cpp)
 blowout_target_options(blowout_bench)
 target_link_libraries(blowout_bench PRIVATE blowout::io benchmark::benchmark benchmark::benchmark_main)
 
