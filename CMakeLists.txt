@@ -96,11 +96,13 @@ add_library(blowout_model
   src/controller.cpp
   src/simulator.cpp
 )
-# The integrator's stage sums over the 16 state entries: GCC 12's loop vectoriser makes
-# them slower than its straight-line code (a paper run: 12.63 M instructions against
-# 11.65 M; the same results to the bit; docs/performance.md).
+# The integrator's stage sums over the 16 state entries and the derivative's per-wheel
+# loops: GCC 12's loop vectoriser makes them slower than its straight-line code (a paper
+# run: 9.51 M instructions against 8.44 M; the same results to the bit;
+# docs/performance.md).
 if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
-  set_source_files_properties(src/simulator.cpp PROPERTIES COMPILE_OPTIONS "-fno-tree-loop-vectorize")
+  set_source_files_properties(src/simulator.cpp src/vehicle.cpp PROPERTIES COMPILE_OPTIONS
+                              "-fno-tree-loop-vectorize")
 endif()
 target_include_directories(blowout_model PUBLIC
   $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
