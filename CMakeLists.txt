@@ -22,6 +22,22 @@ find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 2 REQUIRED)
 find_package(Threads REQUIRED)
 
+# The Python module (python/, docs/python.md): on by default when pybind11 and the
+# Python headers are found, for Debian's /usr/bin/python3 unless Python3_EXECUTABLE says
+# otherwise.
+set(Python3_EXECUTABLE /usr/bin/python3 CACHE FILEPATH "The Python 3 the module is built for")
+find_package(Python3 COMPONENTS Interpreter Development QUIET)
+if(Python3_FOUND)
+  find_package(pybind11 2.6 CONFIG QUIET)
+endif()
+if(Python3_FOUND AND pybind11_FOUND)
+  set(_blowout_python_default ON)
+else()
+  set(_blowout_python_default OFF)
+endif()
+option(BLOWOUT_PYTHON "Build the Python module (import blowout; needs pybind11-dev, python3-dev)"
+  ${_blowout_python_default})
+
 # Per-target options for blowout's own code (nothing global, nothing a consumer inherits).
 function(blowout_target_options target)
   target_compile_features(${target} PUBLIC cxx_std_20)
@@ -104,6 +120,13 @@ foreach(layer model io study)
   blowout_target_options(blowout_${layer})
 endforeach()
 
+# The Python module links the layers into a shared object: they need position-independent
+# code (the executable is a PIE already; docs/performance.md).
+if(BLOWOUT_PYTHON)
+  set_target_properties(blowout_model blowout_io blowout_study PROPERTIES
+    POSITION_INDEPENDENT_CODE ON)
+endif()
+
 # The command line.
 add_executable(blowout apps/blowout/main.cpp)
 target_link_libraries(blowout PRIVATE blowout::study blowout::io CLI11::CLI11)
@@ -134,4 +157,7 @@ if(BLOWOUT_BUILD_TESTS)
 endif()
 if(BLOWOUT_BUILD_BENCHMARKS)
   add_subdirectory(bench)
+endif()
+if(BLOWOUT_PYTHON)
+  add_subdirectory(python)
 endif()

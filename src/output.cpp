@@ -103,6 +103,16 @@ std::string timeseries_csv(const std::vector<Sample>& samples) {
   return out;
 }
 
+std::vector<double> timeseries_table(const std::vector<Sample>& samples) {
+  const std::size_t rows = samples.size();
+  std::vector<double> v(rows * timeseries_columns().size());
+  for (std::size_t i = 0; i < rows; ++i) {
+    std::size_t c = 0;
+    visit_columns(samples[i], [&](const ColumnName&, double x) { v[c++ * rows + i] = x; });
+  }
+  return v;
+}
+
 nlohmann::ordered_json metrics_json(const Metrics& m) {
   nlohmann::ordered_json j;
   for_each_metric(m, [&j](const char* name, const auto& v) {

@@ -8,7 +8,8 @@ packages=(
   libtomlplusplus-dev nlohmann-json3-dev libcli11-dev
   libgtest-dev libgmock-dev libbenchmark-dev libsundials-dev
   libeigen3-dev
-  python3-numpy python3-matplotlib
+  python3-numpy python3-matplotlib python3-scipy python3-pytest
+  python3-dev pybind11-dev
 )
 
 missing=()

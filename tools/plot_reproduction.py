@@ -8,39 +8,18 @@ import json
 import os
 import sys
 
-import matplotlib
-
-matplotlib.use("Agg")
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from plot_style import (DEG, LANE_HALF_WIDTH_M, draw_exit_lines, mark_onset,  # noqa: E402
+                        run_styles, save)
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-DEG = 180.0 / np.pi
-LANE_HALF_WIDTH_M = 3.75 / 2
 WHEELS = ["fl", "fr", "rl", "rr"]
 WHEEL_NAMES = {"fl": "front left", "fr": "front right", "rl": "rear left", "rr": "rear right"}
-STYLES = [
-    dict(color="#c0392b", lw=2.0, ls="-"),
-    dict(color="#2471a3", lw=1.8, ls="-"),
-    dict(color="#27ae60", lw=1.6, ls="--"),
-    dict(color="#8e44ad", lw=1.6, ls="-."),
-]
 
 
 def load(path):
     return np.genfromtxt(path, delimiter=",", names=True)
-
-
-def save(fig, path):
-    tmp = path + ".tmp.png"
-    fig.savefig(tmp, dpi=110)
-    plt.close(fig)
-    os.replace(tmp, path)
-
-
-def mark_onset(ax, onset):
-    ax.axvline(onset, color="0.4", lw=0.8, ls=":")
-    ax.text(onset, 1.0, " blow-out", transform=ax.get_xaxis_transform(), va="top", ha="left",
-            fontsize=8, color="0.3")
 
 
 def motion_figure(spec, data, out):
@@ -48,8 +27,7 @@ def motion_figure(spec, data, out):
     exit_y = spec["lane_half_width_m"]
     fig, axes = plt.subplots(3, 2, figsize=(12, 10.5))
     (a_r, a_b), (a_y, a_xy), (a_v, a_psi) = axes
-    for k, (d, label) in enumerate(zip(data, spec["labels"])):
-        st = STYLES[k % len(STYLES)]
+    for d, label, st in zip(data, spec["labels"], spec["styles"]):
         t = d["t_s"]
         a_r.plot(t, d["r_radps"] * DEG, label=label, **st)
         a_b.plot(t, d["beta_rad"] * DEG, label=label, **st)
@@ -64,11 +42,7 @@ def motion_figure(spec, data, out):
         ax.set_ylabel(ylabel)
         ax.grid(alpha=0.3)
         mark_onset(ax, onset)
-    for ax in (a_y,):
-        for s in (-1, 1):
-            ax.axhline(s * exit_y, color="k", lw=0.8, ls="--")
-        ax.text(0.01, exit_y, " lane exit (|Y| = %.3f m)" % exit_y, transform=ax.get_yaxis_transform(),
-                va="bottom", fontsize=8)
+    draw_exit_lines(a_y, exit_y)
     a_xy.set_xlabel("X (m)")
     a_xy.set_ylabel("Y (m), left positive")
     a_xy.grid(alpha=0.3)
@@ -86,8 +60,8 @@ def torque_figure(spec, data, out):
     onset = spec["onset_s"]
     fig, axes = plt.subplots(2, 2, figsize=(12, 7), sharex=True, sharey=True)
     for ax, w in zip(axes.flat, WHEELS):
-        for k, (d, label) in enumerate(zip(data, spec["labels"])):
-            ax.plot(d["t_s"], d["Tb_%s_Nm" % w], label=label, **STYLES[k % len(STYLES)])
+        for d, label, st in zip(data, spec["labels"], spec["styles"]):
+            ax.plot(d["t_s"], d["Tb_%s_Nm" % w], label=label, **st)
         ax.set_title("%s wheel (%s)" % (WHEEL_NAMES[w], w.upper()), fontsize=10)
         ax.set_ylabel("brake torque Tb (N m)")
         ax.grid(alpha=0.3)
@@ -111,6 +85,12 @@ def main(argv):
     os.makedirs(out, exist_ok=True)
     for spec in summary["figures"]:
         data = [load(os.path.join(root, "cases", c, "timeseries.csv")) for c in spec["cases"]]
+        # Each controller in its colour and line style, the same in every figure.
+        controllers = []
+        for c in spec["cases"]:
+            with open(os.path.join(root, "cases", c, "summary.json")) as f:
+                controllers.append(json.load(f).get("controller"))
+        spec["styles"] = run_styles(controllers)
         motion_figure(spec, data, out)
         torque_figure(spec, data, out)
         print("  figures/%s.png, figures/%s-torques.png" % (spec["name"], spec["name"]))

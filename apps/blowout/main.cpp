@@ -137,6 +137,45 @@ int cmd_tyre(const std::string& file, const std::vector<std::string>& sets, cons
   return 0;
 }
 
+struct PlotOptions {
+  std::vector<std::string> dirs;
+  std::string out, python = "/usr/bin/python3", plot_script;
+};
+
+// `blowout plot`: the figure of one run, or of several overlaid (tools/plot_run.py).
+int cmd_plot(const PlotOptions& o) {
+  std::error_code ec;
+  const std::string hint = " (write one with: blowout run SCENARIO --out DIR)";
+  for (const auto& d : o.dirs) {
+    if (!fs::is_directory(d, ec))
+      throw InputError(d + ": not a run directory: " +
+                       (fs::exists(d, ec) ? "it is not a directory" : "no such directory") + hint);
+    for (const char* f : {"timeseries.csv", "summary.json"})
+      if (!fs::is_regular_file(fs::path(d) / f, ec))
+        throw InputError(d + ": not a run directory: no " + f + hint);
+  }
+  const fs::path png = !o.out.empty()       ? fs::path(o.out)
+                       : o.dirs.size() == 1 ? fs::path(o.dirs[0]) / "run.png"
+                                            : fs::path("runs.png");
+  if (png.extension() != ".png")
+    throw InputError("--out: expected a .png file name, got '" + png.string() + "'");
+  const fs::path dir = png.parent_path().empty() ? fs::path(".") : png.parent_path();
+  if (!fs::is_directory(dir, ec))
+    throw InputError(png.string() + ": cannot write output file: no directory " + dir.string());
+  auto quote = [](const std::string& a) {
+    std::string q = "'";
+    for (char c : a) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
+    return q + "' ";
+  };
+  std::string cmd = quote(o.python) + quote(o.plot_script) + quote(png.string());
+  for (const auto& d : o.dirs) cmd += quote(d);
+  if (std::system(cmd.c_str()) != 0)
+    throw std::runtime_error("the figure could not be drawn (" + cmd +
+                             "failed; run tools/install-deps.sh for python3-matplotlib)");
+  std::cout << "figure: " << png.string() << "\n";
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -247,6 +286,20 @@ int main(int argc, char** argv) {
   tyre_cmd->add_option("--plot-script", tyre.plot_script, "the plotting script")
       ->capture_default_str();
 
+  PlotOptions plot;
+  plot.plot_script = tools_script("plot_run.py");
+  CLI::App* plot_cmd = app.add_subcommand(
+      "plot",
+      "draw the figure of a run directory (blowout run --out DIR), or overlay several: yaw "
+      "rate, sideslip, lateral deviation, trajectory and lane, speed, heading, brake torques");
+  plot_cmd->add_option("run_dirs", plot.dirs, "run directories")->required();
+  plot_cmd->add_option("--out,-o", plot.out,
+                       "the PNG file (default: DIR/run.png for one run, runs.png for several)");
+  plot_cmd->add_option("--python", plot.python, "Python 3 with numpy and matplotlib")
+      ->capture_default_str();
+  plot_cmd->add_option("--plot-script", plot.plot_script, "the plotting script")
+      ->capture_default_str();
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -257,6 +310,7 @@ int main(int argc, char** argv) {
   try {
     if (*run) return cmd_run(file, sets, out, quiet);
     if (*tyre_cmd) return cmd_tyre(file, sets, tyre);
+    if (*plot_cmd) return cmd_plot(plot);
     if (*check) {
       const Scenario s = load_scenario(file, sets);
       std::cout << file << ": ok (" << s.name << ": " << case_label(s) << ")\n";

@@ -14,6 +14,9 @@ namespace blowout {
 // The CSV header (one name a column, unit in the name) and one row a sample.
 std::vector<std::string> timeseries_columns();
 std::string timeseries_csv(const std::vector<Sample>& samples);
+// The same table as numbers in full precision, column after column: value of column c at
+// sample i is [c * samples.size() + i] (the Python module's arrays).
+std::vector<double> timeseries_table(const std::vector<Sample>& samples);
 
 // The metrics of docs/model.md section 13 as JSON, under their names (lane_exit_time_s is
 // null when the car stays in its lane).

@@ -1,0 +1,247 @@
+"""blowout: tyre blow-out and stability-control simulator (docs/python.md).
+
+    import blowout
+    s = blowout.defaults()                     # the paper configuration, nested dicts
+    s["blowout"]["wheel"] = "RL"
+    r = blowout.run(s, {"controller.type": "smc"})
+    r.metrics["max_lateral_deviation_m"], r.timeseries["y_m"]
+
+Scenarios are nested dicts with the keys and units of the scenario files
+(scenarios/example.toml), or the path of a scenario file. Every key, metric and
+timeseries column comes from the C++ library's own lists, so the module names exactly
+what `blowout defaults`, summary.json and timeseries.csv name.
+"""
+
+import csv as _csv
+import io as _io
+import json as _json
+import math as _math
+import os as _os
+import re as _re
+import tempfile as _tempfile
+import tomllib as _tomllib
+
+import numpy as _np
+
+from . import _core
+from ._core import ScenarioError, SimulationError
+
+__all__ = ["defaults", "load", "run", "sweep", "Result", "ScenarioError", "SimulationError",
+           "METRICS", "COLUMNS", "KEYS"]
+
+#: The metrics of a run, in the order of summary.json.
+METRICS = [name for name, _ in _core.metric_kinds()]
+#: The timeseries columns, in the order of timeseries.csv.
+COLUMNS = list(_core.timeseries_columns())
+#: Every scenario key, dotted ("vehicle.mass_kg"), in file order.
+KEYS = list(_core.scenario_keys())
+
+_BARE_KEY = _re.compile(r"^[A-Za-z0-9_-]+$")
+
+
+def _toml_key(k):
+    if not isinstance(k, str):
+        raise ScenarioError("keys are strings, got %r" % (k,))
+    return k if _BARE_KEY.match(k) else _json.dumps(k, ensure_ascii=False)
+
+
+def _toml_value(v):
+    """A Python value as TOML text (numbers exactly: repr is the shortest round trip)."""
+    if isinstance(v, bool) or isinstance(v, _np.bool_):
+        return "true" if v else "false"
+    if isinstance(v, (int, _np.integer)):
+        return str(int(v))
+    if isinstance(v, (float, _np.floating)):
+        v = float(v)
+        return repr(v) if _math.isfinite(v) else ("nan" if v != v else ("inf" if v > 0 else "-inf"))
+    if isinstance(v, str):
+        return _json.dumps(v, ensure_ascii=False)
+    if isinstance(v, dict):
+        return "{ " + ", ".join("%s = %s" % (_toml_key(k), _toml_value(x)) for k, x in v.items()) + " }"
+    if isinstance(v, (list, tuple, _np.ndarray)):
+        return "[" + ", ".join(_toml_value(x) for x in v) + "]"
+    raise ScenarioError("%r: cannot be a scenario value (allowed: a number, a string, a boolean, "
+                        "a list)" % (v,))
+
+
+def _sets(overrides):
+    """Overrides {"section.key": value} as --set expressions: a string goes as written
+    (the same rules as --set: a TOML value, a bare word a string), anything else as TOML."""
+    if not overrides:
+        return []
+    if not isinstance(overrides, dict):
+        raise TypeError("overrides: expected a dict {\"section.key\": value}, got %r" % (overrides,))
+    return ["%s=%s" % (k, v if isinstance(v, str) else _toml_value(v)) for k, v in overrides.items()]
+
+
+def _source(scenario):
+    if scenario is None or isinstance(scenario, dict):
+        return scenario
+    if isinstance(scenario, (str, bytes, _os.PathLike)):
+        return _os.fsdecode(scenario)
+    raise TypeError("scenario: expected a dict (blowout.defaults()), a file path or None, got %r"
+                    % type(scenario).__name__)
+
+
+def defaults():
+    """The paper configuration as nested dicts (what `blowout defaults` prints)."""
+    return _tomllib.loads(_core.defaults_toml())
+
+
+def load(path, overrides=None):
+    """A scenario file, validated and resolved (every key, as used), as nested dicts.
+    run(load(path)) gives the same run as run(path), bit for bit."""
+    return _tomllib.loads(_core.resolved_toml(_source(path), _sets(overrides)))
+
+
+class Result:
+    """One run: .metrics (dict, the names of summary.json), .timeseries (dict of numpy
+    arrays keyed by the timeseries.csv columns; empty with timeseries=False), .scenario
+    (the resolved scenario, nested dicts), .resolved_toml (its text)."""
+
+    __slots__ = ("metrics", "_table", "_timeseries", "resolved_toml", "_scenario")
+
+    def __init__(self, metrics, table, resolved):
+        self.metrics = metrics
+        self._table = table
+        self._timeseries = None
+        self.resolved_toml = resolved
+        self._scenario = None
+
+    @property
+    def timeseries(self):
+        if self._timeseries is None:
+            self._timeseries = {} if self._table is None else dict(zip(COLUMNS, self._table))
+        return self._timeseries
+
+    @property
+    def scenario(self):
+        if self._scenario is None:
+            self._scenario = _tomllib.loads(self.resolved_toml)
+        return self._scenario
+
+    def to_pandas(self):
+        """The timeseries as a pandas DataFrame (one column per timeseries.csv column)."""
+        try:
+            import pandas
+        except ImportError as e:
+            raise ImportError("blowout: Result.to_pandas() needs pandas, which is not installed "
+                              "(Debian: apt-get install python3-pandas); .timeseries is a dict of "
+                              "numpy arrays") from e
+        return pandas.DataFrame(self.timeseries)
+
+    def __repr__(self):
+        return "<blowout.Result %s: max_lateral_deviation_m=%.4g>" % (
+            self.scenario.get("name", "?"), self.metrics["max_lateral_deviation_m"])
+
+
+def run(scenario=None, overrides=None, *, timeseries=True):
+    """Runs one scenario: a dict (as from defaults() or load()), a file path, or None (the
+    paper configuration); overrides {"section.key": value} apply after it, as --set does.
+    timeseries=False records nothing (faster; .timeseries is then empty).
+    Bad input raises ScenarioError with the command line's message; a run that fails
+    numerically raises SimulationError."""
+    metrics, table, resolved = _core.run(_source(scenario), _sets(overrides), bool(timeseries))
+    return Result(metrics, table, resolved)
+
+
+def _sweep_file_text(base, grid, random, name):
+    lines = ["name = %s" % _toml_value(name)]
+    if isinstance(base, dict):
+        flat = []
+
+        def walk(d, prefix):
+            for k, v in d.items():
+                if isinstance(v, dict):
+                    walk(v, prefix + [_toml_key(k)])
+                else:
+                    flat.append("%s = %s" % (".".join(prefix + [_toml_key(k)]), _toml_value(v)))
+
+        walk(base, [])
+        scenario_lines = ["", "[scenario]"] + flat
+    else:
+        if base is not None:
+            lines.append("base = %s" % _toml_value(_os.path.abspath(base)))
+        scenario_lines = []
+    lines += scenario_lines
+    for section, table in (("grid", grid), ("random", random)):
+        if table:
+            if not isinstance(table, dict):
+                raise TypeError("%s: expected a dict {\"section.key\": ...}, got %r" % (section, table))
+            lines += ["", "[%s]" % section]
+            lines += ["%s = %s" % (_json.dumps(k), _toml_value(v)) for k, v in table.items()]
+    return "\n".join(lines) + "\n"
+
+
+def _results_array(text):
+    rows = list(_csv.reader(_io.StringIO(text)))
+    header, rows = rows[0], rows[1:]
+    kinds = dict(_core.metric_kinds())
+    fields, columns = [], []
+    for i, name in enumerate(header):
+        cells = [r[i] for r in rows]
+        if name == "case":
+            col = _np.array([int(c) for c in cells], dtype=_np.int64)
+        elif kinds.get(name) == "bool":
+            col = _np.array([c == "true" for c in cells], dtype=bool)
+        elif name in kinds:
+            col = _np.array([float(c) if c else _math.nan for c in cells], dtype=float)
+        else:  # a varied key (numbers, or words such as "smc"), or status and error
+            col = None
+            if name not in ("status", "error"):
+                try:
+                    col = _np.array([float(c) for c in cells], dtype=float)
+                except ValueError:
+                    pass
+            if col is None:
+                col = _np.array(cells, dtype=str) if cells else _np.array([], dtype="U1")
+        fields.append((name, col.dtype))
+        columns.append(col)
+    out = _np.empty(len(rows), dtype=fields)
+    for (name, _), col in zip(fields, columns):
+        out[name] = col
+    return out
+
+
+def sweep(base=None, grid=None, random=None, *, samples=None, seed=None, jobs=0, name="sweep",
+          file=None, dataframe=False):
+    """Runs a parameter sweep without writing any file and returns its results table (the
+    rows and columns of results.csv) as a numpy structured array, or a pandas DataFrame with
+    dataframe=True.
+
+    base: a scenario dict, a scenario file path or None (the paper configuration).
+    grid: {"section.key": [values] or {"from": a, "to": b, "count": n}}.
+    random: {"section.key": {"uniform": [low, high]} or {"normal": [mean, sd]}}, with
+    samples= and seed= (or "samples" and "seed" in the dict), as in a sweep file.
+    file: a sweep file instead (exactly `blowout sweep FILE`).
+    Failed cases have status "failed" and their message in error."""
+    if file is not None:
+        if base is not None or grid or random or samples is not None or seed is not None:
+            raise TypeError("sweep: file= replaces base, grid, random, samples and seed")
+        text = _core.sweep_results_csv(_os.fsdecode(file), int(jobs))
+    else:
+        random = dict(random or {})
+        if samples is not None:
+            random["samples"] = int(samples)
+        if seed is not None:
+            random["seed"] = int(seed)
+        if base is not None and not isinstance(base, dict):
+            base = _source(base)
+        with _tempfile.TemporaryDirectory(prefix="blowout-sweep-") as tmp:
+            path = _os.path.join(tmp, "sweep.toml")
+            with open(path, "w") as f:
+                f.write(_sweep_file_text(base, grid, random, name))
+            try:
+                text = _core.sweep_results_csv(path, int(jobs))
+            except ScenarioError as e:
+                # The sweep was given in Python: name it so, not by the temporary file.
+                raise ScenarioError(str(e).replace(path, "sweep")) from None
+    table = _results_array(text)
+    if dataframe:
+        try:
+            import pandas
+        except ImportError as e:
+            raise ImportError("blowout.sweep(dataframe=True) needs pandas, which is not installed "
+                              "(Debian: apt-get install python3-pandas)") from e
+        return pandas.DataFrame(table)
+    return table

@@ -1,0 +1,319 @@
+"""The Python module against the command line: the same metrics bit for bit, the same
+messages, the same keys and columns; threads; the dict round trip; sweeps."""
+import csv
+import json
+import os
+import struct
+import sys
+import threading
+from concurrent.futures import ThreadPoolExecutor
+
+import numpy as np
+import pytest
+
+import blowout
+from conftest import SOURCE_DIR, cli, cli_error, paper_files
+
+
+def bits(v):
+    """A metric as exact bits (floats), or itself (bool, None)."""
+    return struct.pack("<d", v).hex() if isinstance(v, float) else v
+
+
+def cli_summary(tmp_path, *args):
+    out = tmp_path / "out"
+    code, _, err = cli("run", *args, "--out", out, "-q")
+    assert code == 0, err
+    with open(out / "summary.json") as f:
+        return json.load(f), out
+
+
+@pytest.mark.parametrize("path", paper_files(), ids=os.path.basename)
+def test_metrics_equal_summary_json_bit_for_bit(tmp_path, path):
+    summary, _ = cli_summary(tmp_path, path)
+    r = blowout.run(path, timeseries=False)
+    assert list(r.metrics) == blowout.METRICS
+    for name, value in r.metrics.items():
+        assert bits(value) == bits(summary[name]), name
+    assert r.scenario["name"] == summary["scenario"]
+    # With the timeseries recorded, the run is the same.
+    assert r.metrics == blowout.run(path).metrics
+
+
+def test_timeseries_columns_and_values_are_timeseries_csv(tmp_path):
+    path = os.path.join(SOURCE_DIR, "scenarios", "paper", "rl-brake-smc.toml")
+    _, out = cli_summary(tmp_path, path)
+    with open(out / "timeseries.csv") as f:
+        rows = list(csv.reader(f))
+    header, values = rows[0], np.array(rows[1:], dtype=float)
+    r = blowout.run(path)
+    assert list(r.timeseries) == header == blowout.COLUMNS
+    for i, name in enumerate(header):
+        # timeseries.csv has 10 significant digits; the module has every bit.
+        np.testing.assert_allclose(r.timeseries[name], values[:, i], rtol=1e-9, atol=1e-300,
+                                   err_msg=name)
+    assert r.timeseries["t_s"][-1] == pytest.approx(r.metrics["stop_time_s"], abs=0)
+
+
+def test_overrides_are_set(tmp_path):
+    path = os.path.join(SOURCE_DIR, "scenarios", "paper", "fl-brake-none.toml")
+    summary, _ = cli_summary(tmp_path, path, "--set", "blowout.wheel=RL", "--set",
+                             "controller.type=smc", "--set", "initial.speed_mps=25")
+    r = blowout.run(path, {"blowout.wheel": "RL", "controller.type": "smc",
+                           "initial.speed_mps": 25}, timeseries=False)
+    assert {k: bits(v) for k, v in r.metrics.items()} == \
+        {k: bits(summary[k]) for k in blowout.METRICS}
+    assert r.scenario["blowout"]["wheel"] == "RL"
+
+
+# --- errors: ScenarioError with the CLI's message --------------------------------------
+
+def test_bad_key_in_a_file(tmp_path):
+    p = tmp_path / "bad.toml"
+    p.write_text("[vehicle]\nmas_kg = 1500.0\n")
+    msg = cli_error("run", p)
+    assert "did you mean 'vehicle.mass_kg'" in msg
+    with pytest.raises(blowout.ScenarioError) as e:
+        blowout.run(str(p))
+    assert str(e.value) == msg
+    with pytest.raises(blowout.ScenarioError) as e:
+        blowout.load(p)
+    assert str(e.value) == msg
+
+
+def test_bad_value_in_a_file_and_in_an_override(tmp_path):
+    p = tmp_path / "bad.toml"
+    p.write_text("[initial]\nspeed_mps = -3.0\n")
+    msg = cli_error("run", p)
+    assert msg.startswith(str(p) + ":2:")
+    with pytest.raises(blowout.ScenarioError) as e:
+        blowout.run(p)
+    assert str(e.value) == msg
+    msg = cli_error("run", "--set", "blowout.wheel=XX")
+    with pytest.raises(blowout.ScenarioError) as e:
+        blowout.run(None, {"blowout.wheel": "XX"})
+    assert str(e.value) == msg
+    msg = cli_error("run", "--set", "vehicle.mass_kg=-1")
+    with pytest.raises(blowout.ScenarioError) as e:
+        blowout.run(None, {"vehicle.mass_kg": -1})
+    assert str(e.value) == msg
+
+
+def test_bad_file(tmp_path):
+    missing = tmp_path / "missing.toml"
+    msg = cli_error("run", missing)
+    with pytest.raises(blowout.ScenarioError) as e:
+        blowout.run(missing)
+    assert str(e.value) == msg == str(missing) + ": cannot read scenario file: no such file"
+    broken = tmp_path / "broken.toml"
+    broken.write_text("[vehicle\nmass_kg = 1\n")
+    msg = cli_error("check", broken)
+    with pytest.raises(blowout.ScenarioError) as e:
+        blowout.load(broken)
+    assert str(e.value) == msg and "malformed TOML" in msg
+
+
+def test_a_dict_names_the_value_it_refuses():
+    # The loader's own message, located by the dict's keys instead of a file and line.
+    msg = cli_error("run", "--set", "vehicle.mass_kg=-1")
+    what = msg.split(": ", 1)[1]  # "vehicle.mass_kg: must be > 0 (kg), got -1"
+    s = blowout.defaults()
+    s["vehicle"]["mass_kg"] = -1
+    with pytest.raises(blowout.ScenarioError) as e:
+        blowout.run(s)
+    assert str(e.value) == 'scenario["vehicle"]["mass_kg"]: ' + what
+    s = blowout.defaults()
+    s["vehicle"]["mas_kg"] = 1.0
+    with pytest.raises(blowout.ScenarioError) as e:
+        blowout.run(s)
+    assert str(e.value) == ('scenario["vehicle"]["mas_kg"]: unknown key \'vehicle.mas_kg\'; '
+                            "did you mean 'vehicle.mass_kg'?")
+    with pytest.raises(blowout.ScenarioError, match=r'scenario\["initial"\]\["speed_mps"\]: '
+                       r"cannot be a scenario value: a object"):
+        blowout.run({"initial": {"speed_mps": object()}})
+    assert issubclass(blowout.ScenarioError, ValueError)
+
+
+def test_simulation_error_is_the_cli_message():
+    # An accuracy no step can meet.
+    sets = {"numerics.rel_tol": 1e-300, "numerics.abs_tol": 1e-300}
+    code, _, err = cli("run", *[a for k, v in sets.items() for a in ("--set", "%s=%r" % (k, v))])
+    assert code == 1
+    with pytest.raises(blowout.SimulationError) as e:
+        blowout.run(None, sets)
+    assert "blowout: error: " + str(e.value) + "\n" == err
+    assert str(e.value).startswith("paper-default: numerical failure at t = ")
+
+
+# --- defaults() and load() -------------------------------------------------------------
+
+def flatten(d, prefix=""):
+    out = {}
+    for k, v in d.items():
+        key = prefix + k
+        if isinstance(v, dict):
+            out.update(flatten(v, key + "."))
+        else:
+            out[key] = v
+    return out
+
+
+def test_defaults_are_the_cli_defaults():
+    import tomllib
+    code, out, _ = cli("defaults")
+    assert code == 0
+    d = blowout.defaults()
+    assert d == tomllib.loads(out)
+    assert d["simulation"]["t_end_s"] == 15.0
+    assert d["tyre"]["front"]["model"] == "brush"
+    assert set(flatten(d)) <= set(blowout.KEYS)
+    r0, r1 = blowout.run(None, timeseries=False), blowout.run(d, timeseries=False)
+    assert r0.metrics == r1.metrics
+
+
+@pytest.mark.parametrize("name", ["fl-brake-smc.toml", "rr-nobrake-none.toml"])
+def test_load_round_trip(name):
+    path = os.path.join(SOURCE_DIR, "scenarios", "paper", name)
+    s = blowout.load(path)
+    a, b = blowout.run(path), blowout.run(s)
+    assert {k: bits(v) for k, v in a.metrics.items()} == {k: bits(v) for k, v in b.metrics.items()}
+    for c in blowout.COLUMNS:
+        assert np.array_equal(a.timeseries[c], b.timeseries[c]), c
+    assert a.scenario == b.scenario == s
+    assert s["name"] == name[:-5]
+
+
+def test_load_round_trip_magic_formula(tmp_path):
+    # A relative .tir path, a preset, the unset roll share: the resolved dict runs the same.
+    s = blowout.load(None, {"vehicle.preset": "bmw_320i", "tyre.front.model": "magic_formula",
+                            "tyre.front.tir_file": "builtin:pac2002_commonroad.tir"})
+    assert "roll_stiffness_front_share" not in s["vehicle"]
+    assert "friction" not in s["tyre"]["front"]
+    a = blowout.run(None, {"vehicle.preset": "bmw_320i", "tyre.front.model": "magic_formula",
+                           "tyre.front.tir_file": "builtin:pac2002_commonroad.tir"},
+                    timeseries=False)
+    assert blowout.run(s, timeseries=False).metrics == a.metrics
+
+
+# --- threads ---------------------------------------------------------------------------
+
+CASES = [{"blowout.wheel": w, "controller.type": c} for w in ("FL", "RL") for c in ("none", "smc")]
+
+
+def test_threads_give_the_serial_results():
+    serial = [blowout.run(None, o) for o in CASES]
+    with ThreadPoolExecutor(max_workers=4) as pool:
+        parallel = list(pool.map(lambda o: blowout.run(None, o), CASES * 2))
+    for s, p in zip(serial * 2, parallel):
+        assert s.metrics == p.metrics
+        for c in blowout.COLUMNS:
+            assert np.array_equal(s.timeseries[c], p.timeseries[c])
+
+
+def test_the_gil_is_released_during_a_run():
+    # With an endless switch interval, no thread takes the GIL from one that holds it: a
+    # Python thread can run while a run is in progress only if the run released it.
+    in_run, seen, stop = [False], [0], threading.Event()
+
+    def watcher():
+        while not stop.is_set():
+            if in_run[0]:
+                seen[0] += 1
+            stop.wait(0.001)  # sleeps without the GIL, so the main thread can return
+
+    old = sys.getswitchinterval()
+    sys.setswitchinterval(1000.0)
+    t = threading.Thread(target=watcher)
+    t.start()
+    try:
+        for _ in range(20):
+            in_run[0] = True
+            blowout.run(None, {"simulation.t_end_s": 15.0, "controller.type": "smc"},
+                        timeseries=False)
+            in_run[0] = False
+            if seen[0]:
+                break
+    finally:
+        stop.set()
+        t.join()
+        sys.setswitchinterval(old)
+    assert seen[0] > 0
+
+
+# --- sweeps ----------------------------------------------------------------------------
+
+def test_sweep_rows_are_single_runs():
+    t = blowout.sweep(grid={"blowout.wheel": ["FL", "RL"], "controller.type": ["none", "smc"]},
+                      jobs=2)
+    assert list(t.dtype.names[:3]) == ["case", "blowout.wheel", "controller.type"]
+    assert list(t["case"]) == [0, 1, 2, 3]
+    assert list(t["status"]) == ["ok"] * 4
+    for row in t:
+        r = blowout.run(None, {"blowout.wheel": str(row["blowout.wheel"]),
+                               "controller.type": str(row["controller.type"])}, timeseries=False)
+        for name, v in r.metrics.items():
+            got = row[name]
+            if v is None:
+                assert np.isnan(got)
+            else:
+                assert bits(type(v)(got)) == bits(v), name
+
+
+def test_sweep_of_a_file_is_the_cli_results_csv(tmp_path):
+    f = tmp_path / "s.toml"
+    f.write_text('base = "%s"\n[grid]\n"initial.speed_mps" = { from = 20.0, to = 30.0, count = 3 }\n'
+                 '[random]\nsamples = 2\nseed = 7\n"blowout.onset_s" = { uniform = [0.5, 1.5] }\n'
+                 % os.path.join(SOURCE_DIR, "scenarios", "paper", "rl-brake-smc.toml"))
+    code, _, err = cli("sweep", f, "--out", tmp_path / "out", "-j", "2")
+    assert code == 0, err
+    with open(tmp_path / "out" / "results.csv") as fh:
+        rows = list(csv.DictReader(fh))
+    t = blowout.sweep(file=f, jobs=2)
+    assert len(t) == len(rows) == 6
+    for row, ref in zip(t, rows):
+        for name in ref:
+            if name in ("status", "error"):
+                assert row[name] == ref[name]
+            elif name == "stopped":
+                assert bool(row[name]) == (ref[name] == "true")
+            elif ref[name] == "":
+                assert np.isnan(row[name])
+            else:
+                assert bits(float(row[name])) == bits(float(ref[name])), name
+
+
+def test_sweep_bad_input():
+    with pytest.raises(blowout.ScenarioError) as e:
+        blowout.sweep(grid={"initial.sped_mps": [20.0]})
+    assert str(e.value).startswith('sweep:')
+    assert "unknown scenario key; did you mean" in str(e.value)
+    assert "initial.speed_mps" in str(e.value)
+    with pytest.raises(blowout.ScenarioError) as e:
+        blowout.sweep(grid={"initial.speed_mps": [20.0, -1.0]})
+    assert "initial.speed_mps: must be > 0" in str(e.value)
+
+
+def test_sweep_random_draws_and_a_failed_case():
+    t = blowout.sweep(None, random={"blowout.onset_s": {"uniform": [0.5, 1.5]}}, samples=3, seed=1)
+    assert len(t) == 3 and np.all((t["blowout.onset_s"] > 0.5) & (t["blowout.onset_s"] < 1.5))
+    assert len(set(t["blowout.onset_s"])) == 3
+    t = blowout.sweep({"numerics": {"abs_tol": 1e-300}}, grid={"numerics.rel_tol": [2e-5, 1e-300]})
+    assert list(t["status"]) == ["ok", "failed"]
+    assert t["error"][1] != "" and np.isnan(t["max_lateral_deviation_m"][1])
+
+
+# --- pandas ----------------------------------------------------------------------------
+
+def test_to_pandas():
+    r = blowout.run(None, {"simulation.t_end_s": 2.0})
+    try:
+        import pandas  # noqa: F401
+    except ImportError:
+        with pytest.raises(ImportError, match="needs pandas"):
+            r.to_pandas()
+        with pytest.raises(ImportError, match="needs pandas"):
+            blowout.sweep(grid={"blowout.wheel": ["FL"]}, dataframe=True)
+        return
+    df = r.to_pandas()
+    assert list(df.columns) == blowout.COLUMNS
+    assert np.array_equal(df["y_m"].to_numpy(), r.timeseries["y_m"])

@@ -1,0 +1,88 @@
+"""The look shared by every figure of blowout (tools/plot_reproduction.py, plot_run.py,
+plot_sweep.py): one colour and line style per controller, the same in every figure, and
+the helpers that draw the lane and the blow-out onset.
+
+A figure that shows two cases with the same controller (brush and Magic Formula tyres,
+say) keeps the controller's colour and line style and tells them apart by markers.
+"""
+import os
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+
+DEG = 180.0 / 3.141592653589793
+LANE_HALF_WIDTH_M = 3.75 / 2  # the lane's edges, straight road
+LANE_EXIT_M = 0.975  # the CG's deviation at which a 1.8 m wide car leaves the lane
+
+# controller.type -> style. Every figure draws a controller this way.
+CONTROLLER_STYLES = {
+    "none": dict(color="#c0392b", ls="-", lw=2.0),
+    "smc": dict(color="#2471a3", ls="-", lw=1.8),
+    "pid": dict(color="#27ae60", ls="--", lw=1.6),
+}
+# Controllers this table does not know yet (drawn after the known ones).
+OTHER_STYLES = [dict(color="#8e44ad", ls="-.", lw=1.6), dict(color="#d68910", ls=":", lw=1.8)]
+# The second, third... case of the same controller in one figure.
+REPEAT_MARKERS = [None, "o", "s", "^", "D", "v"]
+# A sweep's groups that are not controllers (plot_sweep.py --split on another key).
+GROUP_COLORS = ["#c0392b", "#2471a3", "#27ae60", "#8e44ad", "#d68910", "#17a589", "#7f8c8d"]
+
+
+def controller_style(controller):
+    """The style of one controller (an unknown name gets a fixed one of OTHER_STYLES)."""
+    if controller in CONTROLLER_STYLES:
+        return dict(CONTROLLER_STYLES[controller])
+    return dict(OTHER_STYLES[sum(map(ord, str(controller))) % len(OTHER_STYLES)])
+
+
+def run_styles(controllers):
+    """One style per line of a figure, from each line's controller: the controller's colour
+    and line style; repeats of a controller get markers."""
+    seen = {}
+    styles = []
+    for c in controllers:
+        n = seen.get(c, 0)
+        seen[c] = n + 1
+        st = controller_style(c)
+        marker = REPEAT_MARKERS[n % len(REPEAT_MARKERS)]
+        if marker:
+            st.update(marker=marker, markevery=0.08, ms=4)
+        styles.append(st)
+    return styles
+
+
+def group_style(index):
+    return dict(color=GROUP_COLORS[index % len(GROUP_COLORS)], ls="-", lw=1.6)
+
+
+def save(fig, path):
+    """Writes the figure through a temporary file (nothing half-written is left behind)."""
+    tmp = path + ".tmp.png"
+    fig.savefig(tmp, dpi=110)
+    plt.close(fig)
+    os.replace(tmp, path)
+
+
+def mark_onset(ax, onset):
+    if onset is None:
+        return
+    ax.axvline(onset, color="0.4", lw=0.8, ls=":")
+    ax.text(onset, 1.0, " blow-out", transform=ax.get_xaxis_transform(), va="top", ha="left",
+            fontsize=8, color="0.3")
+
+
+def draw_exit_lines(ax, exit_y=LANE_EXIT_M):
+    """The lateral-deviation panel: where the car leaves its lane."""
+    for s in (-1, 1):
+        ax.axhline(s * exit_y, color="k", lw=0.8, ls="--")
+    ax.text(0.01, exit_y, " lane exit (|Y| = %.3f m)" % exit_y, transform=ax.get_yaxis_transform(),
+            va="bottom", fontsize=8)
+
+
+def draw_straight_lane(ax, exit_y=LANE_EXIT_M):
+    """The trajectory panel of a straight road: lane edges (solid), lane exit (dashed)."""
+    for s in (-1, 1):
+        ax.axhline(s * LANE_HALF_WIDTH_M, color="k", lw=1.2)
+        ax.axhline(s * exit_y, color="k", lw=0.7, ls="--")
