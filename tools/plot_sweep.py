@@ -7,20 +7,28 @@ Heat map of a metric over two varied keys, one panel per value of --split:
 A metric against one varied key, one line per value of --split (and a threshold line):
   /usr/bin/python3 tools/plot_sweep.py DIR --x initial.speed_mps --split controller.type \\
       --metric max_lateral_deviation_m --threshold 0.975
-Cases that share the plotted keys (random draws) are averaged; the line plot also shades
-their range. Failed cases are left out and counted in the title. Writes DIR/<metric>.png
-unless --out says otherwise.
+
+A grid key that is neither plotted nor split is never averaged silently: pick a slice
+with --where KEY=VALUE (repeatable), or average over it with --average (the title says
+so). Random draws ([random]) sharing the plotted keys are averaged (the title says how
+many; the line plot shades their range). The colour scale spans the data; signed
+metrics (and any metric with values of both signs) get a diverging map centred on 0.
+Log-spaced values go on a log axis. Controllers keep their colours (tools/plot_style.py).
+Failed cases are left out and counted in the title. Writes DIR/<metric>.png unless --out
+says otherwise.
 """
 import argparse
 import csv
+import json
 import math
 import os
 import sys
+import tomllib
 from collections import defaultdict
 
-import matplotlib
-
-matplotlib.use("Agg")
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from plot_style import controller_style, group_style, save  # noqa: E402
+import matplotlib.colors as mcolors  # noqa: E402
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
@@ -33,6 +41,12 @@ LABELS = {
     "psi_end_rad": "final heading (rad)",
     "stop_time_s": "stop time (s)",
 }
+# Metrics whose sign is a direction (left / right): a diverging colour map centred on 0.
+SIGNED_METRICS = {"y_end_m", "psi_end_rad", "lateral_offset_end_m", "heading_error_end_rad"}
+
+
+class PlotError(Exception):
+    """Bad input: one line, exit code 2."""
 
 
 def label(key):
@@ -46,56 +60,182 @@ def as_number(text):
         return math.nan
 
 
-def main(argv):
-    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("dir")
+def is_log_spaced(values):
+    """True for at least three distinct positive values in a geometric progression that is
+    not also an arithmetic one (e.g. 1e-5, 1e-4, 1e-3)."""
+    v = sorted({float(x) for x in values if not math.isnan(float(x))})
+    if len(v) < 3 or v[0] <= 0:
+        return False
+    d, r = np.diff(v), np.diff(np.log(v))
+    return bool(np.allclose(r, r[0], rtol=1e-6) and not np.allclose(d, d[0], rtol=1e-6))
+
+
+def color_scale(metric, values):
+    """(colour map, norm) spanning the data: diverging and centred on 0 for a signed metric
+    or data of both signs, sequential from the smallest to the largest value otherwise."""
+    v = np.asarray([x for x in values if not math.isnan(x)], dtype=float)
+    if v.size == 0:
+        return "viridis", mcolors.Normalize(0.0, 1.0)
+    lo, hi = float(v.min()), float(v.max())
+    if metric in SIGNED_METRICS or (lo < 0 < hi):
+        m = max(abs(lo), abs(hi)) or 1.0
+        return "RdBu_r", mcolors.TwoSlopeNorm(vmin=-m, vcenter=0.0, vmax=m)
+    if lo == hi:
+        lo, hi = lo - 0.5 * (abs(lo) or 1.0), hi + 0.5 * (abs(hi) or 1.0)
+    return "viridis", mcolors.Normalize(lo, hi)
+
+
+def varied_keys(directory, header):
+    """(grid keys, random keys) of a sweep's results: from its sweep file when sweep.json
+    names one that can be read, else the columns between case and the metrics, a column
+    being a random draw when no two rows share its value."""
+    columns = header[1:]
+    try:
+        with open(os.path.join(directory, "sweep.json")) as f:
+            manifest = json.load(f)
+        columns = manifest.get("columns", columns)
+        with open(manifest["file"], "rb") as f:
+            sweep = tomllib.load(f)
+        grid = [k for k in columns if k in sweep.get("grid", {})]
+        return grid, [k for k in columns if k not in grid]
+    except (OSError, KeyError, ValueError, TypeError):
+        return None, columns
+
+
+def split_varied(rows, grid, candidates):
+    """Splits unknown varied columns into grid keys and random draws by their values."""
+    if grid is not None:
+        return grid, candidates
+    g, r = [], []
+    for k in candidates:
+        values = [row[k] for row in rows]
+        (r if len(set(values)) == len(values) and len(values) > 1 else g).append(k)
+    return g, r
+
+
+def parse_where(items, rows):
+    """--where KEY=VALUE pairs as (key, value text) after checking the key exists."""
+    out = []
+    for item in items or []:
+        if "=" not in item:
+            raise PlotError("--where %r: expected KEY=VALUE, e.g. --where blowout.onset_s=1.0" % item)
+        k, v = item.split("=", 1)
+        if rows and k not in rows[0]:
+            raise PlotError("--where %s: no column %r; columns: %s" % (item, k, ", ".join(rows[0])))
+        out.append((k, v))
+    return out
+
+
+def matches(row, key, value):
+    a, b = as_number(row[key]), as_number(value)
+    return a == b if not (math.isnan(a) or math.isnan(b)) else row[key] == value
+
+
+def select(rows, grid, plotted, where, average):
+    """The rows to plot and a note for the title. A grid key with several values that is
+    neither plotted nor fixed by --where is refused unless --average is given."""
+    for k, v in where:
+        kept = [r for r in rows if matches(r, k, v)]
+        if not kept:
+            values = sorted({r[k] for r in rows}, key=lambda t: (as_number(t), t))
+            raise PlotError("--where %s=%s: no case has this value; values: %s" %
+                            (k, v, ", ".join(values)))
+        rows = kept
+    fixed = {k for k, _ in where}
+    loose = [k for k in grid if k not in plotted and k not in fixed and
+             len({r[k] for r in rows}) > 1]
+    notes = ["%s = %s" % (k, v) for k, v in where]
+    if loose and not average:
+        hints = "; ".join("%s (values: %s)" % (k, ", ".join(
+            sorted({r[k] for r in rows}, key=lambda t: (as_number(t), t)))) for k in loose)
+        raise PlotError("grid keys not plotted would be averaged: %s. Pick a slice with --where "
+                        "KEY=VALUE, plot them (--split, --y), or average them with --average"
+                        % hints)
+    if loose:
+        notes.append("mean over " + ", ".join(loose))
+    return rows, notes
+
+
+def parse_args(argv):
+    ap = argparse.ArgumentParser(prog="plot_sweep.py", description=__doc__,
+                                 formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("dir", help="a sweep's output directory (results.csv, sweep.json)")
     ap.add_argument("--x", required=True, help="varied key on the x axis")
     ap.add_argument("--y", help="varied key on the y axis (heat map); none: a line plot")
     ap.add_argument("--split", help="one panel (heat map) or line per value of this key")
-    ap.add_argument("--metric", default="max_lateral_deviation_m")
+    ap.add_argument("--metric", default="max_lateral_deviation_m", help="the metric to plot")
     ap.add_argument("--threshold", type=float, help="a horizontal line (line plot) or contour (heat map)")
+    ap.add_argument("--where", action="append", metavar="KEY=VALUE",
+                    help="plot only the cases with this value of a key (repeatable)")
+    ap.add_argument("--average", action="store_true",
+                    help="average over the grid keys that are not plotted (said in the title)")
     ap.add_argument("--out", help="output PNG (default DIR/<metric>.png)")
-    a = ap.parse_args(argv[1:])
+    return ap.parse_args(argv[1:])
 
+
+def main(argv):
+    a = parse_args(argv)
     path = os.path.join(a.dir, "results.csv")
-    with open(path, newline="") as f:
-        rows = list(csv.DictReader(f))
+    try:
+        with open(path, newline="") as f:
+            reader = csv.DictReader(f)
+            rows = list(reader)
+            header = reader.fieldnames or []
+    except OSError as e:
+        raise PlotError("%s: cannot read: %s" % (path, e.strerror))
     if not rows:
-        sys.exit("plot_sweep: %s has no rows" % path)
+        raise PlotError("%s has no rows" % path)
     for key in [a.x, a.y, a.split, a.metric]:
         if key and key not in rows[0]:
-            sys.exit("plot_sweep: no column %r in %s; columns: %s" % (key, path, ", ".join(rows[0])))
+            raise PlotError("no column %r in %s; columns: %s" % (key, path, ", ".join(rows[0])))
+    grid, candidates = varied_keys(a.dir, header[:header.index("stop_time_s")]
+                                   if "stop_time_s" in header else header)
     ok = [r for r in rows if r["status"] == "ok"]
     failed = len(rows) - len(ok)
+    grid, drawn = split_varied(ok, grid, [k for k in candidates if k != "case"])
+    plotted = {k for k in (a.x, a.y, a.split) if k}
+    ok, notes = select(ok, grid, plotted, parse_where(a.where, ok), a.average)
+    draws = [k for k in drawn if k not in plotted]
     groups = sorted({r[a.split] for r in ok}) if a.split else [None]
 
     title = "%s (%d cases%s)" % (label(a.metric), len(rows), ", %d failed" % failed if failed else "")
+    if draws:
+        per = len(ok) / max(1, len({tuple(r[k] for k in plotted) for r in ok}))
+        notes.append("mean of %.0f random draws of %s" % (per, ", ".join(draws)))
+    if notes:
+        title += "\n" + "; ".join(notes)
     if a.y:
-        fig, axes = plt.subplots(1, len(groups), figsize=(5.5 * len(groups), 4.6), squeeze=False)
+        fig, axes = plt.subplots(1, len(groups), figsize=(5.5 * len(groups), 4.8), squeeze=False)
         xs = sorted({as_number(r[a.x]) for r in ok})
         ys = sorted({as_number(r[a.y]) for r in ok})
-        values = [[as_number(r[a.metric]) for r in ok if (not a.split or r[a.split] == g)] for g in groups]
-        vmax = max((v for vs in values for v in vs if not math.isnan(v)), default=1.0)
-        for ax, g in zip(axes[0], groups):
+        grids = []
+        for g in groups:
             acc = defaultdict(list)
             for r in ok:
                 if a.split and r[a.split] != g:
                     continue
                 acc[(as_number(r[a.x]), as_number(r[a.y]))].append(as_number(r[a.metric]))
-            grid = np.full((len(ys), len(xs)), np.nan)
+            grid_v = np.full((len(ys), len(xs)), np.nan)
             for (x, y), v in acc.items():
-                grid[ys.index(y), xs.index(x)] = np.nanmean(v)
-            im = ax.pcolormesh(xs, ys, grid, shading="nearest", vmin=0.0, vmax=vmax, cmap="viridis")
+                grid_v[ys.index(y), xs.index(x)] = np.nanmean(v)
+            grids.append(grid_v)
+        cmap, norm = color_scale(a.metric, [v for gv in grids for v in gv.flat])
+        for ax, g, grid_v in zip(axes[0], groups, grids):
+            im = ax.pcolormesh(xs, ys, grid_v, shading="nearest", cmap=cmap, norm=norm)
             if a.threshold is not None and len(xs) > 1 and len(ys) > 1:
-                cs = ax.contour(xs, ys, grid, levels=[a.threshold], colors="w", linewidths=1.5)
+                cs = ax.contour(xs, ys, grid_v, levels=[a.threshold], colors="w", linewidths=1.5)
                 ax.clabel(cs, fmt="%.3g")
+            if is_log_spaced(xs):
+                ax.set_xscale("log")
+            if is_log_spaced(ys):
+                ax.set_yscale("log")
             ax.set_xlabel(label(a.x))
             ax.set_ylabel(label(a.y))
             ax.set_title("%s = %s" % (a.split, g) if a.split else "")
             fig.colorbar(im, ax=ax, label=label(a.metric))
     else:
-        fig, ax = plt.subplots(figsize=(8, 5))
-        for g in groups:
+        fig, ax = plt.subplots(figsize=(8, 5.3))
+        for i, g in enumerate(groups):
             acc = defaultdict(list)
             for r in ok:
                 if a.split and r[a.split] != g:
@@ -103,25 +243,32 @@ def main(argv):
                 acc[as_number(r[a.x])].append(as_number(r[a.metric]))
             xs = sorted(acc)
             mean = [np.nanmean(acc[x]) for x in xs]
-            line, = ax.plot(xs, mean, marker="o", ms=3, label="%s = %s" % (a.split, g) if a.split else None)
+            st = controller_style(g) if a.split == "controller.type" else group_style(i)
+            line, = ax.plot(xs, mean, marker="o", ms=3,
+                            label="%s = %s" % (a.split, g) if a.split else None, **st)
             if any(len(acc[x]) > 1 for x in xs):
                 ax.fill_between(xs, [np.nanmin(acc[x]) for x in xs], [np.nanmax(acc[x]) for x in xs],
                                 color=line.get_color(), alpha=0.2)
+        if is_log_spaced([as_number(r[a.x]) for r in ok]):
+            ax.set_xscale("log")
         if a.threshold is not None:
             ax.axhline(a.threshold, color="k", ls="--", lw=1, label="threshold %.3g" % a.threshold)
         ax.set_xlabel(label(a.x))
         ax.set_ylabel(label(a.metric))
         ax.grid(alpha=0.3)
-        ax.legend()
+        if a.split or a.threshold is not None:
+            ax.legend()
     fig.suptitle(title)
     fig.tight_layout()
     out = a.out or os.path.join(a.dir, a.metric + ".png")
-    tmp = out + ".tmp.png"
-    fig.savefig(tmp, dpi=110)
-    os.replace(tmp, out)
+    save(fig, out)
     print(out)
     return 0
 
 
 if __name__ == "__main__":
-    sys.exit(main(sys.argv))
+    try:
+        sys.exit(main(sys.argv))
+    except PlotError as e:
+        print("plot_sweep: error: %s" % e, file=sys.stderr)
+        sys.exit(2)

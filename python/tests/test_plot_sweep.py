@@ -1,0 +1,104 @@
+"""tools/plot_sweep.py: no silent averaging (refusal, --where, --average), log axes,
+colour scales spanning the data (diverging and centred on 0 for signed metrics)."""
+import os
+import subprocess
+import sys
+
+import pytest
+
+from conftest import SOURCE_DIR, cli
+
+sys.path.insert(0, os.path.join(SOURCE_DIR, "tools"))
+import plot_sweep  # noqa: E402
+
+SCRIPT = os.path.join(SOURCE_DIR, "tools", "plot_sweep.py")
+
+
+def plot(*args):
+    p = subprocess.run([sys.executable, SCRIPT, *map(str, args)], capture_output=True, text=True)
+    return p.returncode, p.stdout, p.stderr
+
+
+@pytest.fixture(scope="module")
+def sweep_dir(tmp_path_factory):
+    d = tmp_path_factory.mktemp("sweep")
+    f = d / "s.toml"
+    f.write_text('[scenario]\nsimulation.t_end_s = 2.0\nblowout.wheel = "RL"\n'
+                 '[grid]\n"controller.type" = ["none", "smc"]\n'
+                 '"initial.speed_mps" = [20.0, 30.0]\n"blowout.onset_s" = [0.5, 1.0]\n'
+                 '[random]\nsamples = 2\nseed = 3\n"tyre.rear.friction" = { uniform = [0.8, 1.0] }\n')
+    code, _, err = cli("sweep", f, "--out", d / "out", "-j", "2")
+    assert code == 0, err
+    return d / "out"
+
+
+def test_help_works():
+    code, out, _ = plot("--help")
+    assert code == 0 and "--where" in out and "--average" in out
+
+
+def test_a_grid_key_not_plotted_is_refused(sweep_dir):
+    code, out, err = plot(sweep_dir, "--x", "initial.speed_mps", "--split", "controller.type")
+    assert code == 2 and out == ""
+    assert err == ("plot_sweep: error: grid keys not plotted would be averaged: blowout.onset_s "
+                   "(values: 0.5, 1). Pick a slice with --where KEY=VALUE, plot them (--split, "
+                   "--y), or average them with --average\n")
+    assert not os.path.exists(sweep_dir / "max_lateral_deviation_m.png")
+
+
+def test_where_picks_a_slice(sweep_dir, tmp_path):
+    ok = [r for r in plot_sweep.csv.DictReader(open(sweep_dir / "results.csv")) if r["status"] == "ok"]
+    rows, notes = plot_sweep.select(ok, ["controller.type", "initial.speed_mps", "blowout.onset_s"],
+                                    {"initial.speed_mps", "controller.type"},
+                                    [("blowout.onset_s", "1")], False)
+    assert {r["blowout.onset_s"] for r in rows} == {"1"} and len(rows) == len(ok) // 2
+    assert notes == ["blowout.onset_s = 1"]
+    png = tmp_path / "slice.png"
+    code, _, err = plot(sweep_dir, "--x", "initial.speed_mps", "--split", "controller.type",
+                        "--where", "blowout.onset_s=1.0", "--out", png)
+    assert code == 0, err
+    assert png.exists()
+    code, _, err = plot(sweep_dir, "--x", "initial.speed_mps", "--split", "controller.type",
+                        "--where", "blowout.onset_s=7", "--out", png)
+    assert code == 2
+    assert err == ("plot_sweep: error: --where blowout.onset_s=7: no case has this value; "
+                   "values: 0.5, 1\n")
+
+
+def test_average_is_explicit_and_said(sweep_dir, tmp_path):
+    ok = [r for r in plot_sweep.csv.DictReader(open(sweep_dir / "results.csv")) if r["status"] == "ok"]
+    rows, notes = plot_sweep.select(ok, ["controller.type", "initial.speed_mps", "blowout.onset_s"],
+                                    {"initial.speed_mps"}, [], True)
+    assert rows == ok and notes == ["mean over controller.type, blowout.onset_s"]
+    png = tmp_path / "avg.png"
+    code, _, err = plot(sweep_dir, "--x", "initial.speed_mps", "--y", "blowout.onset_s",
+                        "--average", "--metric", "y_end_m", "--out", png)
+    assert code == 0, err
+    assert png.exists()
+
+
+def test_random_draws_are_recognised_without_the_sweep_file():
+    rows = [{"a": str(a), "d": str(0.1 * i + 0.01 * a)} for i, a in enumerate([1, 1, 2, 2])]
+    assert plot_sweep.split_varied(rows, None, ["a", "d"]) == (["a"], ["d"])
+
+
+def test_log_axis_detection():
+    assert plot_sweep.is_log_spaced([1e-5, 1e-4, 1e-3, 1e-2])
+    assert plot_sweep.is_log_spaced([8.0, 1.0, 2.0, 4.0])
+    assert not plot_sweep.is_log_spaced([1.0, 2.0, 3.0])
+    assert not plot_sweep.is_log_spaced([1.0, 10.0])          # two points: no spacing to see
+    assert not plot_sweep.is_log_spaced([0.0, 1.0, 10.0])     # not all positive
+    assert not plot_sweep.is_log_spaced([1.0, 1.0, 1.0])
+
+
+def test_colour_scale_spans_the_data_and_diverges_for_signed_metrics():
+    cmap, norm = plot_sweep.color_scale("max_lateral_deviation_m", [0.2, 3.0, float("nan")])
+    assert cmap == "viridis" and (norm.vmin, norm.vmax) == (0.2, 3.0)
+    cmap, norm = plot_sweep.color_scale("stop_time_s", [-3.0, -1.0])
+    assert cmap == "viridis" and (norm.vmin, norm.vmax) == (-3.0, -1.0)
+    for metric in ("y_end_m", "psi_end_rad", "lateral_offset_end_m", "heading_error_end_rad"):
+        cmap, norm = plot_sweep.color_scale(metric, [0.1, 0.5])
+        assert cmap == "RdBu_r" and (norm.vmin, norm.vcenter, norm.vmax) == (-0.5, 0.0, 0.5)
+        assert norm(0.0) == 0.5
+    cmap, norm = plot_sweep.color_scale("peak_yaw_rate_radps", [-2.0, 1.0])  # both signs
+    assert cmap == "RdBu_r" and (norm.vmin, norm.vmax) == (-2.0, 2.0)
