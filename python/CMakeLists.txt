@@ -51,3 +51,14 @@ if(BLOWOUT_BUILD_TESTS)
   set_tests_properties(Python.pytest PROPERTIES TIMEOUT 600
     ENVIRONMENT "PYTHONPATH=${CMAKE_CURRENT_BINARY_DIR};BLOWOUT_EXE=$<TARGET_FILE:blowout>;BLOWOUT_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
 endif()
+
+# The shipped examples (examples/), each writing its figure into build/python/examples.
+if(BLOWOUT_BUILD_TESTS)
+  foreach(example tune_smc monte_carlo plot_timeseries)
+    add_test(NAME Python.example.${example}
+      COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/examples/${example}.py
+        ${CMAKE_CURRENT_BINARY_DIR}/examples)
+    set_tests_properties(Python.example.${example} PROPERTIES TIMEOUT 300
+      ENVIRONMENT "PYTHONPATH=${CMAKE_CURRENT_BINARY_DIR}")
+  endforeach()
+endif()
