@@ -121,10 +121,13 @@ foreach(layer model io study)
 endforeach()
 
 # The Python module links the layers into a shared object: they need position-independent
-# code (the executable is a PIE already; docs/performance.md).
+# code (the executable is a PIE already; the cost: docs/performance.md).
 if(BLOWOUT_PYTHON)
-  set_target_properties(blowout_model blowout_io blowout_study PROPERTIES
-    POSITION_INDEPENDENT_CODE ON)
+  foreach(layer model io study)
+    set_target_properties(blowout_${layer} PROPERTIES POSITION_INDEPENDENT_CODE ON)
+    # As in a PIE: calls within the library may be inlined (same results).
+    target_compile_options(blowout_${layer} PRIVATE -fno-semantic-interposition)
+  endforeach()
 endif()
 
 # The command line.

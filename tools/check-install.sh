@@ -22,6 +22,7 @@ cmake --install "$build" --prefix "$prefix" >"$tmp/install.log" || {
   fail "cmake --install"
 }
 for f in bin/blowout include/blowout/simulator.hpp include/blowout/version.hpp \
+  share/blowout/tools/plot_run.py share/blowout/tools/plot_style.py \
   share/blowout/tools/plot_reproduction.py share/blowout/scenarios/example.toml \
   lib/cmake/blowout/blowoutConfig.cmake lib/cmake/blowout/blowoutConfigVersion.cmake; do
   [[ -e "$prefix/$f" ]] || fail "$f was not installed"
@@ -47,6 +48,21 @@ consumer() {  # NAME CMAKE-ARGS...: configures, builds and runs tests/consumer
 consumer installed -DCMAKE_PREFIX_PATH="$prefix"
 consumer build-tree -Dblowout_DIR="$build"
 
+# The Python module, when the build has it: installed into the prefix's site-packages and
+# importable from there (outside the source and build trees).
+if grep -q '^BLOWOUT_PYTHON:BOOL=ON' "$build/CMakeCache.txt"; then
+  pydir="$(sed -n 's/^BLOWOUT_PYTHON_INSTALL_DIR:[A-Z]*=//p' "$build/CMakeCache.txt")"
+  pyexe="$(sed -n 's/^Python3_EXECUTABLE:[A-Z]*=//p' "$build/CMakeCache.txt")"
+  [[ -f "$prefix/$pydir/blowout/__init__.py" ]] || fail "$pydir/blowout/__init__.py was not installed"
+  ls "$prefix/$pydir/blowout/"_core*.so >/dev/null 2>&1 || fail "$pydir/blowout/_core*.so was not installed"
+  out="$(cd "$tmp" && PYTHONPATH="$prefix/$pydir" "${pyexe:-/usr/bin/python3}" -c '
+import blowout
+r = blowout.run(None, {"controller.type": "smc"}, timeseries=False)
+print(blowout.__file__, r.metrics["max_lateral_deviation_m"])' 2>&1)" || fail "the installed module does not import or run: $out"
+  [[ "$out" == "$prefix/$pydir/blowout/__init__.py "* ]] || fail "imported another blowout module: $out"
+  step "python module ($pydir): $out"
+fi
+
 step "installed blowout reproduce --only fl-brake-smc"
 (cd "$tmp" && "$prefix/bin/blowout" reproduce --out "$tmp/r" --only fl-brake-smc \
   --python /usr/bin/python3 >"$tmp/reproduce.log" 2>&1) || {
@@ -59,4 +75,8 @@ grep -q "$prefix/share/blowout/tools/plot_reproduction.py" "$tmp/reproduce.log" 
 for f in summary.md index.md cases/fl-brake-smc/summary.json; do
   [[ -s "$tmp/r/$f" ]] || fail "reproduce wrote no $f"
 done
+step "installed blowout plot"
+(cd "$tmp" && "$prefix/bin/blowout" plot "$tmp/r/cases/fl-brake-smc" --out "$tmp/run.png" \
+  >"$tmp/plot.log" 2>&1) || fail "blowout plot: $(cat "$tmp/plot.log")"
+[[ -s "$tmp/run.png" ]] || fail "blowout plot wrote no figure"
 step "OK"

@@ -99,14 +99,21 @@ class Result:
     arrays keyed by the timeseries.csv columns; empty with timeseries=False), .scenario
     (the resolved scenario, nested dicts), .resolved_toml (its text)."""
 
-    __slots__ = ("metrics", "_table", "_timeseries", "resolved_toml", "_scenario")
+    __slots__ = ("metrics", "_table", "_timeseries", "_run", "_resolved", "_scenario")
 
-    def __init__(self, metrics, table, resolved):
+    def __init__(self, metrics, table, scenario):
         self.metrics = metrics
         self._table = table
         self._timeseries = None
-        self.resolved_toml = resolved
+        self._run = scenario  # the C++ scenario as run: its text is written when asked for
+        self._resolved = None
         self._scenario = None
+
+    @property
+    def resolved_toml(self):
+        if self._resolved is None:
+            self._resolved = self._run.resolved_toml()
+        return self._resolved
 
     @property
     def timeseries(self):
@@ -132,7 +139,7 @@ class Result:
 
     def __repr__(self):
         return "<blowout.Result %s: max_lateral_deviation_m=%.4g>" % (
-            self.scenario.get("name", "?"), self.metrics["max_lateral_deviation_m"])
+            self._run.name, self.metrics["max_lateral_deviation_m"])
 
 
 def run(scenario=None, overrides=None, *, timeseries=True):
@@ -141,8 +148,8 @@ def run(scenario=None, overrides=None, *, timeseries=True):
     timeseries=False records nothing (faster; .timeseries is then empty).
     Bad input raises ScenarioError with the command line's message; a run that fails
     numerically raises SimulationError."""
-    metrics, table, resolved = _core.run(_source(scenario), _sets(overrides), bool(timeseries))
-    return Result(metrics, table, resolved)
+    metrics, table, ran = _core.run(_source(scenario), _sets(overrides), bool(timeseries))
+    return Result(metrics, table, ran)
 
 
 def _sweep_file_text(base, grid, random, name):

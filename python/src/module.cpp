@@ -24,11 +24,28 @@ using namespace blowout;
 
 namespace {
 
-// A Python value as a TOML node; `where` names it in messages (scenario["vehicle"]["mass_kg"]).
-toml::array to_array(const py::handle& seq, const std::string& where);
+// The dict's keys as they locate a value in messages (scenario["vehicle"]["mass_kg"]).
+// Built only for a dict the loader refused: the first try goes without them.
+struct Where {
+  const Where* parent = nullptr;
+  std::string key;
+  std::string str() const {
+    if (!parent) return key;
+    // Appends (GCC 12 warns falsely on "[\"" + key + ..., PR 105329).
+    std::string s = parent->str();
+    if (key.front() == '[') return s.append(key);
+    return s.append("[\"").append(key).append("\"]");
+  }
+};
 
-void insert_value(toml::table& t, const std::string& key, const py::handle& v,
-                  const std::string& where) {
+// A dict the loader refuses is converted again with every value's location.
+struct Retry {};
+
+toml::array to_array(const py::handle& seq, const Where& where, bool located);
+
+// t[key] = the Python value v as a TOML node.
+void insert_value(toml::table& t, const std::string& key, const py::handle& v, const Where& where,
+                  bool located) {
   if (py::isinstance<py::bool_>(v)) {
     t.insert_or_assign(key, v.cast<bool>());
   } else if (py::isinstance<py::int_>(v)) {
@@ -39,45 +56,52 @@ void insert_value(toml::table& t, const std::string& key, const py::handle& v,
     t.insert_or_assign(key, v.cast<std::string>());
   } else if (py::isinstance<py::list>(v) || py::isinstance<py::tuple>(v) ||
              py::isinstance<py::array>(v)) {
-    t.insert_or_assign(key, to_array(v, where));
+    t.insert_or_assign(key, to_array(v, where, located));
   } else if (py::hasattr(v, "__float__")) {  // numpy scalars
     t.insert_or_assign(key, v.attr("__float__")().cast<double>());
   } else {
-    throw InputError(where + ": cannot be a scenario value: a " +
+    if (!located) throw Retry{};
+    throw InputError(where.str() + ": cannot be a scenario value: a " +
                      std::string(py::str(v.get_type().attr("__name__"))) +
                      " (allowed: a number, a string, a boolean or a list)");
   }
 }
 
-toml::array to_array(const py::handle& seq, const std::string& where) {
+toml::array to_array(const py::handle& seq, const Where& where, bool located) {
   toml::array arr;
   std::size_t i = 0;
   for (const py::handle item : py::iter(seq)) {
     toml::table tmp;
-    insert_value(tmp, "v", item, where + "[" + std::to_string(i++) + "]");
+    Where at{&where, "["};
+    at.key.append(std::to_string(i++)).append("]");
+    insert_value(tmp, "v", item, at, located);
     arr.push_back(std::move(*tmp.get("v")));
   }
   return arr;
 }
 
-// Fills the document from nested dicts, remembering where each leaf came from.
-void add_dict(detail::TomlDoc& doc, const py::dict& d, const std::string& dotted,
-              const std::string& where) {
+// Fills the table from nested dicts; located: each key's origin goes into the document
+// (the messages then name scenario["section"]["key"]).
+void add_dict(detail::TomlDoc& doc, toml::table& t, const py::dict& d, const std::string& dotted,
+              const Where& where, bool located) {
   for (const auto& [k, v] : d) {
-    if (!py::isinstance<py::str>(k))
-      throw InputError(where + ": keys are strings, got " + std::string(py::repr(k)));
-    const std::string key = k.cast<std::string>();
-    const std::string full = dotted.empty() ? key : dotted + "." + key;
-    const std::string at = where + "[\"" + key + "\"]";
-    if (py::isinstance<py::dict>(v)) {
-      // An empty table still exists (and check_known_keys looks at its name).
-      detail::set_value(doc, full, toml::table{}, at);
-      add_dict(doc, v.cast<py::dict>(), full, at);
-      continue;
+    if (!py::isinstance<py::str>(k)) {
+      if (!located) throw Retry{};
+      throw InputError(where.str() + ": keys are strings, got " + std::string(py::repr(k)));
     }
-    toml::table tmp;
-    insert_value(tmp, "v", v, at);
-    detail::set_value(doc, full, *tmp.get("v"), at);
+    const std::string key = k.cast<std::string>();
+    const Where at{&where, key};
+    std::string full;
+    if (located) {
+      full = dotted.empty() ? key : dotted + "." + key;
+      doc.origins[full] = at.str();
+    }
+    if (py::isinstance<py::dict>(v)) {
+      toml::node& sub = t.insert_or_assign(key, toml::table{}).first->second;
+      add_dict(doc, *sub.as_table(), v.cast<py::dict>(), full, at, located);
+    } else {
+      insert_value(t, key, v, at, located);
+    }
   }
 }
 
@@ -87,25 +111,45 @@ struct Source {
   detail::TomlDoc doc;
   std::vector<std::string> sets;
 
-  Scenario load() const {
+  // Once: the overrides are applied to the document itself (no copy).
+  Scenario load() {
     if (path) return load_scenario(*path, sets);
-    detail::TomlDoc d = doc;
-    for (const auto& e : sets) detail::apply_set(d, e);
-    return detail::scenario_from(d);
+    for (const auto& e : sets) detail::apply_set(doc, e);
+    sets.clear();
+    return detail::scenario_from(doc);
   }
 };
 
-Source source_of(const py::object& scenario, const std::vector<std::string>& sets) {
+Source source_of(const py::object& scenario, const std::vector<std::string>& sets, bool located) {
   Source src;
   src.sets = sets;
   if (scenario.is_none()) {
     src.path = "";
   } else if (py::isinstance<py::dict>(scenario)) {
-    add_dict(src.doc, scenario.cast<py::dict>(), "", "scenario");
+    add_dict(src.doc, src.doc.root, scenario.cast<py::dict>(), "", Where{nullptr, "scenario"},
+             located);
   } else {
     src.path = py::str(py::module_::import("os").attr("fspath")(scenario)).cast<std::string>();
   }
   return src;
+}
+
+// The validated scenario (called with the GIL; released while validating). A dict is
+// first converted without the locations of its values; when it is refused, again with
+// them, for the message.
+Scenario load(const py::object& scenario, const std::vector<std::string>& sets) {
+  const bool dict = py::isinstance<py::dict>(scenario);
+  try {
+    Source src = source_of(scenario, sets, !dict);
+    py::gil_scoped_release release;
+    return src.load();
+  } catch (const Retry&) {
+  } catch (const InputError&) {
+    if (!dict) throw;
+  }
+  Source src = source_of(scenario, sets, true);
+  py::gil_scoped_release release;
+  return src.load();
 }
 
 py::dict metrics_dict(const Metrics& m) {
@@ -123,16 +167,14 @@ py::dict metrics_dict(const Metrics& m) {
 }
 
 // What a run gives Python: the metrics, the timeseries (columns x samples, or None),
-// and the resolved scenario's text.
+// and the scenario as run (its resolved text is written only when asked for).
 py::tuple run(const py::object& scenario, const std::vector<std::string>& sets, bool record) {
-  const Source src = source_of(scenario, sets);
+  Scenario s = load(scenario, sets);  // the document freed before the run
   Metrics metrics;
   std::vector<double> table;
   std::size_t n_samples = 0;
-  std::string resolved;
   {
     py::gil_scoped_release release;
-    const Scenario s = src.load();
     RunResult r;
     try {
       r = simulate(s, {.record = record});
@@ -144,16 +186,18 @@ py::tuple run(const py::object& scenario, const std::vector<std::string>& sets, 
       n_samples = r.samples.size();
       table = timeseries_table(r.samples);
     }
-    resolved = resolved_toml(s);
   }
   py::object ts = py::none();
   if (record) {
     const std::size_t n_cols = n_samples ? table.size() / n_samples : 0;
-    py::array_t<double> a({n_cols, n_samples});
-    std::copy(table.begin(), table.end(), a.mutable_data());
-    ts = std::move(a);
+    // The array owns the table (no copy).
+    auto* owned = new std::vector<double>(std::move(table));
+    const py::capsule free_table(owned,
+                                 [](void* p) { delete static_cast<std::vector<double>*>(p); });
+    ts = py::array_t<double>({n_cols, n_samples}, owned->data(), free_table);
   }
-  return py::make_tuple(metrics_dict(metrics), ts, resolved);
+  return py::make_tuple(metrics_dict(metrics), ts,
+                        py::cast(std::move(s), py::return_value_policy::move));
 }
 
 }  // namespace
@@ -172,35 +216,35 @@ PYBIND11_MODULE(_core, m) {
     }
   });
 
+  py::class_<Scenario>(m, "Scenario", "a validated scenario, as run")
+      .def("resolved_toml", [](const Scenario& s) { return resolved_toml(s); })
+      .def_readonly("name", &Scenario::name);
+
   m.def(
       "defaults_toml", [] { return resolved_toml(Scenario{}); },
       "the paper configuration as a resolved scenario (TOML text)");
   m.def(
       "resolved_toml",
       [](const py::object& scenario, const std::vector<std::string>& sets) {
-        const Source src = source_of(scenario, sets);
+        const Scenario s = load(scenario, sets);
         py::gil_scoped_release release;
-        return resolved_toml(src.load());
+        return resolved_toml(s);
       },
       py::arg("scenario"), py::arg("sets") = std::vector<std::string>{},
       "loads and validates a scenario (a path, a dict or None) and returns it resolved (TOML)");
   m.def("run", &run, py::arg("scenario"), py::arg("sets"), py::arg("record"),
-        "runs a scenario: (metrics dict, columns x samples array or None, resolved TOML)");
+        "runs a scenario: (metrics dict, columns x samples array or None, Scenario)");
   m.def(
       "run_loop",
       [](const py::object& scenario, const std::vector<std::string>& sets, bool record, int n) {
-        const Source src = source_of(scenario, sets);
+        const Scenario s = load(scenario, sets);
         py::gil_scoped_release release;
-        const Scenario s = src.load();
         const auto t0 = std::chrono::steady_clock::now();
-        for (int i = 0; i < n; ++i) {
-          const RunResult r = simulate(s, {.record = record});
-          if (record) (void)timeseries_table(r.samples);
-        }
+        for (int i = 0; i < n; ++i) (void)simulate(s, {.record = record});
         return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       },
       py::arg("scenario"), py::arg("sets"), py::arg("record"), py::arg("n"),
-      "the benchmark's reference: runs the loaded scenario n times in C++, returns the seconds");
+      "the benchmark's reference: simulate() n times on the loaded scenario, in C++; the seconds");
   m.def(
       "sweep_results_csv",
       [](const std::string& file, int jobs) {
