@@ -241,8 +241,10 @@ def sweep(base=None, grid=None, random=None, *, samples=None, seed=None, jobs=0,
             try:
                 text = _core.sweep_results_csv(path, int(jobs))
             except ScenarioError as e:
-                # The sweep was given in Python: name it so, not by the temporary file.
-                raise ScenarioError(str(e).replace(path, "sweep")) from None
+                # The sweep was given in Python: name it so, not by the temporary file
+                # and its lines.
+                raise ScenarioError(_re.sub(_re.escape(path) + r"(:\d+:\d+)?", "sweep",
+                                            str(e))) from None
     table = _results_array(text)
     if dataframe:
         try:

@@ -171,9 +171,9 @@ def test_defaults_are_the_cli_defaults():
     assert r0.metrics == r1.metrics
 
 
-@pytest.mark.parametrize("name", ["fl-brake-smc.toml", "rr-nobrake-none.toml"])
-def test_load_round_trip(name):
-    path = os.path.join(SOURCE_DIR, "scenarios", "paper", name)
+@pytest.mark.parametrize("path", paper_files(), ids=os.path.basename)
+def test_load_round_trip(path):
+    name = os.path.basename(path)
     s = blowout.load(path)
     a, b = blowout.run(path), blowout.run(s)
     assert {k: bits(v) for k, v in a.metrics.items()} == {k: bits(v) for k, v in b.metrics.items()}
@@ -285,12 +285,23 @@ def test_sweep_of_a_file_is_the_cli_results_csv(tmp_path):
 def test_sweep_bad_input():
     with pytest.raises(blowout.ScenarioError) as e:
         blowout.sweep(grid={"initial.sped_mps": [20.0]})
-    assert str(e.value).startswith('sweep:')
-    assert "unknown scenario key; did you mean" in str(e.value)
-    assert "initial.speed_mps" in str(e.value)
+    assert str(e.value) == ('sweep: [grid] "initial.sped_mps": unknown scenario key; did you mean '
+                            "'initial.speed_mps'? (keys are written section.key, as in "
+                            "scenarios/example.toml)")
     with pytest.raises(blowout.ScenarioError) as e:
         blowout.sweep(grid={"initial.speed_mps": [20.0, -1.0]})
-    assert "initial.speed_mps: must be > 0" in str(e.value)
+    assert str(e.value) == ("sweep: [grid] initial.speed_mps = -1: initial.speed_mps: must be > 0 "
+                            "(m/s), got -1")
+
+
+def test_sweep_file_bad_input_is_the_cli_message(tmp_path):
+    f = tmp_path / "bad.toml"
+    f.write_text('[grid]\n"blowout.wheel" = ["FL", "XL"]\n')
+    msg = cli_error("sweep", f, "--out", tmp_path / "out")
+    with pytest.raises(blowout.ScenarioError) as e:
+        blowout.sweep(file=f)
+    assert str(e.value) == msg and msg.startswith(str(f) + ":2:")
+    assert not os.path.exists(tmp_path / "out")
 
 
 def test_sweep_random_draws_and_a_failed_case():
