@@ -35,3 +35,14 @@ if(SUNDIALS_FOUND)
 else()
   message(STATUS "SUNDIALS not found: bench/bench_arkode.cpp is not built")
 endif()
+
+# The Python module's per-run overhead over the C++ run (bench/bench_python.py,
+# docs/performance.md): `cmake --build build --target bench_python`.
+if(BLOWOUT_PYTHON)
+  add_custom_target(bench_python
+    COMMAND ${CMAKE_COMMAND} -E env PYTHONPATH=${PROJECT_BINARY_DIR}/python
+      ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/bench_python.py
+    DEPENDS blowout_python
+    USES_TERMINAL
+    COMMENT "Running the Python module's overhead benchmark")
+endif()

@@ -61,7 +61,7 @@ def _toml_value(v):
     if isinstance(v, (list, tuple, _np.ndarray)):
         return "[" + ", ".join(_toml_value(x) for x in v) + "]"
     raise ScenarioError("%r: cannot be a scenario value (allowed: a number, a string, a boolean, "
-                        "a list)" % (v,))
+                        "a list or a dict)" % (v,))
 
 
 def _sets(overrides):

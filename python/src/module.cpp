@@ -57,13 +57,24 @@ void insert_value(toml::table& t, const std::string& key, const py::handle& v, c
   } else if (py::isinstance<py::list>(v) || py::isinstance<py::tuple>(v) ||
              py::isinstance<py::array>(v)) {
     t.insert_or_assign(key, to_array(v, where, located));
+  } else if (py::isinstance<py::dict>(v)) {  // a table inside an array
+    toml::table sub;
+    for (const auto& [k, x] : v.cast<py::dict>()) {
+      if (!py::isinstance<py::str>(k)) {
+        if (!located) throw Retry{};
+        throw InputError(where.str() + ": keys are strings, got " + std::string(py::repr(k)));
+      }
+      const std::string name = k.cast<std::string>();
+      insert_value(sub, name, x, Where{&where, name}, located);
+    }
+    t.insert_or_assign(key, std::move(sub));
   } else if (py::hasattr(v, "__float__")) {  // numpy scalars
     t.insert_or_assign(key, v.attr("__float__")().cast<double>());
   } else {
     if (!located) throw Retry{};
     throw InputError(where.str() + ": cannot be a scenario value: a " +
                      std::string(py::str(v.get_type().attr("__name__"))) +
-                     " (allowed: a number, a string, a boolean or a list)");
+                     " (allowed: a number, a string, a boolean, a list or a dict)");
   }
 }
 
