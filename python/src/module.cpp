@@ -1,0 +1,281 @@
+// blowout._core: the compiled part of the Python module (docs/python.md). Every key,
+// metric and column comes from the library's one declared list: the scenario's field
+// visitor (through the loader and the resolved-scenario writer), for_each_metric and
+// timeseries_columns(). The GIL is released while a scenario is validated and run.
+#include <pybind11/numpy.h>
+#include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
+
+#include <chrono>
+#include <cmath>
+#include <optional>
+#include <string>
+#include <type_traits>
+#include <vector>
+
+#include "blowout/output.hpp"
+#include "blowout/scenario.hpp"
+#include "blowout/simulator.hpp"
+#include "blowout/sweep.hpp"
+#include "scenario_toml.hpp"
+
+namespace py = pybind11;
+using namespace blowout;
+
+namespace {
+
+// The dict's keys as they locate a value in messages (scenario["vehicle"]["mass_kg"]).
+// Built only for a dict the loader refused: the first try goes without them.
+struct Where {
+  const Where* parent = nullptr;
+  std::string key;
+  std::string str() const {
+    if (!parent) return key;
+    // Appends (GCC 12 warns falsely on "[\"" + key + ..., PR 105329).
+    std::string s = parent->str();
+    if (key.front() == '[') return s.append(key);
+    return s.append("[\"").append(key).append("\"]");
+  }
+};
+
+// A dict the loader refuses is converted again with every value's location.
+struct Retry {};
+
+toml::array to_array(const py::handle& seq, const Where& where, bool located);
+
+// t[key] = the Python value v as a TOML node.
+void insert_value(toml::table& t, const std::string& key, const py::handle& v, const Where& where,
+                  bool located) {
+  if (py::isinstance<py::bool_>(v)) {
+    t.insert_or_assign(key, v.cast<bool>());
+  } else if (py::isinstance<py::int_>(v)) {
+    t.insert_or_assign(key, v.cast<std::int64_t>());
+  } else if (py::isinstance<py::float_>(v)) {
+    t.insert_or_assign(key, v.cast<double>());
+  } else if (py::isinstance<py::str>(v)) {
+    t.insert_or_assign(key, v.cast<std::string>());
+  } else if (py::isinstance<py::list>(v) || py::isinstance<py::tuple>(v) ||
+             py::isinstance<py::array>(v)) {
+    t.insert_or_assign(key, to_array(v, where, located));
+  } else if (py::isinstance<py::dict>(v)) {  // a table inside an array
+    toml::table sub;
+    for (const auto& [k, x] : v.cast<py::dict>()) {
+      if (!py::isinstance<py::str>(k)) {
+        if (!located) throw Retry{};
+        throw InputError(where.str() + ": keys are strings, got " + std::string(py::repr(k)));
+      }
+      const std::string name = k.cast<std::string>();
+      insert_value(sub, name, x, Where{&where, name}, located);
+    }
+    t.insert_or_assign(key, std::move(sub));
+  } else if (py::hasattr(v, "__float__")) {  // numpy scalars
+    t.insert_or_assign(key, v.attr("__float__")().cast<double>());
+  } else {
+    if (!located) throw Retry{};
+    throw InputError(where.str() + ": cannot be a scenario value: a " +
+                     std::string(py::str(v.get_type().attr("__name__"))) +
+                     " (allowed: a number, a string, a boolean, a list or a dict)");
+  }
+}
+
+toml::array to_array(const py::handle& seq, const Where& where, bool located) {
+  toml::array arr;
+  std::size_t i = 0;
+  for (const py::handle item : py::iter(seq)) {
+    toml::table tmp;
+    Where at{&where, "["};
+    at.key.append(std::to_string(i++)).append("]");
+    insert_value(tmp, "v", item, at, located);
+    arr.push_back(std::move(*tmp.get("v")));
+  }
+  return arr;
+}
+
+// Fills the table from nested dicts; located: each key's origin goes into the document
+// (the messages then name scenario["section"]["key"]).
+void add_dict(detail::TomlDoc& doc, toml::table& t, const py::dict& d, const std::string& dotted,
+              const Where& where, bool located) {
+  for (const auto& [k, v] : d) {
+    if (!py::isinstance<py::str>(k)) {
+      if (!located) throw Retry{};
+      throw InputError(where.str() + ": keys are strings, got " + std::string(py::repr(k)));
+    }
+    const std::string key = k.cast<std::string>();
+    const Where at{&where, key};
+    std::string full;
+    if (located) {
+      full = dotted.empty() ? key : dotted + "." + key;
+      doc.origins[full] = at.str();
+    }
+    if (py::isinstance<py::dict>(v)) {
+      toml::node& sub = t.insert_or_assign(key, toml::table{}).first->second;
+      add_dict(doc, *sub.as_table(), v.cast<py::dict>(), full, at, located);
+    } else {
+      insert_value(t, key, v, at, located);
+    }
+  }
+}
+
+// A scenario source: a path (loaded as by `blowout run FILE --set ...`), or a dict.
+struct Source {
+  std::optional<std::string> path;
+  detail::TomlDoc doc;
+  std::vector<std::string> sets;
+
+  // Once: the overrides are applied to the document itself (no copy).
+  Scenario load() {
+    if (path) return load_scenario(*path, sets);
+    for (const auto& e : sets) detail::apply_set(doc, e);
+    sets.clear();
+    return detail::scenario_from(doc);
+  }
+};
+
+Source source_of(const py::object& scenario, const std::vector<std::string>& sets, bool located) {
+  Source src;
+  src.sets = sets;
+  if (scenario.is_none()) {
+    src.path = "";
+  } else if (py::isinstance<py::dict>(scenario)) {
+    add_dict(src.doc, src.doc.root, scenario.cast<py::dict>(), "", Where{nullptr, "scenario"},
+             located);
+  } else {
+    src.path = py::str(py::module_::import("os").attr("fspath")(scenario)).cast<std::string>();
+  }
+  return src;
+}
+
+// The validated scenario (called with the GIL; released while validating). A dict is
+// first converted without the locations of its values; when it is refused, again with
+// them, for the message.
+Scenario load(const py::object& scenario, const std::vector<std::string>& sets) {
+  const bool dict = py::isinstance<py::dict>(scenario);
+  try {
+    Source src = source_of(scenario, sets, !dict);
+    py::gil_scoped_release release;
+    return src.load();
+  } catch (const Retry&) {
+  } catch (const InputError&) {
+    if (!dict) throw;
+  }
+  Source src = source_of(scenario, sets, true);
+  py::gil_scoped_release release;
+  return src.load();
+}
+
+py::dict metrics_dict(const Metrics& m) {
+  py::dict d;
+  for_each_metric(m, [&d](const char* name, const auto& v) {
+    using T = std::decay_t<decltype(v)>;
+    if constexpr (std::is_same_v<T, std::optional<double>>)
+      d[name] = v ? py::object(py::float_(*v)) : py::object(py::none());
+    else if constexpr (std::is_same_v<T, bool>)
+      d[name] = py::bool_(v);
+    else
+      d[name] = py::float_(v);
+  });
+  return d;
+}
+
+// What a run gives Python: the metrics, the timeseries (columns x samples, or None),
+// and the scenario as run (its resolved text is written only when asked for).
+py::tuple run(const py::object& scenario, const std::vector<std::string>& sets, bool record) {
+  Scenario s = load(scenario, sets);  // the document freed before the run
+  Metrics metrics;
+  std::vector<double> table;
+  std::size_t n_samples = 0;
+  {
+    py::gil_scoped_release release;
+    RunResult r;
+    try {
+      r = simulate(s, {.record = record});
+    } catch (const SimulationError& e) {
+      throw SimulationError(s.name + ": " + e.what());  // as the command line says it
+    }
+    metrics = r.metrics;
+    if (record) {
+      n_samples = r.samples.size();
+      table = timeseries_table(r.samples);
+    }
+  }
+  py::object ts = py::none();
+  if (record) {
+    const std::size_t n_cols = n_samples ? table.size() / n_samples : 0;
+    // The array owns the table (no copy).
+    auto* owned = new std::vector<double>(std::move(table));
+    const py::capsule free_table(owned,
+                                 [](void* p) { delete static_cast<std::vector<double>*>(p); });
+    ts = py::array_t<double>({n_cols, n_samples}, owned->data(), free_table);
+  }
+  return py::make_tuple(metrics_dict(metrics), ts,
+                        py::cast(std::move(s), py::return_value_policy::move));
+}
+
+}  // namespace
+
+PYBIND11_MODULE(_core, m) {
+  m.doc() = "blowout's compiled core; use the blowout package (docs/python.md)";
+  static py::exception<InputError> scenario_error(m, "ScenarioError", PyExc_ValueError);
+  static py::exception<SimulationError> simulation_error(m, "SimulationError", PyExc_RuntimeError);
+  py::register_exception_translator([](std::exception_ptr p) {
+    try {
+      if (p) std::rethrow_exception(p);
+    } catch (const InputError& e) {
+      scenario_error(e.what());
+    } catch (const SimulationError& e) {
+      simulation_error(e.what());
+    }
+  });
+
+  py::class_<Scenario>(m, "Scenario", "a validated scenario, as run")
+      .def("resolved_toml", [](const Scenario& s) { return resolved_toml(s); })
+      .def_readonly("name", &Scenario::name);
+
+  m.def(
+      "defaults_toml", [] { return resolved_toml(Scenario{}); },
+      "the paper configuration as a resolved scenario (TOML text)");
+  m.def(
+      "resolved_toml",
+      [](const py::object& scenario, const std::vector<std::string>& sets) {
+        const Scenario s = load(scenario, sets);
+        py::gil_scoped_release release;
+        return resolved_toml(s);
+      },
+      py::arg("scenario"), py::arg("sets") = std::vector<std::string>{},
+      "loads and validates a scenario (a path, a dict or None) and returns it resolved (TOML)");
+  m.def("run", &run, py::arg("scenario"), py::arg("sets"), py::arg("record"),
+        "runs a scenario: (metrics dict, columns x samples array or None, Scenario)");
+  m.def(
+      "run_loop",
+      [](const py::object& scenario, const std::vector<std::string>& sets, bool record, int n) {
+        const Scenario s = load(scenario, sets);
+        py::gil_scoped_release release;
+        const auto t0 = std::chrono::steady_clock::now();
+        for (int i = 0; i < n; ++i) (void)simulate(s, {.record = record});
+        return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      },
+      py::arg("scenario"), py::arg("sets"), py::arg("record"), py::arg("n"),
+      "the benchmark's reference: simulate() n times on the loaded scenario, in C++; the seconds");
+  m.def(
+      "sweep_results_csv",
+      [](const std::string& file, int jobs) {
+        py::gil_scoped_release release;
+        return sweep_results_csv(file, jobs);
+      },
+      py::arg("file"), py::arg("jobs") = 0, "a sweep file's results.csv text, writing nothing");
+  m.def("timeseries_columns", &timeseries_columns, "the timeseries column names, in order");
+  m.def(
+      "metric_kinds",
+      [] {
+        std::vector<std::pair<std::string, std::string>> kinds;
+        for_each_metric(Metrics{}, [&kinds](const char* name, const auto& v) {
+          using T = std::decay_t<decltype(v)>;
+          kinds.emplace_back(name, std::is_same_v<T, bool>                    ? "bool"
+                                   : std::is_same_v<T, std::optional<double>> ? "optional"
+                                                                              : "real");
+        });
+        return kinds;
+      },
+      "(name, kind) of every metric, kind bool, optional (None when absent) or real");
+  m.def("scenario_keys", &scenario_keys, "every scenario key, dotted, in file order");
+}
