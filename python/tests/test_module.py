@@ -274,7 +274,7 @@ def test_sweep_of_a_file_is_the_cli_results_csv(tmp_path):
         for name in ref:
             if name in ("status", "error"):
                 assert row[name] == ref[name]
-            elif name == "stopped":
+            elif ref[name] in ("true", "false"):  # the boolean metrics (stopped, spun)
                 assert bool(row[name]) == (ref[name] == "true")
             elif ref[name] == "":
                 assert np.isnan(row[name])
