@@ -69,6 +69,7 @@ add_library(blowout_model
   src/inputs.cpp
   src/controller.cpp
   src/simulator.cpp
+  src/limits.cpp
 )
 target_include_directories(blowout_model PUBLIC
   $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
@@ -79,6 +80,7 @@ target_include_directories(blowout_model PUBLIC
 add_library(blowout_io
   src/scenario.cpp
   src/output.cpp
+  src/atomic_dir.cpp
   src/did_you_mean.cpp
   src/tir.cpp
   src/tyre_files.cpp
@@ -107,6 +109,7 @@ endforeach()
 # The command line.
 add_executable(blowout apps/blowout/main.cpp)
 target_link_libraries(blowout PRIVATE blowout::study blowout::io CLI11::CLI11)
+target_include_directories(blowout PRIVATE ${PROJECT_SOURCE_DIR}/src)  # did_you_mean.hpp
 blowout_target_options(blowout)
 # Where `blowout reproduce` finds its plotting script: first the installed copy, relative
 # to the executable, then the source tree it was built from.

@@ -1,7 +1,9 @@
 #include "blowout/output.hpp"
 
+#include <fcntl.h>
 #include <unistd.h>
 
+#include <cerrno>
 #include <charconv>
 #include <cmath>
 #include <cstdio>
@@ -10,6 +12,7 @@
 #include <optional>
 #include <type_traits>
 
+#include "blowout/atomic_dir.hpp"
 #include "blowout/scenario.hpp"
 #include "blowout/version.hpp"
 
@@ -187,22 +190,28 @@ bool prepare_output_dir(const fs::path& dir) {
 void write_file_atomic(const fs::path& path, const std::string& text) {
   fs::path tmp = path;
   tmp += ".tmp." + std::to_string(getpid());
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    out << text;
-    out.flush();
-    if (!out) {
-      std::error_code ec;
-      fs::remove(tmp, ec);
-      throw InputError(path.string() + ": cannot write output file");
+  // POSIX calls, so that the message says why (errno is read before any cleanup).
+  auto fail = [&](int e) {
+    ::unlink(tmp.c_str());
+    throw InputError(path.string() + ": cannot write output file: " + errno_text(e));
+  };
+  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0666);
+  if (fd < 0) {
+    const int e = errno;
+    throw InputError(path.string() + ": cannot write output file: " + errno_text(e));
+  }
+  for (std::size_t done = 0; done < text.size();) {
+    const ssize_t n = ::write(fd, text.data() + done, text.size() - done);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) {
+      const int e = n < 0 ? errno : ENOSPC;
+      ::close(fd);
+      fail(e);
     }
+    done += static_cast<std::size_t>(n);
   }
-  std::error_code ec;
-  fs::rename(tmp, path, ec);
-  if (ec) {
-    fs::remove(tmp, ec);
-    throw InputError(path.string() + ": cannot write output file: " + ec.message());
-  }
+  if (::close(fd) != 0) fail(errno);
+  if (::rename(tmp.c_str(), path.c_str()) != 0) fail(errno);
 }
 
 void write_run_outputs(const fs::path& dir, const Scenario& s, const RunResult& r) {

@@ -6,6 +6,7 @@
 #include <optional>
 
 #include "blowout/inputs.hpp"
+#include "blowout/limits.hpp"
 #include "car_system.hpp"
 #include "integrator.hpp"
 
@@ -119,6 +120,7 @@ void accumulate(Metrics& m, const Sample& s) {
 }  // namespace
 
 RunResult simulate(const Scenario& sc, const RunOptions& opt) {
+  check_run_bounds(sc);  // bounded work, before anything runs
   const Model md(sc);
   const OpenLoopInputs inputs(sc);
   Controller controller(md, sc.controller, sc.blowout);
@@ -211,6 +213,10 @@ RunResult simulate(const Scenario& sc, const RunOptions& opt) {
     }
     if (t >= t_end || same_time(t, t_end)) break;
 
+    // Events at or before t (an interval below the time tolerance) are passed: time must
+    // move on.
+    while (j * dt_out <= t) ++j;
+    while (controlled && k * Ts <= t) ++k;
     // Next event: an output or controller sample, an input kink, or the end.
     double t_next = std::min(t_end, j * dt_out);
     if (controlled) t_next = std::min(t_next, k * Ts);

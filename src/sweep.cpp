@@ -1,23 +1,35 @@
 #include "blowout/sweep.hpp"
 
+#include <fcntl.h>
+#include <unistd.h>
+
 #include <algorithm>
 #include <atomic>
+#include <cerrno>
 #include <charconv>
 #include <chrono>
 #include <cmath>
+#include <condition_variable>
 #include <cstdint>
 #include <cstdio>
+#include <cstdlib>
+#include <exception>
 #include <fstream>
+#include <functional>
 #include <map>
 #include <mutex>
+#include <new>
 #include <nlohmann/json.hpp>
 #include <numbers>
 #include <ostream>
 #include <set>
 #include <sstream>
+#include <system_error>
 #include <thread>
 #include <type_traits>
 
+#include "blowout/atomic_dir.hpp"
+#include "blowout/limits.hpp"
 #include "blowout/output.hpp"
 #include "blowout/scenario.hpp"
 #include "blowout/simulator.hpp"
@@ -34,7 +46,10 @@ namespace {
 
 using detail::shortest;
 
-// A CSV field, quoted when it needs to be (RFC 4180).
+// ---------------------------------------------------------------------------------------
+// CSV: every cell quoted when it needs to be (RFC 4180) and read back whole, newlines in
+// quoted cells included.
+
 std::string csv_field(const std::string& s) {
   if (s.find_first_of(",\"\n\r") == std::string::npos) return s;
   std::string q = "\"";
@@ -42,15 +57,15 @@ std::string csv_field(const std::string& s) {
   return q + "\"";
 }
 
-// Splits one CSV line (no embedded newlines: error messages are one line).
-std::vector<std::string> csv_split(const std::string& line) {
+// Splits one CSV record (its text without the final newline) into its cells.
+std::vector<std::string> csv_split(const std::string& record) {
   std::vector<std::string> out;
   std::string cur;
   bool quoted = false;
-  for (std::size_t i = 0; i < line.size(); ++i) {
-    const char c = line[i];
+  for (std::size_t i = 0; i < record.size(); ++i) {
+    const char c = record[i];
     if (quoted) {
-      if (c == '"' && i + 1 < line.size() && line[i + 1] == '"') {
+      if (c == '"' && i + 1 < record.size() && record[i + 1] == '"') {
         cur += '"';
         ++i;
       } else if (c == '"') {
@@ -70,6 +85,104 @@ std::vector<std::string> csv_split(const std::string& line) {
   out.push_back(cur);
   return out;
 }
+
+// The records of a CSV file, one at a time: a record ends at a newline outside quotes.
+// A last record without its newline (cut short by a kill) is not returned.
+class CsvReader {
+ public:
+  explicit CsvReader(std::istream& in, std::uint64_t offset = 0, std::uint64_t end = UINT64_MAX)
+      : in_(in), pos_(offset), good_(offset), end_(end) {}
+  bool next(std::string& record) {
+    record.clear();
+    if (pos_ >= end_) return false;
+    std::string line;
+    bool quoted = false;
+    for (bool first = true;; first = false) {
+      if (!std::getline(in_, line)) return false;
+      const bool terminated = !in_.eof();
+      pos_ += line.size() + (terminated ? 1 : 0);
+      if (!first) record += '\n';
+      record += line;
+      for (char c : line)
+        if (c == '"') quoted = !quoted;
+      if (!terminated) return false;  // cut short
+      if (!quoted) break;
+    }
+    good_ = pos_;
+    return true;
+  }
+  // Bytes up to the end of the last whole record.
+  std::uint64_t good_bytes() const { return good_; }
+
+ private:
+  std::istream& in_;
+  std::uint64_t pos_, good_, end_;
+};
+
+// The case number of a row ("17,..."), or -1.
+long case_of(const std::string& row) {
+  long k = -1;
+  const auto [p, ec] = std::from_chars(row.data(), row.data() + row.size(), k);
+  if (ec != std::errc() || p == row.data() + row.size() || *p != ',' || k < 0) return -1;
+  return k;
+}
+
+// Appends text to a file descriptor; errno on failure.
+bool write_all(int fd, const std::string& text) {
+  for (std::size_t done = 0; done < text.size();) {
+    const ssize_t n = ::write(fd, text.data() + done, text.size() - done);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) {
+      if (n == 0) errno = ENOSPC;
+      return false;
+    }
+    done += static_cast<std::size_t>(n);
+  }
+  return true;
+}
+
+// A file written through a buffer, checked at every write.
+class CsvWriter {
+ public:
+  explicit CsvWriter(fs::path path, bool append) : path_(std::move(path)) {
+    fd_ =
+        ::open(path_.c_str(), O_WRONLY | O_CREAT | O_CLOEXEC | (append ? O_APPEND : O_TRUNC), 0666);
+    if (fd_ < 0) fail();
+  }
+  ~CsvWriter() {
+    if (fd_ >= 0) ::close(fd_);
+  }
+  CsvWriter(const CsvWriter&) = delete;
+  CsvWriter& operator=(const CsvWriter&) = delete;
+  // One whole row a write(2) (so a kill cuts at most the last row), or buffered.
+  void line(const std::string& text, bool now) {
+    buf_ += text;
+    buf_ += '\n';
+    if (now || buf_.size() > (1u << 16)) flush();
+  }
+  void flush() {
+    if (!write_all(fd_, buf_)) fail();
+    buf_.clear();
+  }
+  void close() {
+    flush();
+    const int fd = fd_;
+    fd_ = -1;
+    if (::close(fd) != 0) fail();
+  }
+
+ private:
+  [[noreturn]] void fail() {
+    const int e = errno;
+    throw InputError(path_.string() + ": cannot write output file: " + errno_text(e));
+  }
+  fs::path path_;
+  int fd_ = -1;
+  std::string buf_;
+};
+
+// ---------------------------------------------------------------------------------------
+// The sweep file.
 
 // A node's value as it goes into a results column.
 std::string cell(const toml::node& n) {
@@ -121,21 +234,16 @@ struct RandomAxis {
   std::string where;
 };
 
-// A parsed, validated sweep file.
+// A parsed, validated sweep: the expansion of a sweep file into its cases.
 struct Sweep {
   std::string name;
-  detail::TomlDoc base;  // the base scenario with the [scenario] overrides
-  std::vector<GridAxis> grid;
-  std::vector<RandomAxis> random;
+  detail::TomlDoc base;            // the base scenario with the [scenario] overrides
+  std::vector<GridAxis> grid;      // in file order: the last varies fastest
+  std::vector<RandomAxis> random;  // in file order
   long samples = 1;
   std::int64_t seed = 0;
+  long total = 1;    // cases (grid points x samples), at most kMaxSweepCases
   std::string hash;  // identifies the sweep for --resume and merge
-  long grid_points() const {
-    long n = 1;
-    for (const auto& g : grid) n *= static_cast<long>(g.values.size());
-    return n;
-  }
-  long total() const { return grid_points() * samples; }
   std::vector<std::string> columns() const {
     std::vector<std::string> c;
     for (const auto& g : grid) c.push_back(g.key);
@@ -191,6 +299,29 @@ void apply_table(detail::TomlDoc& doc, const toml::table& t, const std::string& 
   }
 }
 
+// The entries of a table in the order they are written in the file (toml++ iterates
+// in key order).
+std::vector<std::pair<std::string, const toml::node*>> in_file_order(const toml::table& t) {
+  std::vector<std::pair<std::string, const toml::node*>> v;
+  for (const auto& [k, node] : t) v.emplace_back(std::string(k.str()), &node);
+  std::stable_sort(v.begin(), v.end(), [&t](const auto& a, const auto& b) {
+    const auto pa = t.find(a.first)->first.source().begin,
+               pb = t.find(b.first)->first.source().begin;
+    return pa.line != pb.line ? pa.line < pb.line : pa.column < pb.column;
+  });
+  return v;
+}
+
+// A value of a range, at most 15 significant digits: 0.6, not 0.6000000000000001.
+double range_value(double from, double to, std::int64_t i, std::int64_t count) {
+  if (i == 0) return from;
+  if (i == count - 1) return to;
+  const double v = from + (to - from) * static_cast<double>(i) / static_cast<double>(count - 1);
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.15g", v);
+  return std::strtod(buf, nullptr);
+}
+
 // The document of case k: the base plus this case's grid values and draws.
 detail::TomlDoc case_doc(const Sweep& sw, long k, std::vector<std::string>* cells) {
   detail::TomlDoc doc = sw.base;
@@ -217,6 +348,9 @@ detail::TomlDoc case_doc(const Sweep& sw, long k, std::vector<std::string>* cell
   return doc;
 }
 
+// Parses and validates a sweep file: every value of every axis (both ends of a uniform
+// draw, the mean of a normal one) makes a valid scenario with the base, and the number
+// of cases is counted without overflow and bounded, before any case runs.
 Sweep parse_sweep(const fs::path& file) {
   const toml::table root = detail::read_toml_file(file.string());
   Sweep sw;
@@ -240,6 +374,7 @@ Sweep parse_sweep(const fs::path& file) {
   sw.base.default_name = sw.name;
   if (const toml::node* n = root.get("base")) {
     if (!n->is_string()) bad(*n, "base: expected the path of a scenario file (a string)");
+    if (n->as_string()->get().empty()) bad(*n, "base: empty path; give a scenario file");
     const fs::path base = file.parent_path() / n->as_string()->get();
     sw.base.root = detail::read_toml_file(base.string());
     identity += "\n--base--\n" + slurp(base);
@@ -248,20 +383,15 @@ Sweep parse_sweep(const fs::path& file) {
     if (!n->is_table()) bad(*n, "[scenario]: expected a table of scenario keys");
     apply_table(sw.base, *n->as_table(), "");
   }
-  detail::scenario_from(sw.base);  // the base must be valid on its own
+  check_run_bounds(detail::scenario_from(sw.base));  // the base must be valid on its own
 
-  // Each value of each axis must make a valid scenario with the base.
-  auto try_value = [&](const std::string& key, const toml::node& v, const std::string& origin) {
-    detail::TomlDoc doc = sw.base;
-    detail::set_value(doc, key, v, origin);
-    detail::scenario_from(doc);
-  };
-
+  // The shape of every axis first (cheap), then the count, then every value.
   if (const toml::node* n = root.get("grid")) {
     if (!n->is_table()) bad(*n, "[grid]: expected a table of \"section.key\" = values");
-    for (const auto& [k, node] : *n->as_table()) {
+    for (const auto& [key, np] : in_file_order(*n->as_table())) {
+      const toml::node& node = *np;
       GridAxis ax;
-      ax.key = std::string(k.str());
+      ax.key = key;
       ax.where = detail::location_of(node.source());
       check_key(ax.key, node, "grid");
       if (const toml::array* arr = node.as_array()) {
@@ -284,29 +414,27 @@ Sweep parse_sweep(const fs::path& file) {
         if (count < 1)
           bad(*c, "[grid] \"" + ax.key + "\": empty range (count = " + std::to_string(count) +
                       "; it must be >= 1)");
-        if (count > 10'000'000)
-          bad(*c, "[grid] \"" + ax.key + "\": count too large (at most 10000000)");
+        if (count > kMaxGridCount)
+          bad(*c, "[grid] \"" + ax.key + "\": count " + std::to_string(count) +
+                      " too large (at most " + std::to_string(kMaxGridCount) + ")");
         for (std::int64_t i = 0; i < count; ++i)
-          ax.values.push_back(count == 1 ? from
-                                         : from + (to - from) * static_cast<double>(i) /
-                                                      static_cast<double>(count - 1));
+          ax.values.push_back(range_value(from, to, i, count));
       } else {
         bad(node,
             "[grid] \"" + ax.key +
                 "\": expected a list of values [a, b, ...] or a range { from = , to = , count = }");
       }
-      for (const toml::node& v : ax.values)
-        try_value(ax.key, v, ax.where + ": [grid] " + ax.key + " = " + detail::repr(v));
       sw.grid.push_back(std::move(ax));
     }
   }
 
-  if (const toml::node* n = root.get("random")) {
-    if (!n->is_table())
-      bad(*n, "[random]: expected a table with samples, seed and \"section.key\" = distributions");
-    const toml::table& t = *n->as_table();
-    for (const auto& [k, node] : t) {
-      const std::string key(k.str());
+  const toml::node* random_node = root.get("random");
+  if (random_node) {
+    if (!random_node->is_table())
+      bad(*random_node,
+          "[random]: expected a table with samples, seed and \"section.key\" = distributions");
+    for (const auto& [key, np] : in_file_order(*random_node->as_table())) {
+      const toml::node& node = *np;
       if (key == "samples") {
         if (!node.is_integer() || node.as_integer()->get() < 1)
           bad(node, "[random] samples: expected an integer >= 1, got " + detail::repr(node));
@@ -343,17 +471,52 @@ Sweep parse_sweep(const fs::path& file) {
       for (const auto& g : sw.grid)
         if (g.key == key)
           bad(node, "[random] \"" + key + "\": the key is already varied in [grid]");
-      try_value(key, toml::value<double>(ax.a), ax.where + ": [random] " + key);
       sw.random.push_back(ax);
     }
-    if (sw.random.empty() && sw.samples > 1) bad(*n, "[random]: samples given but no key to draw");
+    if (sw.random.empty() && sw.samples > 1)
+      bad(*random_node, "[random]: samples given but no key to draw");
   }
-  if (sw.total() > 100'000'000)
-    throw InputError(file.string() + ": " + std::to_string(sw.total()) +
-                     " cases: too many (at most 100000000)");
+
+  // The number of cases, checked: the product of the grid sizes and the samples.
+  std::string product;
+  bool over = false;
+  sw.total = 1;
+  for (const auto& g : sw.grid) {
+    const long n = static_cast<long>(g.values.size());
+    product += std::to_string(n) + " x ";
+    over = over || __builtin_mul_overflow(sw.total, n, &sw.total) || sw.total > kMaxSweepCases;
+  }
+  product += std::to_string(sw.samples) + " (samples)";
+  over =
+      over || __builtin_mul_overflow(sw.total, sw.samples, &sw.total) || sw.total > kMaxSweepCases;
+  if (over)
+    throw InputError(file.string() + ": too many cases: " + product + " is more than " +
+                     std::to_string(kMaxSweepCases) + ", the most a sweep may have");
+
+  // Each value of each axis must make a valid scenario with the base.
+  auto try_value = [&](const std::string& key, const toml::node& v, const std::string& origin) {
+    detail::TomlDoc doc = sw.base;
+    detail::set_value(doc, key, v, origin);
+    check_run_bounds(detail::scenario_from(doc));
+  };
+  for (const auto& ax : sw.grid)
+    for (const toml::node& v : ax.values)
+      try_value(ax.key, v, ax.where + ": [grid] " + ax.key + " = " + detail::repr(v));
+  for (const auto& ax : sw.random) {
+    const std::string at = ax.where + ": [random] " + ax.key;
+    if (ax.normal) {
+      try_value(ax.key, toml::value<double>(ax.a), at + " mean " + shortest(ax.a));
+    } else {
+      try_value(ax.key, toml::value<double>(ax.a), at + " low end " + shortest(ax.a));
+      try_value(ax.key, toml::value<double>(ax.b), at + " high end " + shortest(ax.b));
+    }
+  }
   sw.hash = fnv1a(identity);
   return sw;
 }
+
+// ---------------------------------------------------------------------------------------
+// Rows.
 
 // Appends ",field" (two appends: GCC 12 warns falsely on "," + string, PR 105329).
 void add(std::string& row, const std::string& field) {
@@ -389,31 +552,320 @@ std::string metrics_cells(const Metrics& m) {
   return s;
 }
 
-// Rows of a results file by case index, ignoring a last line cut short by a kill.
-std::map<long, std::string> read_rows(const fs::path& csv, const std::string& expected_header) {
-  std::map<long, std::string> rows;
-  std::ifstream in(csv);
-  std::string line;
-  if (!std::getline(in, line)) return rows;
-  if (line != expected_header)
-    throw InputError(csv.string() + ": the header does not match this sweep's columns");
-  const std::size_t ncols = csv_split(expected_header).size();
-  while (std::getline(in, line)) {
-    if (in.eof() && !line.empty()) break;  // no newline: a row cut short
-    if (csv_split(line).size() != ncols) continue;
-    long k = -1;
-    const auto [p, ec] = std::from_chars(line.data(), line.data() + line.size(), k);
-    if (ec != std::errc() || *p != ',') continue;
-    rows[k] = line;
+// One finished case: its results row (without the newline).
+struct CaseRow {
+  long k = -1;
+  bool ok = false;
+  std::string text;
+};
+
+// Runs case k. A case that fails (an invalid draw, a numerical failure) is a row with
+// status "failed"; a failure to write its outputs (cases_dir) or to allocate is not a
+// result of the case and is thrown.
+CaseRow run_case(const Sweep& sw, long k, const fs::path* cases_dir) {
+  CaseRow row;
+  row.k = k;
+  row.text = std::to_string(k);
+  std::vector<std::string> cells;
+  std::string error, metrics;
+  std::optional<Scenario> s;
+  RunResult r;
+  try {
+    const detail::TomlDoc doc = case_doc(sw, k, &cells);
+    s = detail::scenario_from(doc);
+    s->name = sw.name + "#" + std::to_string(k);
+    r = simulate(*s, {.record = cases_dir != nullptr});
+    metrics = metrics_cells(r.metrics);
+    row.ok = true;
+  } catch (const std::bad_alloc&) {
+    throw;
+  } catch (const std::exception& e) {
+    error = e.what();
+    metrics = std::string(metric_count(), ',');
   }
-  return rows;
+  if (row.ok && cases_dir) {
+    StagedDir dir(*cases_dir / std::to_string(k));
+    write_run_outputs(dir.path(), *s, r);
+    dir.commit();
+  }
+  for (const auto& c : cells) add(row.text, csv_field(c));
+  // A case that failed before its values were drawn still gets its columns.
+  for (std::size_t c = cells.size(); c < sw.columns().size(); ++c) row.text += ",";
+  row.text += metrics;
+  row.text += row.ok ? ",ok," : ",failed,";
+  row.text += csv_field(error);
+  return row;
 }
 
-void write_sorted(const fs::path& csv, const std::string& head,
-                  const std::map<long, std::string>& rows) {
-  std::string text = head + "\n";
-  for (const auto& [k, row] : rows) text += row + "\n";
-  write_file_atomic(csv, text);
+// The cases to run: k = first + i * stride for i in [0, count), less those with skip[i].
+struct CaseSet {
+  long first = 0, stride = 1, count = 0;
+  const std::vector<bool>* skip = nullptr;
+};
+
+struct RunCasesOptions {
+  int jobs = 1;
+  const fs::path* cases_dir = nullptr;      // write each case's outputs here
+  const std::atomic<bool>* stop = nullptr;  // set: hand out no more cases
+  std::ostream* warnings = nullptr;         // threads that could not be started
+};
+
+// At most this many cases are run ahead of the first unfinished one (the rows waiting
+// for it are kept in memory).
+constexpr long kReorderWindow = 4096;
+
+// Runs the cases on threads; emit(row) gets each finished case, in increasing case
+// order, one call at a time. Stops handing out cases when *stop is set. The first
+// exception of a case's outputs or of emit stops the run: it is rethrown when the
+// running cases have finished, after the rows finished before it were emitted (an
+// exception of emit: none after it). Returns the number of threads that ran.
+int run_cases(const Sweep& sw, const CaseSet& set, const RunCasesOptions& opt,
+              const std::function<void(CaseRow&&)>& emit) {
+  std::mutex mu;
+  std::condition_variable cv;
+  long next_i = 0, emit_i = 0, todo = 0;
+  std::map<long, CaseRow> pending;
+  std::exception_ptr fatal;
+  bool stopping = false, emit_failed = false;
+  const auto skipped = [&](long i) { return set.skip && (*set.skip)[static_cast<std::size_t>(i)]; };
+  for (long i = 0; i < set.count; ++i) todo += !skipped(i);
+  const auto stop_asked = [&] { return stopping || (opt.stop && opt.stop->load()); };
+  // Under the lock: emits the rows that are next in order.
+  const auto drain = [&] {
+    for (;;) {
+      while (emit_i < set.count && skipped(emit_i)) ++emit_i;
+      const auto it = pending.find(emit_i);
+      if (it == pending.end()) return;
+      CaseRow row = std::move(it->second);
+      pending.erase(it);
+      ++emit_i;
+      emit(std::move(row));
+    }
+  };
+  const auto fail = [&](std::exception_ptr e, bool in_emit) {
+    if (!fatal) fatal = e;
+    emit_failed = emit_failed || in_emit;
+    stopping = true;
+    cv.notify_all();
+  };
+  auto worker = [&] {
+    for (;;) {
+      long i;
+      {
+        std::unique_lock lock(mu);
+        while (!stop_asked() && next_i - emit_i >= kReorderWindow)
+          cv.wait_for(lock, std::chrono::milliseconds(100));
+        if (stop_asked()) return;
+        while (next_i < set.count && skipped(next_i)) ++next_i;
+        if (next_i >= set.count) return;
+        i = next_i++;
+      }
+      try {
+        CaseRow row = run_case(sw, set.first + i * set.stride, opt.cases_dir);
+        const std::lock_guard lock(mu);
+        pending.emplace(i, std::move(row));
+        if (!emit_failed) {
+          try {
+            if (!fatal) drain();
+          } catch (...) {
+            fail(std::current_exception(), true);
+          }
+        }
+        cv.notify_all();
+      } catch (...) {
+        const std::lock_guard lock(mu);
+        fail(std::current_exception(), false);
+        return;
+      }
+    }
+  };
+  const int want = static_cast<int>(std::min<long>(std::max(1, opt.jobs), std::max(1L, todo)));
+  std::vector<std::thread> pool;
+  pool.reserve(static_cast<std::size_t>(want));
+  std::string why;
+  for (int j = 0; j < want; ++j) {
+    try {
+      pool.emplace_back(worker);
+    } catch (const std::system_error& e) {
+      why = e.what();
+      break;
+    }
+  }
+  const int started = static_cast<int>(pool.size());
+  if (started < want && opt.warnings)
+    *opt.warnings << "blowout: warning: could start only " << started << " of " << want
+                  << " threads (" << why << "); running on " << std::max(1, started) << "\n"
+                  << std::flush;
+  if (pool.empty()) worker();  // this thread, then
+  for (auto& th : pool) th.join();
+  // The rows finished after a gap (a stop, a failure): still in increasing order.
+  if (!emit_failed) {
+    try {
+      while (!pending.empty()) {
+        CaseRow row = std::move(pending.begin()->second);
+        pending.erase(pending.begin());
+        emit(std::move(row));
+      }
+    } catch (...) {
+      if (!fatal) fatal = std::current_exception();
+    }
+  }
+  if (fatal) std::rethrow_exception(fatal);
+  return std::max(1, started);
+}
+
+// ---------------------------------------------------------------------------------------
+// Results files.
+
+// A results file read for its cases: the header checked, each whole row's case; rows in
+// increasing case order form a run (a session of the sweep appends one).
+struct Scan {
+  std::vector<std::uint64_t> run_starts;  // byte offsets
+  std::uint64_t good_bytes = 0;           // up to the end of the last whole row
+  std::uint64_t rows = 0;
+};
+
+// Calls on_case(k) for every whole row with the sweep's number of cells.
+Scan scan_results(const fs::path& csv, const std::string& head,
+                  const std::function<void(long)>& on_case) {
+  Scan sc;
+  std::ifstream in(csv, std::ios::binary);
+  if (!in) throw InputError(csv.string() + ": cannot read");
+  CsvReader reader(in);
+  std::string rec;
+  if (!reader.next(rec) || rec != head)
+    throw InputError(csv.string() + ": the header does not match this sweep's columns");
+  const std::size_t ncols = csv_split(head).size();
+  long last = -1;
+  for (;;) {
+    const std::uint64_t at = reader.good_bytes();
+    if (!reader.next(rec)) break;
+    const long k = case_of(rec);
+    if (k < 0 || csv_split(rec).size() != ncols) continue;  // not a row of this sweep
+    if (k <= last || sc.run_starts.empty()) sc.run_starts.push_back(at);
+    last = k;
+    ++sc.rows;
+    on_case(k);
+  }
+  sc.good_bytes = reader.good_bytes();
+  if (sc.run_starts.empty()) sc.run_starts.push_back(sc.good_bytes);
+  return sc;
+}
+
+// The rows of several runs (files and byte ranges of them), merged in case order:
+// on_row(k, text, source); memory: one row a run.
+struct RunSource {
+  fs::path file;
+  std::uint64_t begin, end;
+  std::size_t source;  // the caller's index (a shard)
+};
+
+void merge_runs(const std::vector<RunSource>& runs, std::size_t ncols,
+                const std::function<void(long, const std::string&, std::size_t)>& on_row) {
+  struct Cursor {
+    std::unique_ptr<std::ifstream> in;
+    std::unique_ptr<CsvReader> reader;
+    std::string rec;
+    long k = -1;
+    std::size_t source;
+    bool advance() {
+      while (reader->next(rec)) {
+        k = case_of(rec);
+        if (k >= 0 && csv_split(rec).size() == ncols_) return true;
+      }
+      return false;
+    }
+    std::size_t ncols_;
+  };
+  std::vector<Cursor> cur;
+  for (const RunSource& r : runs) {
+    Cursor c;
+    c.in = std::make_unique<std::ifstream>(r.file, std::ios::binary);
+    c.in->seekg(static_cast<std::streamoff>(r.begin));
+    c.reader = std::make_unique<CsvReader>(*c.in, r.begin, r.end);
+    c.source = r.source;
+    c.ncols_ = ncols;
+    if (c.advance()) cur.push_back(std::move(c));
+  }
+  while (!cur.empty()) {
+    std::size_t best = 0;
+    for (std::size_t i = 1; i < cur.size(); ++i)
+      if (cur[i].k < cur[best].k) best = i;
+    on_row(cur[best].k, cur[best].rec, cur[best].source);
+    if (!cur[best].advance()) cur.erase(cur.begin() + static_cast<std::ptrdiff_t>(best));
+  }
+}
+
+// Rewrites a results file of several runs sorted by case (the first row of a case
+// kept), through a temporary file and a rename.
+void sort_results(const fs::path& csv, const std::string& head, const Scan& sc) {
+  if (sc.run_starts.size() < 2) return;
+  std::vector<RunSource> runs;
+  for (std::size_t r = 0; r < sc.run_starts.size(); ++r)
+    runs.push_back({csv, sc.run_starts[r],
+                    r + 1 < sc.run_starts.size() ? sc.run_starts[r + 1] : sc.good_bytes, 0});
+  fs::path tmp = csv;
+  tmp += ".tmp." + std::to_string(::getpid());
+  try {
+    CsvWriter w(tmp, false);
+    w.line(head, false);
+    long last = -1;
+    merge_runs(runs, csv_split(head).size(), [&](long k, const std::string& text, std::size_t) {
+      if (k == last) return;
+      last = k;
+      w.line(text, false);
+    });
+    w.close();
+  } catch (...) {
+    ::unlink(tmp.c_str());
+    throw;
+  }
+  if (::rename(tmp.c_str(), csv.c_str()) != 0) {
+    const int e = errno;
+    ::unlink(tmp.c_str());
+    throw InputError(csv.string() + ": cannot write output file: " + errno_text(e));
+  }
+}
+
+// A sweep.json, its keys checked.
+struct Manifest {
+  json j;
+  std::string hash, version, shard, header;
+  long total = 0;
+};
+
+Manifest read_manifest(const fs::path& file, const std::string& missing_hint) {
+  Manifest m;
+  std::ifstream in(file);
+  try {
+    if (!in) throw std::runtime_error("missing");
+    m.j = json::parse(in);
+  } catch (const std::exception&) {
+    throw InputError(file.string() + ": missing or unreadable" + missing_hint);
+  }
+  if (!m.j.is_object())
+    throw InputError(file.string() + ": expected a JSON object (a sweep's sweep.json), got " +
+                     std::string(m.j.type_name()));
+  auto text = [&](const char* key) {
+    const auto it = m.j.find(key);
+    if (it == m.j.end() || !it->is_string())
+      throw InputError(file.string() + ": \"" + key + "\": expected a string, got " +
+                       (it == m.j.end() ? std::string("nothing") : std::string(it->type_name())) +
+                       " (the file is written by blowout sweep; do not edit it)");
+    return it->get<std::string>();
+  };
+  m.hash = text("hash");
+  m.version = text("version");
+  m.shard = text("shard");
+  m.header = text("header");
+  const auto it = m.j.find("total_cases");
+  if (it == m.j.end() || !it->is_number_integer() || !(it->get<double>() >= 0) ||
+      it->get<double>() > static_cast<double>(kMaxSweepCases))
+    throw InputError(file.string() + ": \"total_cases\": expected an integer >= 0, got " +
+                     (it == m.j.end() ? std::string("nothing") : it->dump()) +
+                     " (the file is written by blowout sweep; do not edit it)");
+  m.total = it->get<long>();
+  return m;
 }
 
 json manifest(const Sweep& sw, const fs::path& file, int index, int count) {
@@ -422,7 +874,7 @@ json manifest(const Sweep& sw, const fs::path& file, int index, int count) {
   m["file"] = file.string();
   m["hash"] = sw.hash;
   m["version"] = kVersion;
-  m["total_cases"] = sw.total();
+  m["total_cases"] = sw.total;
   m["shard"] = std::to_string(index) + "/" + std::to_string(count);
   m["columns"] = sw.columns();
   m["header"] = header(sw);
@@ -458,57 +910,79 @@ void parse_shard(const std::string& text, int& index, int& count) {
   count = n;
 }
 
+std::string resume_command(const SweepOptions& opt) {
+  std::string cmd = "blowout sweep " + opt.file.string() + " --out " + opt.out.string();
+  if (opt.shard_count > 1)
+    cmd += " --shard " + std::to_string(opt.shard_index) + "/" + std::to_string(opt.shard_count);
+  if (opt.save_timeseries) cmd += " --save-timeseries";
+  return cmd + " --resume";
+}
+
 SweepReport run_sweep(const SweepOptions& opt, std::ostream& progress) {
+  if (opt.out.empty()) throw InputError("--out: empty path; give an output directory");
   const Sweep sw = parse_sweep(opt.file);
   SweepReport rep;
-  rep.total = sw.total();
+  rep.total = sw.total;
   const std::string head = header(sw);
+  const long first = opt.shard_index - 1, stride = opt.shard_count;
+  rep.in_shard = first < sw.total ? (sw.total - first + stride - 1) / stride : 0;
+  const std::string shard = std::to_string(opt.shard_index) + "/" + std::to_string(opt.shard_count);
 
-  // The cases of this shard, less those done before (--resume).
+  // The cases of this shard done before (--resume).
   const fs::path csv = opt.out / "results.csv", man = opt.out / "sweep.json";
-  std::map<long, std::string> done;
-  if (fs::exists(csv)) {
+  std::vector<bool> done;
+  std::error_code ec;
+  const bool had_results = fs::exists(csv, ec);
+  Scan before;
+  if (had_results) {
     if (!opt.resume)
       throw InputError(
           csv.string() +
           ": results exist; pass --resume to continue that sweep, or choose another --out");
-    std::ifstream mi(man);
-    json old;
-    try {
-      old = json::parse(mi);
-    } catch (const std::exception&) {
-      throw InputError(man.string() + ": missing or unreadable; cannot tell which sweep " +
-                       csv.string() + " belongs to");
-    }
-    if (old.value("hash", "") != sw.hash)
+    const Manifest old =
+        read_manifest(man, "; cannot tell which sweep " + csv.string() + " belongs to");
+    if (old.version != kVersion)
+      throw InputError(man.string() + ": written by blowout " + old.version + ", this is blowout " +
+                       kVersion + "; its results would not match: choose another --out");
+    if (old.hash != sw.hash)
       throw InputError(
           opt.out.string() +
           ": holds the results of a different sweep (the sweep file or its base changed)");
-    if (old.value("shard", "") !=
-        std::to_string(opt.shard_index) + "/" + std::to_string(opt.shard_count))
-      throw InputError(opt.out.string() + ": holds shard " + old.value("shard", "?") + ", not " +
-                       std::to_string(opt.shard_index) + "/" + std::to_string(opt.shard_count));
-    done = read_rows(csv, head);
-  }
-  std::vector<long> todo;
-  for (long k = opt.shard_index - 1; k < rep.total; k += opt.shard_count) {
-    ++rep.in_shard;
-    if (done.count(k))
-      ++rep.skipped;
-    else
-      todo.push_back(k);
+    if (old.shard != shard)
+      throw InputError(opt.out.string() + ": holds shard " + old.shard + ", not " + shard);
+    done.assign(static_cast<std::size_t>(rep.in_shard), false);
+    before = scan_results(csv, head, [&](long k) {
+      if (k >= sw.total || k % stride != first)
+        throw InputError(csv.string() + ": holds a row for case " + std::to_string(k) +
+                         ", not a case of " +
+                         (opt.shard_count > 1 ? "shard " + shard + " of " : std::string()) +
+                         "this sweep (cases 0 to " + std::to_string(sw.total - 1) + ")");
+      const auto i = static_cast<std::size_t>((k - first) / stride);
+      if (!done[i]) ++rep.skipped;
+      done[i] = true;
+    });
   }
 
   prepare_output_dir(opt.out);
   write_file_atomic(man, manifest(sw, opt.file, opt.shard_index, opt.shard_count).dump(2) + "\n");
-  // Rows are appended as cases finish (so a kill loses nothing finished), then sorted.
-  write_sorted(csv, head, done);
-  std::ofstream out(csv, std::ios::app);
-  if (!out) throw InputError(csv.string() + ": cannot write");
+  if (!had_results) {
+    write_file_atomic(csv, head + "\n");
+  } else if (fs::file_size(csv, ec) != before.good_bytes) {
+    // A row cut short by a kill: dropped (the case runs again).
+    if (::truncate(csv.c_str(), static_cast<off_t>(before.good_bytes)) != 0) {
+      const int e = errno;
+      throw InputError(csv.string() + ": cannot write output file: " + errno_text(e));
+    }
+  }
+  const fs::path cases = opt.out / "cases";
+  if (opt.save_timeseries) fs::create_directories(cases, ec);
 
-  const int jobs = opt.jobs > 0 ? opt.jobs : std::max(1u, std::thread::hardware_concurrency());
-  std::atomic<std::size_t> next{0};
-  std::mutex io;
+  // Rows are appended in case order as cases finish (so a kill loses nothing but the
+  // rows waiting for a slower case); a resumed sweep's file is sorted at the end.
+  CsvWriter out(csv, true);
+  const int jobs = opt.jobs > 0 ? std::min(opt.jobs, kMaxJobs)
+                                : static_cast<int>(std::clamp(std::thread::hardware_concurrency(),
+                                                              1u, static_cast<unsigned>(kMaxJobs)));
   long finished = 0;
   const auto t0 = std::chrono::steady_clock::now();
   auto last_report = t0;
@@ -537,106 +1011,138 @@ SweepReport run_sweep(const SweepOptions& opt, std::ostream& progress) {
       progress << buf << std::flush;
     }
   };
-
-  const std::size_t n_columns = sw.columns().size();
-  auto worker = [&] {
-    for (std::size_t i; (i = next++) < todo.size();) {
-      const long k = todo[i];
-      std::vector<std::string> cells;
-      std::string row = std::to_string(k);
-      bool ok = false;
-      std::string error, metrics;
-      try {
-        const detail::TomlDoc doc = case_doc(sw, k, &cells);
-        Scenario s = detail::scenario_from(doc);
-        s.name = sw.name + "#" + std::to_string(k);
-        const RunResult r = simulate(s, {.record = opt.save_timeseries});
-        metrics = metrics_cells(r.metrics);
-        if (opt.save_timeseries) {
-          const fs::path dir = opt.out / "cases" / std::to_string(k);
-          fs::create_directories(dir);
-          write_run_outputs(dir, s, r);
-        }
-        ok = true;
-      } catch (const std::exception& e) {
-        error = e.what();
-        metrics = std::string(metric_count(), ',');
-      }
-      for (const auto& c : cells) add(row, csv_field(c));
-      // A case that failed before its values were drawn still gets its columns.
-      for (std::size_t c = cells.size(); c < n_columns; ++c) row += ",";
-      row += metrics;
-      row += ok ? ",ok," : ",failed,";
-      row += csv_field(error);
-      const std::lock_guard lock(io);
-      out << row << '\n' << std::flush;
-      done[k] = row;
-      ++finished;
-      (ok ? rep.ok : rep.failed)++;
-      report(false);
-    }
+  auto emit = [&](CaseRow&& row) {
+    out.line(row.text, true);
+    ++finished;
+    (row.ok ? rep.ok : rep.failed)++;
+    report(false);
   };
-  std::vector<std::thread> pool;
-  for (int j = 0; j < std::min<int>(jobs, static_cast<int>(todo.size())); ++j)
-    pool.emplace_back(worker);
-  for (auto& th : pool) th.join();
+  CaseSet set{first, stride, rep.in_shard, had_results ? &done : nullptr};
+  RunCasesOptions ro;
+  ro.jobs = jobs;
+  ro.cases_dir = opt.save_timeseries ? &cases : nullptr;
+  ro.stop = opt.stop;
+  ro.warnings = &progress;
+  try {
+    run_cases(sw, set, ro, emit);
+    out.close();
+  } catch (const std::exception& e) {
+    // An output failure is not a case result: the sweep stops, the cases it hit are not
+    // recorded, and --resume runs them again.
+    if (opt.progress_bar) progress << "\n";
+    try {
+      if (had_results) sort_results(csv, head, scan_results(csv, head, [](long) {}));
+    } catch (const std::exception&) {
+      // Unsorted (no room to sort, perhaps): still complete for its rows; resume sorts.
+    }
+    throw InputError(std::string(e.what()) + "; the sweep stopped with " +
+                     std::to_string(skipped + finished) + " of " + std::to_string(in_shard) +
+                     " cases recorded; continue with: " + resume_command(opt));
+  }
+  rep.interrupted = opt.stop && opt.stop->load() && skipped + finished < in_shard;
   report(true);
-  out.close();
-  write_sorted(csv, head, done);
+  if (had_results || rep.interrupted) {
+    const Scan after = scan_results(csv, head, [](long) {});
+    sort_results(csv, head, after);
+  }
   return rep;
 }
 
 long merge_sweeps(const std::vector<fs::path>& shards, const fs::path& out) {
   if (shards.empty()) throw InputError("merge: no shard directories given");
-  std::string hash, head;
-  long total = -1;
-  std::map<long, std::string> rows;
+  if (out.empty()) throw InputError("--out: empty path; give an output directory");
+  Manifest first;
   std::set<std::string> seen_shards;
-  json first;
-  for (const auto& dir : shards) {
-    std::ifstream mi(dir / "sweep.json");
-    json m;
-    try {
-      m = json::parse(mi);
-    } catch (const std::exception&) {
-      throw InputError((dir / "sweep.json").string() + ": missing or unreadable (is " +
-                       dir.string() + " a sweep's output?)");
-    }
-    if (hash.empty()) {
-      hash = m.value("hash", "");
-      head = m.value("header", "");
-      total = m.value("total_cases", -1L);
+  std::vector<RunSource> runs;
+  for (std::size_t s = 0; s < shards.size(); ++s) {
+    const fs::path& dir = shards[s];
+    if (dir.empty()) throw InputError("merge: empty path given as a shard directory");
+    const Manifest m =
+        read_manifest(dir / "sweep.json", " (is " + dir.string() + " a sweep's output?)");
+    if (s == 0) {
       first = m;
-    } else if (m.value("hash", "") != hash) {
+    } else if (m.hash != first.hash || m.header != first.header || m.total != first.total) {
       throw InputError(dir.string() + ": a shard of a different sweep than " +
                        shards.front().string());
+    } else if (m.version != first.version) {
+      throw InputError(dir.string() + ": written by blowout " + m.version + ", " +
+                       shards.front().string() + " by blowout " + first.version +
+                       "; run every shard with one version");
     }
-    if (!seen_shards.insert(m.value("shard", "")).second)
-      throw InputError(dir.string() + ": shard " + m.value("shard", "") + " given twice");
-    for (auto& [k, row] : read_rows(dir / "results.csv", head))
-      if (!rows.emplace(k, row).second)
-        throw InputError(dir.string() + ": case " + std::to_string(k) + " is in two shards");
+    if (!seen_shards.insert(m.shard).second)
+      throw InputError(dir.string() + ": shard " + m.shard + " given twice");
+    const fs::path csv = dir / "results.csv";
+    const Scan sc = scan_results(csv, first.header, [&](long k) {
+      if (k >= first.total)
+        throw InputError(csv.string() + ": holds a row for case " + std::to_string(k) +
+                         ", not a case of this sweep (cases 0 to " +
+                         std::to_string(first.total - 1) + ")");
+    });
+    for (std::size_t r = 0; r < sc.run_starts.size(); ++r)
+      runs.push_back({csv, sc.run_starts[r],
+                      r + 1 < sc.run_starts.size() ? sc.run_starts[r + 1] : sc.good_bytes, s});
   }
-  std::vector<long> missing;
-  for (long k = 0; k < total; ++k)
-    if (!rows.count(k)) missing.push_back(k);
-  if (!missing.empty()) {
-    std::string list;
-    for (std::size_t i = 0; i < std::min<std::size_t>(missing.size(), 5); ++i) {
-      list += ' ';
-      list += std::to_string(missing[i]);
+  // The output directory: new, or one that holds this sweep (merged before).
+  std::error_code ec;
+  if (fs::exists(out / "sweep.json", ec)) {
+    json old;
+    std::ifstream in(out / "sweep.json");
+    try {
+      old = json::parse(in);
+    } catch (const std::exception&) {
     }
-    throw InputError("merge: " + std::to_string(missing.size()) + " of " + std::to_string(total) +
-                     " cases are missing (first:" + list +
-                     "); run or resume the shards that hold them");
+    if (!old.is_object() || !old.contains("hash") || old["hash"] != first.hash)
+      throw InputError(out.string() +
+                       ": holds another sweep's output (its sweep.json); choose another --out");
+  } else if (fs::exists(out / "results.csv", ec)) {
+    throw InputError(out.string() +
+                     ": holds a results.csv without a sweep.json; choose another --out");
   }
-  prepare_output_dir(out);
-  first["shard"] = "1/1";
-  first["merged_from"] = json::array();
-  for (const auto& d : shards) first["merged_from"].push_back(d.string());
-  write_file_atomic(out / "sweep.json", first.dump(2) + "\n");
-  write_sorted(out / "results.csv", head, rows);
-  return static_cast<long>(rows.size());
+
+  StagedDir staged(out);
+  long rows = 0, last = -1, missing = 0;
+  std::string first_missing;
+  std::size_t last_source = 0;
+  // Cases [a, b) are missing: counted, the first five listed.
+  auto note_missing = [&](long a, long b) {
+    for (long m = a; m < b; ++m) {
+      if (missing >= 5) {
+        missing += b - m;
+        return;
+      }
+      first_missing += ' ';
+      first_missing += std::to_string(m);
+      ++missing;
+    }
+  };
+  {
+    CsvWriter w(staged.path() / "results.csv", false);
+    w.line(first.header, false);
+    merge_runs(runs, csv_split(first.header).size(),
+               [&](long k, const std::string& text, std::size_t source) {
+                 if (k == last)
+                   throw InputError(shards[source].string() + ": case " + std::to_string(k) +
+                                    " is in two shards (" + shards[last_source].string() + " too)");
+                 note_missing(last + 1, k);
+                 last = k;
+                 last_source = source;
+                 ++rows;
+                 w.line(text, false);
+               });
+    note_missing(last + 1, first.total);
+    if (missing)
+      throw InputError("merge: " + std::to_string(missing) + " of " + std::to_string(first.total) +
+                       " cases are missing (first:" + first_missing +
+                       "); run or resume the shards that hold them");
+    w.close();
+  }
+  json m = first.j;
+  m["shard"] = "1/1";
+  m["merged_from"] = json::array();
+  for (const auto& d : shards) m["merged_from"].push_back(d.string());
+  write_file_atomic(staged.path() / "sweep.json", m.dump(2) + "\n");
+  staged.commit();
+  return rows;
 }
 
 }  // namespace blowout

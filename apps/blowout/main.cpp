@@ -1,9 +1,13 @@
 // The blowout command line: parses, calls the library, reports. Exit codes: 0 success,
 // 1 a run failed numerically, 2 bad input (scenario, option, output directory).
+#include <signal.h>
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
+#include <algorithm>
+#include <atomic>
 #include <charconv>
+#include <csignal>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -13,6 +17,8 @@
 #include <variant>
 #include <vector>
 
+#include "blowout/atomic_dir.hpp"
+#include "blowout/limits.hpp"
 #include "blowout/output.hpp"
 #include "blowout/reproduce.hpp"
 #include "blowout/scenario.hpp"
@@ -20,6 +26,7 @@
 #include "blowout/sweep.hpp"
 #include "blowout/tyre_table.hpp"
 #include "blowout/version.hpp"
+#include "did_you_mean.hpp"
 
 namespace fs = std::filesystem;
 using namespace blowout;
@@ -46,25 +53,40 @@ std::string tools_script(const std::string& name) {
   return (fs::path(BLOWOUT_TOOLS_DIR) / name).string();
 }
 
-// Removes an output directory this run created, if nothing is in it.
-void remove_if_created_and_empty(const fs::path& dir, bool created) {
-  std::error_code ec;
-  if (created && fs::is_empty(dir, ec)) fs::remove(dir, ec);
+// SIGINT and SIGTERM during a sweep: the cases running finish, nothing more starts; a
+// second signal ends the process at once (the handler is reset).
+std::atomic<bool> g_stop{false};
+volatile std::sig_atomic_t g_signal = 0;
+extern "C" void on_signal(int sig) {
+  g_signal = sig;
+  g_stop.store(true);
+}
+void catch_stop_signals() {
+  struct sigaction sa {};
+  sa.sa_handler = on_signal;
+  sigemptyset(&sa.sa_mask);
+  sa.sa_flags = SA_RESETHAND;
+  sigaction(SIGINT, &sa, nullptr);
+  sigaction(SIGTERM, &sa, nullptr);
 }
 
+// Every output of a run is written into a temporary directory and moved into place at
+// the end: a run that fails leaves nothing (StagedDir).
 int cmd_run(const std::string& file, const std::vector<std::string>& sets, const std::string& out,
             bool quiet) {
   const Scenario s = load_scenario(file, sets);
-  bool created = false;
-  if (!out.empty()) created = prepare_output_dir(out);
+  std::optional<StagedDir> staged;
+  if (!out.empty()) staged.emplace(out);
   RunResult r;
   try {
     r = simulate(s, {.record = !out.empty()});
   } catch (const SimulationError& e) {
-    if (!out.empty()) remove_if_created_and_empty(out, created);
     return fail(s.name + ": " + e.what(), kExitFailure);
   }
-  if (!out.empty()) write_run_outputs(out, s, r);
+  if (staged) {
+    write_run_outputs(staged->path(), s, r);
+    staged->commit();
+  }
   if (!quiet) {
     std::cout << summary_text(s, r.metrics);
     if (!out.empty()) std::cout << "  outputs in " << out << "/\n";
@@ -137,6 +159,23 @@ int cmd_tyre(const std::string& file, const std::vector<std::string>& sets, cons
   return 0;
 }
 
+// The command-line bounds and the arguments CLI11 cannot check in the project's words.
+void check_jobs(int jobs) {
+  if (jobs < 0 || jobs > kMaxJobs)
+    throw InputError("--jobs: must be between 1 and " + std::to_string(kMaxJobs) +
+                     " (0: all cores), got " + std::to_string(jobs));
+}
+
+// A path option given as "": refused (it would mean the current directory, or nothing).
+void check_not_empty(const CLI::Option* opt, const std::string& value, const std::string& what) {
+  if (opt->count() > 0 && value.empty()) throw InputError(what + ": empty path");
+}
+
+void require(bool given, const std::string& cmd, const std::string& what,
+             const std::string& usage) {
+  if (!given) throw InputError(cmd + ": missing " + what + "; usage: " + usage);
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -156,15 +195,15 @@ int main(int argc, char** argv) {
       "run",
       "simulate one scenario and print its summary (default: the paper case, FL burst, "
       "driver braking, no control)");
-  run->add_option("scenario", file,
-                  "scenario file (TOML); every key optional, see scenarios/example.toml");
-  run->add_option("--out,-o", out,
-                  "write timeseries.csv, summary.json and scenario.resolved.toml here");
+  CLI::Option* run_file = run->add_option(
+      "scenario", file, "scenario file (TOML); every key optional, see scenarios/example.toml");
+  CLI::Option* run_out = run->add_option(
+      "--out,-o", out, "write timeseries.csv, summary.json and scenario.resolved.toml here");
   run->add_option("--set", sets, set_help)->allow_extra_args(false);
   run->add_flag("--quiet,-q", quiet, "print nothing on success");
 
   CLI::App* check = app.add_subcommand("check", "validate a scenario file without running it");
-  check->add_option("scenario", file, "scenario file (TOML)")->required();
+  CLI::Option* check_file = check->add_option("scenario", file, "scenario file (TOML)");
   check->add_option("--set", sets, set_help)->allow_extra_args(false);
 
   CLI::App* defaults = app.add_subcommand(
@@ -180,12 +219,13 @@ int main(int argc, char** argv) {
       "run the paper's study and three sets beyond it (wet road, burst-tyre friction, tyre "
       "models): every "
       "case's outputs, summary.md/json, figures and index.md in DIR");
-  reproduce_cmd->add_option("--out,-o", repro.out, "output directory")->required();
+  CLI::Option* repro_out = reproduce_cmd->add_option("--out,-o", repro.out, "output directory");
   reproduce_cmd
       ->add_option("--only", repro.only, "run only these cases (ids as in summary.md; repeatable)")
       ->allow_extra_args(false);
-  reproduce_cmd->add_option("--jobs,-j", repro.jobs, "threads (default: all cores)")
-      ->check(CLI::NonNegativeNumber);
+  reproduce_cmd->add_option(
+      "--jobs,-j", repro.jobs,
+      "threads, at most " + std::to_string(kMaxJobs) + " (default: all cores)");
   reproduce_cmd->add_flag("--no-plots", no_plots, "skip the figures (no Python needed)");
   reproduce_cmd->add_option("--python", repro.python, "Python 3 with numpy and matplotlib")
       ->capture_default_str();
@@ -198,12 +238,12 @@ int main(int argc, char** argv) {
       "sweep",
       "run a parameter sweep: grids and random draws of any scenario key over a base "
       "scenario; one row a case in DIR/results.csv");
-  sweep_cmd->add_option("sweep", sweep.file, "sweep file (TOML), see scenarios/sweeps/")
-      ->required();
-  sweep_cmd->add_option("--out,-o", sweep.out, "output directory")->required();
-  sweep_cmd->add_option("--jobs,-j", sweep.jobs, "threads (default: all cores)")
-      ->check(CLI::NonNegativeNumber);
-  sweep_cmd->add_option(
+  CLI::Option* sweep_file =
+      sweep_cmd->add_option("sweep", sweep.file, "sweep file (TOML), see scenarios/sweeps/");
+  CLI::Option* sweep_out = sweep_cmd->add_option("--out,-o", sweep.out, "output directory");
+  sweep_cmd->add_option("--jobs,-j", sweep.jobs,
+                        "threads, at most " + std::to_string(kMaxJobs) + " (default: all cores)");
+  CLI::Option* sweep_shard = sweep_cmd->add_option(
       "--shard", shard,
       "run only part I of N (1 <= I <= N), e.g. --shard ${SLURM_ARRAY_TASK_ID}/8; "
       "join the parts with blowout merge");
@@ -215,8 +255,9 @@ int main(int argc, char** argv) {
   std::string merge_out;
   std::vector<std::string> merge_in;
   CLI::App* merge_cmd = app.add_subcommand("merge", "join the results of a sweep's shards");
-  merge_cmd->add_option("--out,-o", merge_out, "output directory")->required();
-  merge_cmd->add_option("shards", merge_in, "the shards' output directories")->required();
+  CLI::Option* merge_out_opt = merge_cmd->add_option("--out,-o", merge_out, "output directory");
+  CLI::Option* merge_in_opt =
+      merge_cmd->add_option("shards", merge_in, "the shards' output directories");
 
   TyreOptions tyre;
   tyre.plot_script = tools_script("plot_tyre.py");
@@ -224,7 +265,8 @@ int main(int argc, char** argv) {
       "tyre",
       "one wheel's steady-state tyre forces: at the points of a CSV file (--points, --out) "
       "or as the usual curves (--plot)");
-  tyre_cmd->add_option("scenario", file, "scenario file (TOML); default: the paper configuration");
+  CLI::Option* tyre_file = tyre_cmd->add_option(
+      "scenario", file, "scenario file (TOML); default: the paper configuration");
   tyre_cmd->add_option("--set", sets, set_help)->allow_extra_args(false);
   tyre_cmd->add_option("--wheel,-w", tyre.wheel, "the wheel: FL, FR, RL or RR")->required();
   tyre_cmd->add_option("--points", tyre.points,
@@ -247,6 +289,20 @@ int main(int argc, char** argv) {
   tyre_cmd->add_option("--plot-script", tyre.plot_script, "the plotting script")
       ->capture_default_str();
 
+  // An unknown command, in the project's words (CLI11 would say a subcommand is required).
+  if (argc > 1 && argv[1][0] != '-') {
+    std::vector<std::string> names;
+    for (const CLI::App* sub : app.get_subcommands({})) names.push_back(sub->get_name());
+    if (std::find(names.begin(), names.end(), argv[1]) == names.end()) {
+      std::string list;
+      for (const auto& n : names) list += (list.empty() ? "" : ", ") + n;
+      return fail("unknown command '" + std::string(argv[1]) + "'" +
+                      detail::did_you_mean(argv[1], names) + " (commands: " + list +
+                      "; see blowout --help)",
+                  kExitBadInput);
+    }
+  }
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -255,6 +311,40 @@ int main(int argc, char** argv) {
   }
 
   try {
+    const std::string sweep_usage =
+        "blowout sweep SWEEP.toml --out DIR [--jobs N] [--shard I/N] [--resume] "
+        "[--save-timeseries]";
+    if (*run) {
+      check_not_empty(run_file, file, "scenario file");
+      check_not_empty(run_out, out, "--out");
+    }
+    if (*check) {
+      require(check_file->count() > 0, "check", "the scenario file",
+              "blowout check SCENARIO.toml [--set SECTION.KEY=VALUE]...");
+      check_not_empty(check_file, file, "scenario file");
+    }
+    if (*tyre_cmd) check_not_empty(tyre_file, file, "scenario file");
+    if (*reproduce_cmd) {
+      require(repro_out->count() > 0, "reproduce", "--out DIR",
+              "blowout reproduce --out DIR [--only CASE]... [--jobs N] [--no-plots]");
+      check_not_empty(repro_out, repro.out.string(), "--out");
+      check_jobs(repro.jobs);
+    }
+    if (*sweep_cmd) {
+      require(sweep_file->count() > 0, "sweep", "the sweep file", sweep_usage);
+      require(sweep_out->count() > 0, "sweep", "--out DIR", sweep_usage);
+      check_not_empty(sweep_file, sweep.file.string(), "sweep file");
+      check_not_empty(sweep_out, sweep.out.string(), "--out");
+      check_jobs(sweep.jobs);
+    }
+    if (*merge_cmd) {
+      const std::string usage = "blowout merge --out DIR SHARD_DIR...";
+      require(merge_out_opt->count() > 0, "merge", "--out DIR", usage);
+      require(merge_in_opt->count() > 0, "merge", "the shard directories", usage);
+      check_not_empty(merge_out_opt, merge_out, "--out");
+      for (const auto& d : merge_in)
+        if (d.empty()) throw InputError("shard directory: empty path");
+    }
     if (*run) return cmd_run(file, sets, out, quiet);
     if (*tyre_cmd) return cmd_tyre(file, sets, tyre);
     if (*check) {
@@ -270,9 +360,19 @@ int main(int argc, char** argv) {
       return failed ? kExitFailure : 0;
     }
     if (*sweep_cmd) {
-      if (!shard.empty()) parse_shard(shard, sweep.shard_index, sweep.shard_count);
+      if (sweep_shard->count() > 0) parse_shard(shard, sweep.shard_index, sweep.shard_count);
       sweep.progress_bar = isatty(STDERR_FILENO);
+      sweep.stop = &g_stop;
+      catch_stop_signals();
       const SweepReport r = run_sweep(sweep, std::cerr);
+      if (r.interrupted) {
+        const int sig = g_signal;
+        std::cerr << "blowout: interrupted (" << (sig == SIGTERM ? "SIGTERM" : "SIGINT")
+                  << "): " << r.skipped + r.ok + r.failed << " of " << r.in_shard
+                  << " cases recorded in " << (sweep.out / "results.csv").string()
+                  << "; continue with: " << resume_command(sweep) << "\n";
+        return 128 + (sig == SIGTERM ? SIGTERM : SIGINT);
+      }
       std::cout << r.in_shard << " cases"
                 << (sweep.shard_count > 1 ? " in shard " + shard : std::string()) << " of "
                 << r.total << ": " << r.ok << " ok, " << r.failed << " failed"

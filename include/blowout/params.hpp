@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "blowout/fields.hpp"
+#include "blowout/limits.hpp"
 #include "blowout/types.hpp"
 
 namespace blowout {
@@ -30,7 +31,7 @@ struct SimulationParams {
     v.real("t_end_s", s.t_end_s, kPositive, "s", "end of the run if the car has not stopped");
     v.real("v_stop_mps", s.v_stop_mps, kNonNegative, "m/s",
            "the run ends when vx first falls to this speed");
-    v.real("output_interval_s", s.output_interval_s, kPositive, "s",
+    v.real("output_interval_s", s.output_interval_s, kEventInterval, "s",
            "time between rows of timeseries.csv (and the samples of the metrics)");
   }
 };
@@ -226,7 +227,7 @@ struct ControllerParams {
   template <class S, class V>
   static void fields(S& s, V& v) {
     v.choice("type", s.type, kControllerChoices, "control law");
-    v.real("sample_time_s", s.sample_time_s, kPositive, "s", "sample period Ts");
+    v.real("sample_time_s", s.sample_time_s, kEventInterval, "s", "sample period Ts");
     v.real("gain_k", s.gain_k, kPositive, "rad/s^2", "SMC switching gain k");
     v.real("boundary_layer", s.boundary_layer, kPositive, "rad/s", "SMC boundary layer Phi");
     v.real("lambda", s.lambda, kNonNegative, "1/s", "SMC integral weight (s = e + lambda E)");

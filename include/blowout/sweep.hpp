@@ -1,6 +1,7 @@
 #pragma once
 // Parameter sweeps: a base scenario, grids and random draws of any scenario key, run
 // on threads, in shards, resumable; results as one CSV row a case.
+#include <atomic>
 #include <filesystem>
 #include <iosfwd>
 #include <string>
@@ -17,19 +18,30 @@ struct SweepOptions {
   bool resume = false;
   bool save_timeseries = false;
   bool progress_bar = false;  // a bar on a terminal; plain lines otherwise
+  // Set (by a signal handler, say): no more cases are started; the running ones finish,
+  // their rows are written and results.csv is left sorted (SweepReport::interrupted).
+  const std::atomic<bool>* stop = nullptr;
 };
 
 // Parses "I/N" (1 <= I <= N); an InputError says what is wrong.
 void parse_shard(const std::string& text, int& index, int& count);
+
+// "blowout sweep FILE --out DIR [--shard I/N] [--save-timeseries] --resume": the command
+// that continues the sweep of these options.
+std::string resume_command(const SweepOptions& options);
 
 struct SweepReport {
   long total = 0;  // cases in the whole sweep
   long in_shard = 0;
   long skipped = 0;  // already done (resume)
   long ok = 0, failed = 0;
+  bool interrupted = false;  // stopped by SweepOptions::stop before every case ran
 };
 
-// Runs the sweep (or its shard) and writes DIR/results.csv and DIR/sweep.json.
+// Runs the sweep (or its shard) and writes DIR/results.csv and DIR/sweep.json. Bad
+// input, or a failure to write the outputs (the sweep stops; --resume continues it), is
+// an InputError. Inside: parse_sweep (the file to its cases), run_cases (threads to rows
+// in case order), both in src/sweep.cpp.
 SweepReport run_sweep(const SweepOptions& options, std::ostream& progress);
 
 // Joins the results of shards (directories written by run_sweep --shard) into out.

@@ -1,0 +1,42 @@
+#pragma once
+// Outputs that appear whole or not at all: every file of a run (or a merge) is written
+// into a temporary directory beside its target and moved into place at the end.
+#include <filesystem>
+#include <string>
+#include <vector>
+
+namespace blowout {
+
+// A directory being written. The constructor creates what is missing of the target's
+// parents and the temporary directory (an InputError says why it cannot); path() is
+// where the files go; commit() moves them into place. A StagedDir destroyed without
+// commit() removes the temporary directory and every directory it created, so a failure
+// leaves nothing behind.
+//
+// A new target is the temporary directory renamed (one atomic step). A target that
+// exists already (a previous run, or any directory) keeps its other files: the
+// temporary directory is made inside it and each file is renamed over its namesake
+// (each file atomically; all of them checked first, so that a name taken by a
+// directory stops the commit before anything is replaced).
+class StagedDir {
+ public:
+  explicit StagedDir(std::filesystem::path target);
+  ~StagedDir();
+  StagedDir(const StagedDir&) = delete;
+  StagedDir& operator=(const StagedDir&) = delete;
+
+  const std::filesystem::path& path() const { return tmp_; }
+  const std::filesystem::path& target() const { return target_; }
+  void commit();
+
+ private:
+  void cleanup();
+  std::filesystem::path target_, tmp_;
+  std::vector<std::filesystem::path> created_;  // parents made here, outermost first
+  bool existed_ = false, committed_ = false;
+};
+
+// "No space left on device": the message of errno e.
+std::string errno_text(int e);
+
+}  // namespace blowout

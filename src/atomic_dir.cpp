@@ -1,0 +1,113 @@
+#include "blowout/atomic_dir.hpp"
+
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstdio>
+#include <cstring>
+
+#include "blowout/errors.hpp"
+
+namespace blowout {
+
+namespace fs = std::filesystem;
+
+std::string errno_text(int e) {
+  char buf[256];
+  // GNU strerror_r returns the message (maybe not in buf).
+  return ::strerror_r(e, buf, sizeof buf);
+}
+
+namespace {
+
+bool is_dir(const fs::path& p) {
+  struct stat st;
+  return ::stat(p.c_str(), &st) == 0 && S_ISDIR(st.st_mode);
+}
+
+bool path_exists(const fs::path& p) {
+  struct stat st;
+  return ::lstat(p.c_str(), &st) == 0;
+}
+
+}  // namespace
+
+StagedDir::StagedDir(fs::path target) : target_(std::move(target)) {
+  if (target_.empty()) throw InputError("output directory: empty path");
+  if (!target_.has_filename()) target_ = target_.parent_path();  // "a/b/" is "a/b"
+  existed_ = path_exists(target_);
+  if (existed_ && !is_dir(target_))
+    throw InputError(target_.string() + ": cannot write output: it exists and is not a directory");
+  const std::string tag = ".blowout-tmp." + std::to_string(::getpid());
+  if (existed_) {
+    tmp_ = target_ / tag;
+  } else {
+    // The missing parents, outermost first.
+    std::vector<fs::path> missing;
+    for (fs::path p = target_.parent_path(); !p.empty() && !path_exists(p); p = p.parent_path()) {
+      missing.insert(missing.begin(), p);
+      if (p == p.parent_path()) break;
+    }
+    for (const fs::path& p : missing) {
+      if (::mkdir(p.c_str(), 0777) != 0) {
+        const int e = errno;
+        cleanup();
+        throw InputError(target_.string() + ": cannot create output directory: " + errno_text(e));
+      }
+      created_.push_back(p);
+    }
+    tmp_ = target_.parent_path() / (target_.filename().string() + tag);
+  }
+  if (::mkdir(tmp_.c_str(), 0777) != 0) {
+    const int e = errno;
+    cleanup();
+    throw InputError(target_.string() +
+                     (existed_ ? ": cannot write output: " : ": cannot create output directory: ") +
+                     errno_text(e));
+  }
+}
+
+StagedDir::~StagedDir() {
+  if (!committed_) cleanup();
+}
+
+void StagedDir::cleanup() {
+  std::error_code ec;
+  if (!tmp_.empty()) fs::remove_all(tmp_, ec);
+  for (auto p = created_.rbegin(); p != created_.rend(); ++p) ::rmdir(p->c_str());
+  created_.clear();
+  tmp_.clear();
+}
+
+void StagedDir::commit() {
+  if (!existed_) {
+    if (::rename(tmp_.c_str(), target_.c_str()) != 0) {
+      const int e = errno;
+      throw InputError(target_.string() + ": cannot create output directory: " + errno_text(e));
+    }
+    committed_ = true;
+    return;
+  }
+  std::vector<fs::path> names;
+  for (const auto& entry : fs::directory_iterator(tmp_)) names.push_back(entry.path().filename());
+  for (const fs::path& n : names) {
+    struct stat st;
+    const fs::path dest = target_ / n;
+    if (::lstat(dest.c_str(), &st) == 0 && !S_ISREG(st.st_mode))
+      throw InputError(dest.string() + ": cannot write output file: " +
+                       (S_ISDIR(st.st_mode) ? "a directory" : "something other than a file") +
+                       " has its name");
+  }
+  for (const fs::path& n : names) {
+    const fs::path dest = target_ / n;
+    if (::rename((tmp_ / n).c_str(), dest.c_str()) != 0) {
+      const int e = errno;
+      throw InputError(dest.string() + ": cannot write output file: " + errno_text(e));
+    }
+  }
+  ::rmdir(tmp_.c_str());
+  committed_ = true;
+}
+
+}  // namespace blowout

@@ -1,0 +1,57 @@
+#include "blowout/limits.hpp"
+
+#include <charconv>
+#include <cstdio>
+#include <string>
+
+#include "blowout/errors.hpp"
+#include "blowout/params.hpp"
+
+namespace blowout {
+
+namespace {
+
+std::string number(double v) {
+  char buf[32];
+  const auto [end, ec] = std::to_chars(buf, buf + sizeof buf, v + 0.0);
+  return std::string(buf, end);
+}
+
+void check(double count, double bound, const char* what, const std::string& step_key, double step,
+           double t_end) {
+  if (count <= bound) return;
+  throw InputError(step_key + " = " + number(step) + " with simulation.t_end_s = " + number(t_end) +
+                   ": " + bound_text(count) + " " + what + "; at most " + bound_text(bound) +
+                   " a run (raise " + step_key + " or lower simulation.t_end_s)");
+}
+
+}  // namespace
+
+std::string bound_text(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.3g", v);
+  std::string s = buf;
+  // "1e+08" -> "1e8", "2.5e-07" -> "2.5e-7".
+  if (const auto e = s.find('e'); e != std::string::npos) {
+    std::string mant = s.substr(0, e), exp = s.substr(e + 1);
+    const bool neg = exp[0] == '-';
+    if (exp[0] == '+' || exp[0] == '-') exp.erase(0, 1);
+    while (exp.size() > 1 && exp[0] == '0') exp.erase(0, 1);
+    s = mant + "e" + (neg ? "-" : "") + exp;
+  }
+  return s;
+}
+
+void check_run_bounds(const Scenario& s) {
+  const double t_end = s.simulation.t_end_s;
+  if (s.numerics.method == Method::Rk4)
+    check(t_end / s.numerics.fixed_step_s, kMaxSteps, "rk4 steps", "numerics.fixed_step_s",
+          s.numerics.fixed_step_s, t_end);
+  if (s.controller.type != ControllerType::None)
+    check(t_end / s.controller.sample_time_s, kMaxSteps, "controller samples",
+          "controller.sample_time_s", s.controller.sample_time_s, t_end);
+  check(t_end / s.simulation.output_interval_s, kMaxOutputRows, "output rows",
+        "simulation.output_interval_s", s.simulation.output_interval_s, t_end);
+}
+
+}  // namespace blowout
