@@ -80,6 +80,18 @@ void StagedDir::cleanup() {
   tmp_.clear();
 }
 
+void StagedDir::write(const std::function<void(const fs::path&)>& write) {
+  try {
+    write(tmp_);
+  } catch (const InputError& e) {
+    std::string m = e.what();
+    const std::string from = tmp_.string(), to = target_.string();
+    for (std::size_t p = 0; (p = m.find(from, p)) != std::string::npos; p += to.size())
+      m.replace(p, from.size(), to);
+    throw InputError(m);
+  }
+}
+
 void StagedDir::commit() {
   if (!existed_) {
     if (::rename(tmp_.c_str(), target_.c_str()) != 0) {

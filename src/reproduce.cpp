@@ -10,6 +10,7 @@
 #include <nlohmann/json.hpp>
 #include <numbers>
 #include <ostream>
+#include <system_error>
 #include <thread>
 
 #include "blowout/output.hpp"
@@ -474,7 +475,7 @@ int reproduce(const ReproOptions& opt, std::ostream& progress) {
   prepare_output_dir(opt.out);
 
   // Run the cases on a pool of threads; each writes its own directory.
-  const int jobs =
+  int jobs =
       std::min<int>(opt.jobs > 0 ? opt.jobs : std::max(1u, std::thread::hardware_concurrency()),
                     static_cast<int>(std::max<std::size_t>(1, outcomes.size())));
   std::atomic<std::size_t> next{0};
@@ -503,9 +504,20 @@ int reproduce(const ReproOptions& opt, std::ostream& progress) {
     }
   };
   std::vector<std::thread> pool;
-  for (int j = 0; j < std::min<int>(jobs, static_cast<int>(outcomes.size())); ++j)
-    pool.emplace_back(worker);
+  const int want = std::min<int>(jobs, static_cast<int>(outcomes.size()));
+  pool.reserve(static_cast<std::size_t>(std::max(0, want)));
+  for (int j = 0; j < want; ++j) {
+    try {
+      pool.emplace_back(worker);
+    } catch (const std::system_error& e) {  // no more threads: run on those started
+      progress << "blowout: warning: could start only " << pool.size() << " of " << want
+               << " threads (" << e.what() << ")\n";
+      break;
+    }
+  }
+  if (pool.empty()) worker();
   for (auto& th : pool) th.join();
+  if (static_cast<int>(pool.size()) < want) jobs = std::max<int>(1, static_cast<int>(pool.size()));
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 
   // Tables, comparisons and the figure list.

@@ -585,7 +585,7 @@ CaseRow run_case(const Sweep& sw, long k, const fs::path* cases_dir) {
   }
   if (row.ok && cases_dir) {
     StagedDir dir(*cases_dir / std::to_string(k));
-    write_run_outputs(dir.path(), *s, r);
+    dir.write([&](const fs::path& d) { write_run_outputs(d, *s, r); });
     dir.commit();
   }
   for (const auto& c : cells) add(row.text, csv_field(c));
@@ -881,6 +881,29 @@ json manifest(const Sweep& sw, const fs::path& file, int index, int count) {
   return m;
 }
 
+// The temporary files and directories a killed sweep left in dir and dir/cases (their
+// names hold ".tmp." or ".blowout-tmp."): removed before the sweep goes on.
+void remove_stale_temporaries(const fs::path& dir) {
+  std::error_code ec;
+  auto stale = [](const fs::path& p) {
+    const std::string n = p.filename().string();
+    return n.find(".blowout-tmp.") != std::string::npos || n.rfind("results.csv.tmp.", 0) == 0 ||
+           n.rfind("sweep.json.tmp.", 0) == 0;
+  };
+  auto clean = [&](const fs::path& d, bool into_cases) {
+    for (fs::directory_iterator it(d, ec), end; !ec && it != end; it.increment(ec)) {
+      if (stale(it->path()))
+        fs::remove_all(it->path(), ec);
+      else if (into_cases && it->is_directory(ec))
+        for (fs::directory_iterator c(it->path(), ec); !ec && c != end; c.increment(ec))
+          if (stale(c->path())) fs::remove_all(c->path(), ec);
+      ec.clear();
+    }
+  };
+  clean(dir, false);
+  if (fs::is_directory(dir / "cases", ec)) clean(dir / "cases", true);
+}
+
 std::string duration_text(double s) {
   char buf[32];
   if (s < 60)
@@ -964,6 +987,7 @@ SweepReport run_sweep(const SweepOptions& opt, std::ostream& progress) {
   }
 
   prepare_output_dir(opt.out);
+  if (had_results) remove_stale_temporaries(opt.out);
   write_file_atomic(man, manifest(sw, opt.file, opt.shard_index, opt.shard_count).dump(2) + "\n");
   if (!had_results) {
     write_file_atomic(csv, head + "\n");
@@ -1115,8 +1139,8 @@ long merge_sweeps(const std::vector<fs::path>& shards, const fs::path& out) {
       ++missing;
     }
   };
-  {
-    CsvWriter w(staged.path() / "results.csv", false);
+  staged.write([&](const fs::path& dir) {
+    CsvWriter w(dir / "results.csv", false);
     w.line(first.header, false);
     merge_runs(runs, csv_split(first.header).size(),
                [&](long k, const std::string& text, std::size_t source) {
@@ -1135,12 +1159,12 @@ long merge_sweeps(const std::vector<fs::path>& shards, const fs::path& out) {
                        " cases are missing (first:" + first_missing +
                        "); run or resume the shards that hold them");
     w.close();
-  }
-  json m = first.j;
-  m["shard"] = "1/1";
-  m["merged_from"] = json::array();
-  for (const auto& d : shards) m["merged_from"].push_back(d.string());
-  write_file_atomic(staged.path() / "sweep.json", m.dump(2) + "\n");
+    json m = first.j;
+    m["shard"] = "1/1";
+    m["merged_from"] = json::array();
+    for (const auto& d : shards) m["merged_from"].push_back(d.string());
+    write_file_atomic(dir / "sweep.json", m.dump(2) + "\n");
+  });
   staged.commit();
   return rows;
 }

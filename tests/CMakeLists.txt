@@ -11,6 +11,7 @@ add_executable(blowout_tests
   test_controller.cpp
   test_reproduce.cpp
   test_sweep.cpp
+  test_io.cpp
   test_cli.cpp
   test_did_you_mean.cpp
   test_magic_formula.cpp
@@ -31,3 +32,9 @@ gtest_discover_tests(blowout_tests DISCOVERY_TIMEOUT 60)
 add_test(NAME Install.PackageConsumerAndInstalledCli
   COMMAND bash ${PROJECT_SOURCE_DIR}/tools/check-install.sh ${PROJECT_BINARY_DIR})
 set_tests_properties(Install.PackageConsumerAndInstalledCli PROPERTIES LABELS install TIMEOUT 300)
+
+# The kill test: a sweep killed (SIGKILL) at random moments and interrupted (SIGINT),
+# resumed each time, gives the uninterrupted results byte for byte (about 10 s).
+add_test(NAME Sweep.KillAtRandomMomentsAndResume
+  COMMAND bash ${PROJECT_SOURCE_DIR}/tools/kill-test.sh $<TARGET_FILE:blowout>)
+set_tests_properties(Sweep.KillAtRandomMomentsAndResume PROPERTIES TIMEOUT 300)

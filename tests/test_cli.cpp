@@ -298,3 +298,89 @@ TEST(CliTyreFile, BadTirFilesAreRefusedWithTheirLine) {
     EXPECT_FALSE(fs::exists(out));
   }
 }
+
+// ---- Bounded work, resolvable intervals, commands and paths (the io hardening) ----
+
+INSTANTIATE_TEST_SUITE_P(
+    Bounds, CliBadInput,
+    ::testing::Values(
+        BadInput{"rk4_steps", "",
+                 "run -q --set numerics.method=rk4 --set numerics.fixed_step_s=1e-12",
+                 "numerics.fixed_step_s = 1e-12 with simulation.t_end_s = 15: 1.5e13 rk4 steps; "
+                 "at most 1e8 a run (raise numerics.fixed_step_s or lower simulation.t_end_s)"},
+        BadInput{"output_rows", "",
+                 "run -q --set simulation.output_interval_s=1e-6 --set simulation.t_end_s=60",
+                 "simulation.output_interval_s = 1e-06 with simulation.t_end_s = 60: 6e7 output "
+                 "rows; at most 1e7 a run (raise simulation.output_interval_s or lower "
+                 "simulation.t_end_s)"},
+        BadInput{"long_run", "", "run -q --set simulation.t_end_s=1e6",
+                 "simulation.output_interval_s = 0.01 with simulation.t_end_s = 1e+06: 1e8 "
+                 "output rows; at most 1e7 a run (raise simulation.output_interval_s or lower "
+                 "simulation.t_end_s)"},
+        BadInput{"controller_samples", "",
+                 "run -q --set controller.type=smc --set controller.sample_time_s=1e-6 --set "
+                 "simulation.output_interval_s=1 --set simulation.t_end_s=1000",
+                 "controller.sample_time_s = 1e-06 with simulation.t_end_s = 1000: 1e9 "
+                 "controller samples; at most 1e8 a run (raise controller.sample_time_s or lower "
+                 "simulation.t_end_s)"},
+        BadInput{"output_unresolved", "",
+                 "run -q --set simulation.t_end_s=1e-3 --set simulation.output_interval_s=5e-10",
+                 "--set 'simulation.output_interval_s=5e-10': simulation.output_interval_s: must "
+                 "be >= 1e-06 (s), got 5e-10"},
+        BadInput{"sample_unresolved", "",
+                 "run -q --set controller.type=smc --set controller.sample_time_s=5e-10",
+                 "--set 'controller.sample_time_s=5e-10': controller.sample_time_s: must be >= "
+                 "1e-06 (s), got 5e-10"},
+        BadInput{"unknown_command", "", "frobnicate",
+                 "unknown command 'frobnicate' (commands: run, check, defaults, reproduce, "
+                 "sweep, merge, tyre; see blowout --help)"},
+        BadInput{"command_typo", "", "swep x.toml",
+                 "unknown command 'swep'; did you mean 'sweep'? (commands: run, check, defaults, "
+                 "reproduce, sweep, merge, tyre; see blowout --help)"},
+        BadInput{"check_missing", "", "check",
+                 "check: missing the scenario file; usage: blowout check SCENARIO.toml [--set "
+                 "SECTION.KEY=VALUE]..."},
+        BadInput{"check_empty", "", "check ''", "scenario file: empty path"},
+        BadInput{"run_empty", "", "run ''", "scenario file: empty path"},
+        BadInput{"reproduce_missing", "", "reproduce --no-plots",
+                 "reproduce: missing --out DIR; usage: blowout reproduce --out DIR [--only "
+                 "CASE]... [--jobs N] [--no-plots]"},
+        BadInput{"reproduce_jobs", "", "reproduce --out /tmp/blowout-never --jobs -1",
+                 "--jobs: must be between 1 and 256 (0: all cores), got -1"}),
+    [](const auto& info) { return info.param.name; });
+
+TEST(CliPaths, AnEmptyOutputPathIsRefused) {
+  const Cli r = run_cli("run -q --out ''");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_EQ(r.err, "blowout: error: --out: empty path\n");
+  const Cli p = run_cli("reproduce --out '' --no-plots");
+  EXPECT_EQ(p.code, 2);
+  EXPECT_EQ(p.err, "blowout: error: --out: empty path\n");
+}
+
+TEST(CliPaths, AFailedRunRemovesTheParentsItCreated) {
+  const fs::path top = scratch() / "a";
+  const Cli r =
+      run_cli("run -q --set numerics.rel_tol=1e-300 --set numerics.abs_tol=1e-300 --out " +
+              (top / "b" / "c").string());
+  EXPECT_EQ(r.code, 1);
+  EXPECT_FALSE(fs::exists(top)) << "a/b left behind";
+}
+
+TEST(CliTime, TheShortestIntervalsStillAdvanceTime) {
+  // 1 ms at 100 km/h on 1 us rows: 1001 rows, the car 27.8 mm further.
+  const fs::path out = scratch() / "fine";
+  const Cli r = run_cli(
+      "run -q --set simulation.t_end_s=1e-3 --set simulation.output_interval_s=1e-6 --set "
+      "controller.type=smc --set controller.sample_time_s=1e-6 --out " +
+      out.string());
+  ASSERT_EQ(r.code, 0) << r.err;
+  std::istringstream csv(slurp(out / "timeseries.csv"));
+  std::string line, last;
+  int rows = -1;
+  while (std::getline(csv, line)) ++rows, last = line;
+  EXPECT_EQ(rows, 1001);
+  const double t = std::stod(last), x = std::stod(last.substr(last.find(',') + 1));
+  EXPECT_DOUBLE_EQ(t, 1e-3);
+  EXPECT_NEAR(x, 100.0 / 3.6 * 1e-3, 1e-6);
+}

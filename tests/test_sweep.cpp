@@ -215,7 +215,7 @@ TEST_P(SweepBadInput, ClearErrorExitTwo) {
   for (std::size_t p; (p = expected.find("FILE")) != std::string::npos;)
     expected.replace(p, 4, f.string());
   EXPECT_EQ(r.err, expected);
-  EXPECT_FALSE(fs::exists(out / "results.csv"));
+  EXPECT_FALSE(fs::exists(out)) << "output left behind";
 }
 
 INSTANTIATE_TEST_SUITE_P(
@@ -254,3 +254,204 @@ INSTANTIATE_TEST_SUITE_P(
         BadSweep{"shard_range", "", "--shard 4/3",
                  "--shard '4/3': expected I/N with 1 <= I <= N, e.g. --shard 2/8"}),
     [](const auto& info) { return info.param.name; });
+
+// ---- Sweep case order, cell text, round trips, bounds (the io hardening) ----
+
+TEST(SweepOrder, GridKeysVaryInFileOrderTheLastFastest) {
+  // Written out of alphabetical order: the file order decides columns and case numbers.
+  const fs::path f = write("order.toml", R"([scenario]
+simulation.t_end_s = 0.5
+[grid]
+"initial.speed_mps" = [20.0, 30.0]
+"controller.type" = ["none", "smc", "pid"]
+[random]
+seed = 1
+samples = 2
+"tyre.rear.friction" = { uniform = [0.8, 1.0] }
+"blowout.onset_s" = { uniform = [0.1, 0.4] }
+)");
+  const fs::path out = scratch() / "order";
+  const Cli r = run_cli("sweep " + f.string() + " --out " + out.string());
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto rows = lines(slurp(out / "results.csv"));
+  ASSERT_EQ(rows.size(), 13u);
+  EXPECT_EQ(rows[0].rfind("case,initial.speed_mps,controller.type,tyre.rear.friction,"
+                          "blowout.onset_s,stop_time_s,",
+                          0),
+            0u)
+      << rows[0];
+  const char* expected[] = {"0,20,none,", "1,20,none,", "2,20,smc,",  "3,20,smc,",
+                            "4,20,pid,",  "5,20,pid,",  "6,30,none,", "7,30,none,",
+                            "8,30,smc,",  "9,30,smc,",  "10,30,pid,", "11,30,pid,"};
+  for (std::size_t k = 0; k < 12; ++k)
+    EXPECT_EQ(rows[k + 1].rfind(expected[k], 0), 0u) << rows[k + 1];
+}
+
+TEST(SweepOrder, RangeValuesAreTheShortestDecimalsAndReadBackAsRun) {
+  // 0.1 + 0.6 * 5 / 6 is 0.6000000000000001 in binary arithmetic; the range holds 0.6.
+  const fs::path f = write("range.toml", R"([scenario]
+simulation.t_end_s = 0.2
+[grid]
+"tyre.front.friction" = { from = 0.1, to = 0.7, count = 7 }
+)");
+  const fs::path out = scratch() / "range";
+  ASSERT_EQ(run_cli("sweep " + f.string() + " --out " + out.string() + " --save-timeseries").code,
+            0);
+  const auto rows = lines(slurp(out / "results.csv"));
+  ASSERT_EQ(rows.size(), 8u);
+  const char* values[] = {"0.1", "0.2", "0.3", "0.4", "0.5", "0.6", "0.7"};
+  for (int k = 0; k < 7; ++k) {
+    EXPECT_EQ(rows[k + 1].rfind(std::to_string(k) + "," + values[k] + ",", 0), 0u) << rows[k + 1];
+    // The case ran with that very number.
+    EXPECT_NE(slurp(out / "cases" / std::to_string(k) / "scenario.resolved.toml")
+                  .find("friction = " + std::string(values[k]) + "  #"),
+              std::string::npos)
+        << k;
+  }
+}
+
+TEST(SweepRoundTrip, StringCellsWithNewlinesSurviveResumeAndMerge) {
+  const fs::path f = write("strings.toml", R"([scenario]
+simulation.t_end_s = 0.2
+[grid]
+"description" = ["two\nlines", "comma, \"quotes\"", "plain"]
+"initial.speed_mps" = [20.0, 25.0]
+)");
+  const fs::path whole = scratch() / "whole";
+  ASSERT_EQ(run_cli("sweep " + f.string() + " --out " + whole.string()).code, 0);
+  const std::string expected = slurp(whole / "results.csv");
+  EXPECT_NE(expected.find("\n0,\"two\nlines\",20,"), std::string::npos) << expected;
+  EXPECT_NE(expected.find("\n2,\"comma, \"\"quotes\"\"\",20,"), std::string::npos) << expected;
+  // Shards merged: the same file.
+  std::string dirs;
+  for (int i = 1; i <= 3; ++i) {
+    const fs::path d = scratch() / ("part" + std::to_string(i));
+    ASSERT_EQ(run_cli("sweep " + f.string() + " --out " + d.string() + " --shard " +
+                      std::to_string(i) + "/3")
+                  .code,
+              0);
+    dirs += " " + d.string();
+  }
+  const Cli m = run_cli("merge --out " + (scratch() / "merged").string() + dirs);
+  ASSERT_EQ(m.code, 0) << m.err;
+  EXPECT_EQ(m.out, "6 cases merged into " + (scratch() / "merged" / "results.csv").string() + "\n");
+  EXPECT_EQ(slurp(scratch() / "merged" / "results.csv"), expected);
+  // Cut inside the quoted newline of the first row (as a kill would): resume redoes it.
+  const fs::path cut = scratch() / "cut";
+  fs::create_directories(cut);
+  fs::copy_file(whole / "sweep.json", cut / "sweep.json");
+  const std::size_t at = expected.find("two\n") + 4;
+  std::ofstream(cut / "results.csv") << expected.substr(0, at);
+  const Cli r = run_cli("sweep " + f.string() + " --out " + cut.string() + " --resume");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(r.out,
+            "6 cases of 6: 6 ok, 0 failed; results in " + (cut / "results.csv").string() + "\n");
+  EXPECT_EQ(slurp(cut / "results.csv"), expected);
+}
+
+TEST(SweepRoundTrip, ResumeAfterRowsOutOfOrderSortsTheFile) {
+  // Rows of two sessions: the second resumed the cases the first had not done.
+  const fs::path f = write("two.toml", kSmall), whole = scratch() / "whole";
+  ASSERT_EQ(run_cli("sweep " + f.string() + " --out " + whole.string()).code, 0);
+  const std::string expected = slurp(whole / "results.csv");
+  auto rows = lines(expected);
+  const fs::path part = scratch() / "part";
+  fs::create_directories(part);
+  fs::copy_file(whole / "sweep.json", part / "sweep.json");
+  std::ofstream out(part / "results.csv");
+  out << rows[0] << "\n";
+  for (std::size_t k = 1; k < rows.size(); k += 3) out << rows[k] << "\n";  // 0, 3, 6, ...
+  out.close();
+  const Cli r = run_cli("sweep " + f.string() + " --out " + part.string() + " --resume");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(r.out, "24 cases of 24: 16 ok, 0 failed, 8 done before; results in " +
+                       (part / "results.csv").string() + "\n");
+  EXPECT_EQ(slurp(part / "results.csv"), expected);
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Bounds, SweepBadInput,
+    ::testing::Values(
+        BadSweep{"grid_overflow",
+                 "[grid]\n\"initial.speed_mps\" = { from = 10.0, to = 20.0, count = 65536 }\n"
+                 "\"blowout.onset_s\" = { from = 0.5, to = 2.0, count = 65536 }\n"
+                 "\"tyre.front.friction\" = { from = 0.5, to = 1.0, count = 65536 }\n"
+                 "\"tyre.rear.friction\" = { from = 0.5, to = 1.0, count = 65536 }\n",
+                 "",
+                 "FILE: too many cases: 65536 x 65536 x 65536 x 65536 x 1 (samples) is more "
+                 "than 1000000000, the most a sweep may have"},
+        BadSweep{"samples_overflow",
+                 "[random]\nsamples = 4611686018427387904\n\"blowout.onset_s\" = { uniform = "
+                 "[0.5, 1.5] }\n",
+                 "",
+                 "FILE: too many cases: 4611686018427387904 (samples) is more than 1000000000, "
+                 "the most a sweep may have"},
+        BadSweep{"just_over",
+                 "[grid]\n\"initial.speed_mps\" = { from = 10.0, to = 20.0, count = 1000 }\n"
+                 "[random]\nsamples = 1000001\n\"blowout.onset_s\" = { uniform = [0.5, 1.5] }\n",
+                 "",
+                 "FILE: too many cases: 1000 x 1000001 (samples) is more than 1000000000, the "
+                 "most a sweep may have"},
+        BadSweep{"range_count",
+                 "[grid]\n\"initial.speed_mps\" = { from = 10.0, to = 20.0, count = 10000001 }\n",
+                 "",
+                 "FILE:2:57: [grid] \"initial.speed_mps\": count 10000001 too large (at most "
+                 "10000000)"},
+        BadSweep{"uniform_high_end",
+                 "[random]\nsamples = 200\n\"controller.slip_limit\" = { uniform = [0.5, 3.0] }\n",
+                 "",
+                 "FILE:3:27: [random] controller.slip_limit high end 3: controller.slip_limit: "
+                 "must be in [0, 1) (-), got 3"},
+        BadSweep{"uniform_low_end",
+                 "[random]\nsamples = 2\n\"tyre.front.friction\" = { uniform = [-1.0, 1.0] }\n", "",
+                 "FILE:3:25: [random] tyre.front.friction low end -1: tyre.front.friction: must "
+                 "be > 0 (-), got -1"},
+        BadSweep{"grid_interval", "[grid]\n\"simulation.output_interval_s\" = [0.01, 5e-10]\n", "",
+                 "FILE:2:34: [grid] simulation.output_interval_s = 5e-10: "
+                 "simulation.output_interval_s: must be >= 1e-06 (s), got 5e-10"},
+        BadSweep{"grid_rk4_steps",
+                 "[scenario]\nnumerics.method = \"rk4\"\n[grid]\n\"numerics.fixed_step_s\" = "
+                 "[1e-4, 1e-12]\n",
+                 "",
+                 "numerics.fixed_step_s = 1e-12 with simulation.t_end_s = 15: 1.5e13 rk4 steps; "
+                 "at most 1e8 a run (raise numerics.fixed_step_s or lower simulation.t_end_s)"},
+        BadSweep{"base_rows", "[scenario]\nsimulation.t_end_s = 1e6\n", "",
+                 "simulation.output_interval_s = 0.01 with simulation.t_end_s = 1e+06: 1e8 "
+                 "output rows; at most 1e7 a run (raise simulation.output_interval_s or lower "
+                 "simulation.t_end_s)"},
+        BadSweep{"jobs_negative", "", "--jobs -1",
+                 "--jobs: must be between 1 and 256 (0: all cores), got -1"},
+        BadSweep{"jobs_too_many", "", "--jobs 1000",
+                 "--jobs: must be between 1 and 256 (0: all cores), got 1000"},
+        BadSweep{"shard_empty", "", "--shard ''",
+                 "--shard '': expected I/N with 1 <= I <= N, e.g. --shard 2/8"},
+        BadSweep{"base_empty", "base = \"\"\n", "",
+                 "FILE:1:8: base: empty path; give a scenario file"}),
+    [](const auto& info) { return info.param.name; });
+
+TEST(SweepArguments, MissingOrEmptyArgumentsAreNamedWithTheUsage) {
+  const std::string usage =
+      "; usage: blowout sweep SWEEP.toml --out DIR [--jobs N] [--shard I/N] [--resume] "
+      "[--save-timeseries]\n";
+  const fs::path f = write("ok.toml", "");
+  struct Case {
+    std::string args, message;
+  };
+  const Case cases[] = {
+      {"sweep", "sweep: missing the sweep file" + usage},
+      {"sweep " + f.string(), "sweep: missing --out DIR" + usage},
+      {"sweep '' --out x", "sweep file: empty path\n"},
+      {"sweep " + f.string() + " --out ''", "--out: empty path\n"},
+      {"merge x", "merge: missing --out DIR; usage: blowout merge --out DIR SHARD_DIR...\n"},
+      {"merge --out x",
+       "merge: missing the shard directories; usage: blowout merge --out DIR SHARD_DIR...\n"},
+      {"merge --out '' x", "--out: empty path\n"},
+      {"merge --out x ''", "shard directory: empty path\n"},
+  };
+  for (const Case& c : cases) {
+    const Cli r = run_cli(c.args);
+    EXPECT_EQ(r.code, 2) << c.args;
+    EXPECT_EQ(r.err, "blowout: error: " + c.message) << c.args;
+    EXPECT_FALSE(fs::exists("x")) << c.args;
+  }
+}

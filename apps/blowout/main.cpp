@@ -84,7 +84,7 @@ int cmd_run(const std::string& file, const std::vector<std::string>& sets, const
     return fail(s.name + ": " + e.what(), kExitFailure);
   }
   if (staged) {
-    write_run_outputs(staged->path(), s, r);
+    staged->write([&](const fs::path& dir) { write_run_outputs(dir, s, r); });
     staged->commit();
   }
   if (!quiet) {

@@ -2,6 +2,7 @@
 // Outputs that appear whole or not at all: every file of a run (or a merge) is written
 // into a temporary directory beside its target and moved into place at the end.
 #include <filesystem>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -26,6 +27,8 @@ class StagedDir {
   StagedDir& operator=(const StagedDir&) = delete;
 
   const std::filesystem::path& path() const { return tmp_; }
+  // Calls write(path()); an InputError it throws names the target instead of path().
+  void write(const std::function<void(const std::filesystem::path&)>& write);
   const std::filesystem::path& target() const { return target_; }
   void commit();
 
