@@ -1051,16 +1051,18 @@ SweepReport run_sweep(const SweepOptions& opt, std::ostream& progress) {
     run_cases(sw, set, ro, emit);
     out.close();
   } catch (const std::exception& e) {
-    // An output failure is not a case result: the sweep stops, the cases it hit are not
-    // recorded, and --resume runs them again.
+    // An output failure (or no memory) is not a case result: the sweep stops, the cases
+    // it hit are not recorded, and --resume runs them again.
+    const std::string what =
+        dynamic_cast<const std::bad_alloc*>(&e) ? "out of memory" : std::string(e.what());
     if (opt.progress_bar) progress << "\n";
     try {
       if (had_results) sort_results(csv, head, scan_results(csv, head, [](long) {}));
     } catch (const std::exception&) {
       // Unsorted (no room to sort, perhaps): still complete for its rows; resume sorts.
     }
-    throw InputError(std::string(e.what()) + "; the sweep stopped with " +
-                     std::to_string(skipped + finished) + " of " + std::to_string(in_shard) +
+    throw InputError(what + "; the sweep stopped with " + std::to_string(skipped + finished) +
+                     " of " + std::to_string(in_shard) +
                      " cases recorded; continue with: " + resume_command(opt));
   }
   rep.interrupted = opt.stop && opt.stop->load() && skipped + finished < in_shard;
