@@ -334,6 +334,9 @@ INSTANTIATE_TEST_SUITE_P(
         BadInput{"unknown_command", "", "frobnicate",
                  "unknown command 'frobnicate' (commands: run, check, defaults, reproduce, "
                  "sweep, merge, tyre; see blowout --help)"},
+        BadInput{"no_command", "", "",
+                 "missing a command; usage: blowout COMMAND [ARGS] (commands: run, check, "
+                 "defaults, reproduce, sweep, merge, tyre; see blowout --help)"},
         BadInput{"command_typo", "", "swep x.toml",
                  "unknown command 'swep'; did you mean 'sweep'? (commands: run, check, defaults, "
                  "reproduce, sweep, merge, tyre; see blowout --help)"},

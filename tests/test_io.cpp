@@ -169,8 +169,13 @@ TEST(OutputFailure, ASweepThatCannotWriteACaseStopsAndResumeRedoesIt) {
 }
 
 TEST(Threads, ThreadsThatCannotStartAreReportedAndTheRestRunTheSweep) {
-  // 20 threads of 8 MB stacks do not fit in 300 MB of address space.
-  const fs::path f = write("short.toml", kShort);
+  // 256 threads of 8 MB stacks do not fit in 300 MB of address space.
+  const fs::path f = write("many.toml", R"([scenario]
+simulation.t_end_s = 0.2
+[random]
+samples = 300
+"blowout.onset_s" = { uniform = [0.05, 0.15] }
+)");
   const fs::path one = scratch() / "one", limited = scratch() / "limited";
   ASSERT_EQ(run_cli("sweep " + f.string() + " --out " + one.string() + " --jobs 1").code, 0);
   const fs::path err = scratch() / "limited.err";
@@ -182,7 +187,7 @@ TEST(Threads, ThreadsThatCannotStartAreReportedAndTheRestRunTheSweep) {
   EXPECT_EQ(WEXITSTATUS(st), 0) << slurp(err);
   EXPECT_NE(slurp(err).find("blowout: warning: could start only "), std::string::npos)
       << slurp(err);
-  EXPECT_NE(slurp(err).find(" of 20 threads (Resource temporarily unavailable); running on "),
+  EXPECT_NE(slurp(err).find(" of 256 threads (Resource temporarily unavailable); running on "),
             std::string::npos)
       << slurp(err);
   EXPECT_EQ(slurp(limited / "results.csv"), slurp(one / "results.csv"));

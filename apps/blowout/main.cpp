@@ -290,12 +290,16 @@ int main(int argc, char** argv) {
       ->capture_default_str();
 
   // An unknown command, in the project's words (CLI11 would say a subcommand is required).
-  if (argc > 1 && argv[1][0] != '-') {
-    std::vector<std::string> names;
-    for (const CLI::App* sub : app.get_subcommands({})) names.push_back(sub->get_name());
+  std::vector<std::string> names;
+  for (const CLI::App* sub : app.get_subcommands({})) names.push_back(sub->get_name());
+  std::string list;
+  for (const auto& n : names) list += (list.empty() ? "" : ", ") + n;
+  if (argc == 1)
+    return fail("missing a command; usage: blowout COMMAND [ARGS] (commands: " + list +
+                    "; see blowout --help)",
+                kExitBadInput);
+  if (argv[1][0] != '-') {
     if (std::find(names.begin(), names.end(), argv[1]) == names.end()) {
-      std::string list;
-      for (const auto& n : names) list += (list.empty() ? "" : ", ") + n;
       return fail("unknown command '" + std::string(argv[1]) + "'" +
                       detail::did_you_mean(argv[1], names) + " (commands: " + list +
                       "; see blowout --help)",
