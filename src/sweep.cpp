@@ -351,11 +351,22 @@ detail::TomlDoc case_doc(const Sweep& sw, long k, std::vector<std::string>* cell
 // Parses and validates a sweep file: every value of every axis (both ends of a uniform
 // draw, the mean of a normal one) makes a valid scenario with the base, and the number
 // of cases is counted without overflow and bounded, before any case runs.
-Sweep parse_sweep(const fs::path& file) {
-  const toml::table root = detail::read_toml_file(file.string());
+// A run bound broken by a value: the message says where the value came from.
+void check_bounds(const Scenario& s, const std::string& origin) {
+  try {
+    check_run_bounds(s);
+  } catch (const InputError& e) {
+    throw InputError(origin + ": " + e.what());
+  }
+}
+
+// The sweep of a parsed sweep table: `where` names it in messages (its file), `dir` is
+// where a relative base is found, `name` its default name, `identity` the text that
+// identifies it (the file's text: its hash guards --resume and merge).
+Sweep parse_sweep_table(const toml::table& root, const std::string& where, const fs::path& dir,
+                        const std::string& name, std::string identity) {
   Sweep sw;
-  sw.name = file.stem().string();
-  std::string identity = slurp(file);
+  sw.name = name;
   static const std::vector<std::string> kTop = {"base",     "name", "description",
                                                 "scenario", "grid", "random"};
   for (const auto& [k, node] : root) {
@@ -375,7 +386,7 @@ Sweep parse_sweep(const fs::path& file) {
   if (const toml::node* n = root.get("base")) {
     if (!n->is_string()) bad(*n, "base: expected the path of a scenario file (a string)");
     if (n->as_string()->get().empty()) bad(*n, "base: empty path; give a scenario file");
-    const fs::path base = file.parent_path() / n->as_string()->get();
+    const fs::path base = dir / n->as_string()->get();
     sw.base.root = detail::read_toml_file(base.string());
     identity += "\n--base--\n" + slurp(base);
   }
@@ -383,7 +394,8 @@ Sweep parse_sweep(const fs::path& file) {
     if (!n->is_table()) bad(*n, "[scenario]: expected a table of scenario keys");
     apply_table(sw.base, *n->as_table(), "");
   }
-  check_run_bounds(detail::scenario_from(sw.base));  // the base must be valid on its own
+  // The base must be valid on its own.
+  check_bounds(detail::scenario_from(sw.base), where + ": the base scenario");
 
   // The shape of every axis first (cheap), then the count, then every value.
   if (const toml::node* n = root.get("grid")) {
@@ -490,14 +502,14 @@ Sweep parse_sweep(const fs::path& file) {
   over =
       over || __builtin_mul_overflow(sw.total, sw.samples, &sw.total) || sw.total > kMaxSweepCases;
   if (over)
-    throw InputError(file.string() + ": too many cases: " + product + " is more than " +
+    throw InputError(where + ": too many cases: " + product + " is more than " +
                      std::to_string(kMaxSweepCases) + ", the most a sweep may have");
 
   // Each value of each axis must make a valid scenario with the base.
   auto try_value = [&](const std::string& key, const toml::node& v, const std::string& origin) {
     detail::TomlDoc doc = sw.base;
     detail::set_value(doc, key, v, origin);
-    check_run_bounds(detail::scenario_from(doc));
+    check_bounds(detail::scenario_from(doc), origin);
   };
   for (const auto& ax : sw.grid)
     for (const toml::node& v : ax.values)
@@ -513,6 +525,11 @@ Sweep parse_sweep(const fs::path& file) {
   }
   sw.hash = fnv1a(identity);
   return sw;
+}
+
+Sweep parse_sweep(const fs::path& file) {
+  return parse_sweep_table(detail::read_toml_file(file.string()), file.string(), file.parent_path(),
+                           file.stem().string(), slurp(file));
 }
 
 // ---------------------------------------------------------------------------------------

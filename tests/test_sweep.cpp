@@ -413,12 +413,13 @@ INSTANTIATE_TEST_SUITE_P(
                  "[scenario]\nnumerics.method = \"rk4\"\n[grid]\n\"numerics.fixed_step_s\" = "
                  "[1e-4, 1e-12]\n",
                  "",
-                 "numerics.fixed_step_s = 1e-12 with simulation.t_end_s = 15: 1.5e13 rk4 steps; "
-                 "at most 1e8 a run (raise numerics.fixed_step_s or lower simulation.t_end_s)"},
+                 "FILE:4:27: [grid] numerics.fixed_step_s = 1e-12: numerics.fixed_step_s = "
+                 "1e-12 with simulation.t_end_s = 15: 1.5e13 rk4 steps; at most 1e8 a run (raise "
+                 "numerics.fixed_step_s or lower simulation.t_end_s)"},
         BadSweep{"base_rows", "[scenario]\nsimulation.t_end_s = 1e6\n", "",
-                 "simulation.output_interval_s = 0.01 with simulation.t_end_s = 1e+06: 1e8 "
-                 "output rows; at most 1e7 a run (raise simulation.output_interval_s or lower "
-                 "simulation.t_end_s)"},
+                 "FILE: the base scenario: simulation.output_interval_s = 0.01 with "
+                 "simulation.t_end_s = 1e+06: 1e8 output rows; at most 1e7 a run (raise "
+                 "simulation.output_interval_s or lower simulation.t_end_s)"},
         BadSweep{"jobs_negative", "", "--jobs -1",
                  "--jobs: must be between 1 and 256 (0: all cores), got -1"},
         BadSweep{"jobs_too_many", "", "--jobs 1000",
