@@ -213,10 +213,10 @@ RunResult simulate(const Scenario& sc, const RunOptions& opt) {
     }
     if (t >= t_end || same_time(t, t_end)) break;
 
-    // Events at or before t (an interval below the time tolerance) are passed: time must
-    // move on.
-    while (j * dt_out <= t) ++j;
-    while (controlled && k * Ts <= t) ++k;
+    // Events at t or before (closer than the time tolerance: an interval below it) are
+    // passed, so that the next event is strictly later and the state moves on.
+    while (j * dt_out <= t || same_time(t, j * dt_out)) ++j;
+    while (controlled && (k * Ts <= t || same_time(t, k * Ts))) ++k;
     // Next event: an output or controller sample, an input kink, or the end.
     double t_next = std::min(t_end, j * dt_out);
     if (controlled) t_next = std::min(t_next, k * Ts);

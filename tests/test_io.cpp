@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "blowout/limits.hpp"
+#include "blowout/simulator.hpp"
 #include "blowout/version.hpp"
 #include "cli_helpers.hpp"
 
@@ -342,4 +343,25 @@ TEST_F(SweepDirs, MergeRefusesADirectoryHoldingAnotherSweep) {
   ASSERT_EQ(again.code, 0) << again.err;
   ASSERT_EQ(run_cli("merge --out " + (scratch() / "m").string() + " " + out.string()).code, 0);
   EXPECT_EQ(slurp(scratch() / "m" / "results.csv"), slurp(out / "results.csv"));
+}
+
+// The event logic, below the validation: intervals shorter than the simulator's time
+// tolerance (1e-9 s) cannot freeze the state; the car still covers v t.
+TEST(EventLogic, IntervalsBelowTheTimeToleranceDoNotFreezeTheState) {
+  for (const bool controlled : {false, true}) {
+    blowout::Scenario s;
+    s.simulation.t_end_s = 1e-5;
+    if (controlled) {
+      s.controller.type = blowout::ControllerType::Smc;
+      s.controller.sample_time_s = 5e-10;
+    } else {
+      s.simulation.output_interval_s = 5e-10;
+    }
+    const blowout::RunResult r = blowout::simulate(s, {.record = false});
+    // The end within the tolerance of t_end, the state integrated all the way to it.
+    EXPECT_NEAR(r.metrics.stop_time_s, 1e-5, 1e-9) << controlled;
+    EXPECT_NEAR(r.metrics.x_end_m, s.initial.speed_mps * r.metrics.stop_time_s, 1e-12)
+        << controlled;
+    EXPECT_GT(r.steps, 1000) << controlled;
+  }
 }
