@@ -195,7 +195,7 @@ samples = 300
 }
 
 TEST(Threads, JobsOutsideTheBoundAreRefused) {
-  for (const char* j : {"-1", "257"}) {
+  for (const char* j : {"-1", "257", "1e9", "abc", "2.5"}) {
     for (const char* cmd : {"sweep x.toml --out o", "reproduce --out o --no-plots"}) {
       const Cli r = run_cli(std::string(cmd) + " --jobs " + j);
       EXPECT_EQ(r.code, 2);

@@ -160,10 +160,13 @@ int cmd_tyre(const std::string& file, const std::vector<std::string>& sets, cons
 }
 
 // The command-line bounds and the arguments CLI11 cannot check in the project's words.
-void check_jobs(int jobs) {
-  if (jobs < 0 || jobs > kMaxJobs)
+int parse_jobs(const std::string& text) {
+  int jobs = -1;
+  const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), jobs);
+  if (ec != std::errc() || end != text.data() + text.size() || jobs < 0 || jobs > kMaxJobs)
     throw InputError("--jobs: must be between 1 and " + std::to_string(kMaxJobs) +
-                     " (0: all cores), got " + std::to_string(jobs));
+                     " (0: all cores), got " + text);
+  return jobs;
 }
 
 // A path option given as "": refused (it would mean the current directory, or nothing).
@@ -223,8 +226,9 @@ int main(int argc, char** argv) {
   reproduce_cmd
       ->add_option("--only", repro.only, "run only these cases (ids as in summary.md; repeatable)")
       ->allow_extra_args(false);
+  std::string repro_jobs = "0", sweep_jobs = "0";
   reproduce_cmd->add_option(
-      "--jobs,-j", repro.jobs,
+      "--jobs,-j", repro_jobs,
       "threads, at most " + std::to_string(kMaxJobs) + " (default: all cores)");
   reproduce_cmd->add_flag("--no-plots", no_plots, "skip the figures (no Python needed)");
   reproduce_cmd->add_option("--python", repro.python, "Python 3 with numpy and matplotlib")
@@ -241,7 +245,7 @@ int main(int argc, char** argv) {
   CLI::Option* sweep_file =
       sweep_cmd->add_option("sweep", sweep.file, "sweep file (TOML), see scenarios/sweeps/");
   CLI::Option* sweep_out = sweep_cmd->add_option("--out,-o", sweep.out, "output directory");
-  sweep_cmd->add_option("--jobs,-j", sweep.jobs,
+  sweep_cmd->add_option("--jobs,-j", sweep_jobs,
                         "threads, at most " + std::to_string(kMaxJobs) + " (default: all cores)");
   CLI::Option* sweep_shard = sweep_cmd->add_option(
       "--shard", shard,
@@ -332,14 +336,14 @@ int main(int argc, char** argv) {
       require(repro_out->count() > 0, "reproduce", "--out DIR",
               "blowout reproduce --out DIR [--only CASE]... [--jobs N] [--no-plots]");
       check_not_empty(repro_out, repro.out.string(), "--out");
-      check_jobs(repro.jobs);
+      repro.jobs = parse_jobs(repro_jobs);
     }
     if (*sweep_cmd) {
       require(sweep_file->count() > 0, "sweep", "the sweep file", sweep_usage);
       require(sweep_out->count() > 0, "sweep", "--out DIR", sweep_usage);
       check_not_empty(sweep_file, sweep.file.string(), "sweep file");
       check_not_empty(sweep_out, sweep.out.string(), "--out");
-      check_jobs(sweep.jobs);
+      sweep.jobs = parse_jobs(sweep_jobs);
     }
     if (*merge_cmd) {
       const std::string usage = "blowout merge --out DIR SHARD_DIR...";
