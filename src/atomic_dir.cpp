@@ -35,6 +35,7 @@ bool path_exists(const fs::path& p) {
 
 StagedDir::StagedDir(fs::path target) : target_(std::move(target)) {
   if (target_.empty()) throw InputError("output directory: empty path");
+  target_ = target_.lexically_normal();
   if (!target_.has_filename()) target_ = target_.parent_path();  // "a/b/" is "a/b"
   existed_ = path_exists(target_);
   if (existed_ && !is_dir(target_))
@@ -52,6 +53,7 @@ StagedDir::StagedDir(fs::path target) : target_(std::move(target)) {
     for (const fs::path& p : missing) {
       if (::mkdir(p.c_str(), 0777) != 0) {
         const int e = errno;
+        if (e == EEXIST && is_dir(p)) continue;  // made meanwhile by another
         cleanup();
         throw InputError(target_.string() + ": cannot create output directory: " + errno_text(e));
       }
