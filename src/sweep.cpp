@@ -1003,12 +1003,16 @@ SweepReport run_sweep(const SweepOptions& opt, std::ostream& progress) {
     });
   }
 
-  prepare_output_dir(opt.out);
+  const bool created = prepare_output_dir(opt.out);
   if (had_results) remove_stale_temporaries(opt.out);
-  write_file_atomic(man, manifest(sw, opt.file, opt.shard_index, opt.shard_count).dump(2) + "\n");
-  if (!had_results) {
-    write_file_atomic(csv, head + "\n");
-  } else if (fs::file_size(csv, ec) != before.good_bytes) {
+  try {
+    write_file_atomic(man, manifest(sw, opt.file, opt.shard_index, opt.shard_count).dump(2) + "\n");
+    if (!had_results) write_file_atomic(csv, head + "\n");
+  } catch (const InputError&) {
+    if (created) fs::remove_all(opt.out, ec);  // nothing recorded: nothing left
+    throw;
+  }
+  if (had_results && fs::file_size(csv, ec) != before.good_bytes) {
     // A row cut short by a kill: dropped (the case runs again).
     if (::truncate(csv.c_str(), static_cast<off_t>(before.good_bytes)) != 0) {
       const int e = errno;

@@ -130,6 +130,18 @@ TEST(OutputFailure, MergeOnAFullDiskLeavesNothing) {
   EXPECT_EQ(tree(disk.dir()), std::set<std::string>{"fill"});
 }
 
+TEST(OutputFailure, ASweepThatCannotStartOnAFullDiskLeavesNothing) {
+  SmallDisk disk("4k");
+  if (!disk.mounted()) GTEST_SKIP() << "needs root to mount a small tmpfs";
+  std::ofstream(disk.dir() / "fill") << std::string(4096, 'x');
+  const fs::path f = write("short.toml", kShort), out = disk.dir() / "s";
+  const Cli r = run_cli("sweep " + f.string() + " --out " + out.string());
+  EXPECT_EQ(r.code, 2);
+  EXPECT_EQ(r.err, "blowout: error: " + (out / "sweep.json").string() +
+                       ": cannot write output file: No space left on device\n");
+  EXPECT_EQ(tree(disk.dir()), std::set<std::string>{"fill"});
+}
+
 TEST(OutputFailure, ASweepThatCannotWriteACaseStopsAndResumeRedoesIt) {
   SmallDisk disk("400k");
   if (!disk.mounted()) GTEST_SKIP() << "needs root to mount a small tmpfs";
