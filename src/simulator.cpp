@@ -8,6 +8,7 @@
 
 #include "blowout/drivers/path_follower.hpp"
 #include "blowout/inputs.hpp"
+#include "blowout/limits.hpp"
 #include "car_system.hpp"
 #include "integrator.hpp"
 
@@ -141,6 +142,7 @@ void accumulate(Metrics& m, const Sample& s, double lane) {
 }  // namespace
 
 RunResult simulate(const Scenario& sc, const RunOptions& opt) {
+  check_run_bounds(sc);  // bounded work, before anything runs
   const Model md(sc);
   const OpenLoopInputs inputs(sc);
   const Road road = road_of(sc);
@@ -255,6 +257,10 @@ RunResult simulate(const Scenario& sc, const RunOptions& opt) {
     }
     if (t >= t_end || same_time(t, t_end)) break;
 
+    // Events at t or before (closer than the time tolerance: an interval below it) are
+    // passed, so that the next event is strictly later and the state moves on.
+    while (j * dt_out <= t || same_time(t, j * dt_out)) ++j;
+    while (controlled && (k * Ts <= t || same_time(t, k * Ts))) ++k;
     // Next event: an output or controller sample, an input kink, or the end.
     double t_next = std::min(t_end, j * dt_out);
     if (controlled) t_next = std::min(t_next, k * Ts);
