@@ -1198,39 +1198,14 @@ namespace blowout {
 
 std::string sweep_results_csv(const fs::path& file, int jobs) {
   const Sweep sw = parse_sweep(file);
-  const long total = sw.total();
-  const std::size_t n_columns = sw.columns().size();
-  std::vector<std::string> rows(static_cast<std::size_t>(total));
-  std::atomic<long> next{0};
-  auto worker = [&] {
-    for (long k; (k = next++) < total;) {
-      std::vector<std::string> cells;
-      std::string row = std::to_string(k), error, metrics;
-      bool ok = false;
-      try {
-        Scenario s = detail::scenario_from(case_doc(sw, k, &cells));
-        s.name = sw.name + "#" + std::to_string(k);
-        metrics = metrics_cells(simulate(s, {.record = false}).metrics);
-        ok = true;
-      } catch (const std::exception& e) {
-        error = e.what();
-        metrics = std::string(metric_count(), ',');
-      }
-      for (const auto& c : cells) add(row, csv_field(c));
-      for (std::size_t c = cells.size(); c < n_columns; ++c) row += ",";
-      row += metrics;
-      row += ok ? ",ok," : ",failed,";
-      row += csv_field(error);
-      rows[static_cast<std::size_t>(k)] = std::move(row);
-    }
-  };
-  const long threads =
-      std::min<long>(jobs > 0 ? jobs : std::max(1u, std::thread::hardware_concurrency()), total);
-  std::vector<std::thread> pool;
-  for (long j = 0; j < threads; ++j) pool.emplace_back(worker);
-  for (auto& th : pool) th.join();
+  // The CLI's runner, its rows collected in case order instead of written.
   std::string text = header(sw) + "\n";
-  for (const auto& row : rows) text += row + "\n";
+  RunCasesOptions ro;
+  ro.jobs = jobs > 0 ? jobs : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  run_cases(sw, CaseSet{0, 1, sw.total, nullptr}, ro, [&](CaseRow&& row) {
+    text += row.text;
+    text += '\n';
+  });
   return text;
 }
 

@@ -333,13 +333,13 @@ INSTANTIATE_TEST_SUITE_P(
                  "1e-06 (s), got 5e-10"},
         BadInput{"unknown_command", "", "frobnicate",
                  "unknown command 'frobnicate' (commands: run, check, defaults, reproduce, "
-                 "sweep, merge, tyre; see blowout --help)"},
+                 "sweep, merge, tyre, plot; see blowout --help)"},
         BadInput{"no_command", "", "",
                  "missing a command; usage: blowout COMMAND [ARGS] (commands: run, check, "
-                 "defaults, reproduce, sweep, merge, tyre; see blowout --help)"},
+                 "defaults, reproduce, sweep, merge, tyre, plot; see blowout --help)"},
         BadInput{"command_typo", "", "swep x.toml",
                  "unknown command 'swep'; did you mean 'sweep'? (commands: run, check, defaults, "
-                 "reproduce, sweep, merge, tyre; see blowout --help)"},
+                 "reproduce, sweep, merge, tyre, plot; see blowout --help)"},
         BadInput{"check_missing", "", "check",
                  "check: missing the scenario file; usage: blowout check SCENARIO.toml [--set "
                  "SECTION.KEY=VALUE]..."},

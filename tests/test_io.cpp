@@ -6,6 +6,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <fstream>
@@ -92,8 +93,8 @@ TEST(OutputFailure, RunReplacesThePreviousRunsFilesAndKeepsOthers) {
   std::ofstream(out / "notes.txt") << "mine";
   const std::string before = slurp(out / "summary.json");
   ASSERT_EQ(run_cli("run -q --set initial.speed_mps=20 --out " + out.string()).code, 0);
-  EXPECT_EQ(tree(out), (std::set<std::string>{"notes.txt", "scenario.resolved.toml", "summary.json",
-                                              "timeseries.csv"}));
+  EXPECT_EQ(tree(out), (std::set<std::string>{"notes.txt", "road.csv", "scenario.resolved.toml",
+                                              "summary.json", "timeseries.csv"}));
   EXPECT_NE(slurp(out / "summary.json"), before);
   EXPECT_EQ(slurp(out / "notes.txt"), "mine");
 }
@@ -327,7 +328,13 @@ TEST_F(SweepDirs, ResumeRefusesTheResultsOfAnotherVersion) {
 }
 
 TEST_F(SweepDirs, ARowOutsideTheSweepIsRefusedByResumeAndMerge) {
-  const std::string row99 = "99,0.5,1,false,20,0,0,0,,0,0,0,0,ok,\n";
+  // A well-formed row (as many fields as the header) for a case the sweep does not have.
+  const std::string csv = slurp(out / "results.csv");
+  const std::string head = csv.substr(0, csv.find('\n'));
+  const auto fields = static_cast<std::size_t>(std::count(head.begin(), head.end(), ',')) + 1;
+  std::string row99 = "99";
+  for (std::size_t f = 1; f + 2 < fields; ++f) row99 += ",0";
+  row99 += ",ok,\n";
   std::ofstream(out / "results.csv", std::ios::app) << row99;
   const std::string msg = "blowout: error: " + (out / "results.csv").string() +
                           ": holds a row for case 99, not a case of this sweep (cases 0 to 19)\n";

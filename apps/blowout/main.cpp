@@ -196,6 +196,8 @@ int cmd_plot(const PlotOptions& o) {
                              "failed; run tools/install-deps.sh for python3-matplotlib)");
   std::cout << "figure: " << png.string() << "\n";
   return 0;
+}
+
 // The command-line bounds and the arguments CLI11 cannot check in the project's words.
 int parse_jobs(const std::string& text) {
   int jobs = -1;
