@@ -369,3 +369,53 @@ TEST(Reproduce, DriverInTheLoopSentencesAgreeWithTheirNumbers) {
   }
   fs::remove_all(o.out);
 }
+
+TEST(Reproduce, WetRoadSentencesSayWhatTheirCarsDid) {
+  // Each wet case's fate in words (spins or not, leaves its lane or not, how far, whether
+  // it stopped) agrees with its own metrics.
+  ReproOptions o;
+  o.out = scratch() / "wet";
+  o.plots = false;
+  for (const auto& c : reproduction_cases())
+    if (c.section == "wet") o.only.push_back(c.id);
+  std::ostringstream progress;
+  ASSERT_EQ(reproduce(o, progress), 0) << progress.str();
+  std::ifstream js(o.out / "summary.json");
+  const auto j = nlohmann::json::parse(js);
+  std::map<std::string, nlohmann::json> cases;
+  for (const auto& c : j["cases"]) cases[c["case"].get<std::string>()] = c;
+  const std::string md = blowout::testing::slurp(o.out / "summary.md");
+  char buf[64];
+  for (const char* w : {"fl", "rl"}) {
+    const std::string W = w == std::string("fl") ? "FL" : "RL";
+    const std::size_t at = md.find("- " + W + " burst on a wet road: ");
+    ASSERT_NE(at, std::string::npos) << W;
+    const std::string line = md.substr(at, md.find('\n', at) - at);
+    SCOPED_TRACE(line);
+    // The three fates, in the order none, smc, smc-abs.
+    std::size_t from = 0;
+    for (const char* c : {"-none", "-smc", "-smc-abs"}) {
+      const auto& m = cases.at(std::string("wet-") + w + c);
+      std::string fate = m["spun"].get<bool>() ? "spins (" : "does not spin, ";
+      const std::size_t p = line.find(fate, from);
+      ASSERT_NE(p, std::string::npos) << c;
+      std::string expect;
+      if (m["lane_exit_time_s"].is_null()) {
+        expect = "stays in its lane";
+      } else {
+        std::snprintf(buf, sizeof buf, "leaves its lane at %.2f s",
+                      m["lane_exit_time_s"].get<double>());
+        expect = buf;
+      }
+      EXPECT_NE(line.find(expect, p), std::string::npos) << c << ": " << expect;
+      std::snprintf(buf, sizeof buf, "deviates %.2f m", m["max_lateral_deviation_m"].get<double>());
+      EXPECT_NE(line.find(buf, p), std::string::npos) << c << ": " << buf;
+      EXPECT_EQ(line.find(m["stopped"].get<bool>() ? " and stops at " : "is still going at", p) !=
+                    std::string::npos,
+                true)
+          << c;
+      from = p + 1;
+    }
+  }
+  fs::remove_all(o.out);
+}
