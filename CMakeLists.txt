@@ -68,8 +68,13 @@ add_library(blowout_model
   src/vehicle.cpp
   src/inputs.cpp
   src/controller.cpp
+  src/control/lqr.cpp
   src/simulator.cpp
 )
+# The LQR's Riccati solver uses Eigen (header-only, Debian libeigen3-dev): needed to build
+# blowout::model, not by its users (its headers do not include Eigen).
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+target_link_libraries(blowout_model PRIVATE $<BUILD_INTERFACE:Eigen3::Eigen>)
 target_include_directories(blowout_model PUBLIC
   $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
   $<BUILD_INTERFACE:${BLOWOUT_GENERATED_DIR}>

@@ -5,80 +5,162 @@
 
 namespace blowout {
 
+NominalCar::NominalCar(const Model& md)
+    : m(md.m),
+      Iz(md.Iz),
+      g(md.g),
+      lf(md.lf),
+      lr(md.lr),
+      L(md.L),
+      tf(md.tf),
+      tr(md.tr),
+      Tmax(md.Tmax),
+      v_eps(md.v_eps),
+      yw(md.yw),
+      Cf(md.Cf),
+      Cr(md.Cr),
+      K(md.K_understeer),
+      mu0(md.mu_ref) {
+  // The nominal radii: the rolling radius of each wheel before any blow-out.
+  for (int i = 0; i < kWheels; ++i) R0[i] = md.rolling_radius(i, 0.0);
+}
+
+namespace {
+
+Detector make_detector(const ControllerParams& p, const BlowoutParams& blowout) {
+  if (p.detection == DetectionMethod::WheelSpeed)
+    return WheelSpeedDetector{p.detect_threshold, static_cast<int>(p.detect_samples)};
+  return KnownOnsetDetector{blowout.wheel, blowout.onset_s};
+}
+
+Law make_law(const ControllerParams& p) {
+  switch (p.type) {
+    case ControllerType::Smc:
+      return SmcLaw{p.gain_k, p.boundary_layer, p.lambda};
+    case ControllerType::Pid:
+      return PidLaw{p.pid_kp_Nms, p.pid_ki_Nm, p.pid_kd_Nms2};
+    case ControllerType::Lqr:
+      return LqrLaw{p.lqr_q_lateral_velocity, p.lqr_q_yaw_rate, p.lqr_q_integral, p.lqr_r_moment,
+                    p.sample_time_s};
+    case ControllerType::None:
+      break;
+  }
+  return NoLaw{};
+}
+
+}  // namespace
+
 Controller::Controller(const Model& model, const ControllerParams& params,
                        const BlowoutParams& blowout)
-    : md_(&model), p_(params) {
-  // The nominal linear model's axle cornering stiffnesses and friction.
-  Cf_ = model.Cf;
-  Cr_ = model.Cr;
-  K_ = model.K_understeer;
-  mu0_ = model.mu_ref;
-  // Opposite-side allocation needs to know the burst tyre: without one it never acts.
-  if (blowout.wheel != kNoWheel)
-    active_from_ = blowout.onset_s + p_.detect_delay_s;
-  else
-    active_from_ = p_.allocation == Allocation::BothSides ? p_.detect_delay_s : INFINITY;
+    : md_(&model),
+      car_(model),
+      p_(params),
+      detector_(make_detector(params, blowout)),
+      law_(make_law(params)),
+      abs_{params.abs_slip_high, params.abs_slip_low, params.abs_release_factor, {}} {
+  sampled_ =
+      p_.type != ControllerType::None || p_.abs || p_.detection == DetectionMethod::WheelSpeed;
+  // Both-sides allocation without a blow-out acts from detect_delay_s on (a general yaw
+  // controller); otherwise control starts when the detector fires, plus the delay.
+  always_active_ = p_.detection == DetectionMethod::Known && blowout.wheel == kNoWheel &&
+                   p_.allocation == Allocation::BothSides;
 }
 
 double Controller::reference_yaw_rate(double vx, double delta) const {
-  const double v = std::max(vx, md_->v_eps);
-  const double bound = 0.85 * mu0_ * md_->g / v;
-  return std::clamp(v * delta / (md_->L * (1.0 + K_ * v * v)), -bound, bound);
+  const double v = std::max(vx, car_.v_eps);
+  const double bound = 0.85 * car_.mu0 * car_.g / v;
+  return std::clamp(v * delta / (car_.L * (1.0 + car_.K * v * v)), -bound, bound);
+}
+
+Measurement Controller::measure(double t, const StateVec& x, const Diagnostics& d,
+                                const Hold& hold) const {
+  Measurement m;
+  m.t = t;
+  PerWheel<double> u;
+  for (int i = 0; i < kWheels; ++i) {
+    m.omega[i] = x[st::Omega + i];
+    u[i] = m.omega[i] * car_.R0[i];
+  }
+  std::sort(u.begin(), u.end());
+  m.speed = 0.5 * (u[1] + u[2]);
+  m.r = x[st::R];
+  m.ay = d.ay;
+  m.delta = d.delta;
+  m.Tcommand = hold.Tcontrol;
+  m.vx = x[st::Vx];
+  m.vy = x[st::Vy];
+  m.Fz = d.Fz;
+  m.R = d.R;
+  m.sx = d.sx;
+  return m;
 }
 
 ControlSignals Controller::update(double t, const StateVec& x, const Diagnostics& d, Hold& hold) {
   ControlSignals out;
+  const Measurement m = measure(t, x, d, hold);
   hold.Tcontrol = {};
-  if (p_.type == ControllerType::None || t < active_from_ - 1e-9) return out;
+  detection_ = std::visit([&](auto& det) { return det.update(m, car_); }, detector_);
+  out.q_max = detection_.q_max;
+  out.detected = detection_.fired();
 
-  const double Ts = p_.sample_time_s;
-  const double vx = x[st::Vx], vy = x[st::Vy], r = x[st::R];
-  const double v = std::max(vx, md_->v_eps);
-  const double rd = reference_yaw_rate(vx, d.delta);
-  const double e = r - rd;
-  E_ += e * Ts;
-  const double rd_dot = started_ ? (rd - prev_rd_) / Ts : 0.0;
-  const double e_dot = started_ ? (e - prev_e_) / Ts : 0.0;
-  started_ = true;
-  prev_rd_ = rd;
-  prev_e_ = e;
+  const bool law = p_.type != ControllerType::None;
+  const double active_from =
+      always_active_ ? p_.detect_delay_s : detection_.since + p_.detect_delay_s;
+  if (law && t >= active_from - 1e-9) {
+    // The shared reference step.
+    const double Ts = p_.sample_time_s;
+    YawError y;
+    y.rd = reference_yaw_rate(m.vx, m.delta);
+    y.e = m.r - y.rd;
+    E_ += y.e * Ts;
+    y.E = E_;
+    y.rd_dot = started_ ? (y.rd - prev_rd_) / Ts : 0.0;
+    y.e_dot = started_ ? (y.e - prev_e_) / Ts : 0.0;
+    started_ = true;
+    prev_rd_ = y.rd;
+    prev_e_ = y.e;
 
-  out.active = true;
-  out.r_ref = rd;
-  if (p_.type == ControllerType::Smc) {
-    // Sliding surface and the yaw-moment demand: equivalent control of the nominal
-    // linear model plus a switching term smoothed by the boundary layer.
-    const double s = e + p_.lambda * E_;
-    const double alpha_f = d.delta - (vy + md_->lf * r) / v;
-    const double alpha_r = -(vy - md_->lr * r) / v;
-    const double Mhat = md_->lf * Cf_ * alpha_f - md_->lr * Cr_ * alpha_r;
-    const double sat = std::clamp(s / p_.boundary_layer, -1.0, 1.0);
-    out.s = s;
-    out.dM = md_->Iz * rd_dot - Mhat - md_->Iz * p_.gain_k * sat;
-  } else {
-    // PID on the yaw-rate error: a restoring yaw moment.
-    out.s = e;
-    out.dM = -(p_.pid_kp_Nms * e + p_.pid_ki_Nm * E_ + p_.pid_kd_Nms2 * e_dot);
+    out.active = true;
+    out.r_ref = y.rd;
+    out.dM = std::visit([&](auto& l) { return l.demand(m, y, car_, out.s); }, law_);
+    allocate(p_.allocation, detection_.wheel, out.dM, m, car_, hold.Tcontrol);
   }
-  allocate(out.dM, d, hold);
+  if (p_.abs) {
+    hold.abs = true;
+    abs_.update(m, hold.brake_factor);
+  }
   return out;
 }
 
-void Controller::allocate(double dM, const Diagnostics& d, Hold& hold) const {
-  if (dM == 0.0) return;
-  // dM < 0 asks for braking on the right wheels, dM > 0 on the left ones.
-  const bool left = dM > 0.0;
-  if (p_.allocation == Allocation::OppositeSide) {
-    const int burst = md_->burst_wheel;
-    if (burst == kNoWheel || is_left(burst) == left) return;
+double SmcLaw::demand(const Measurement& m, const YawError& y, const NominalCar& car, double& s) {
+  // Sliding surface and the yaw-moment demand: equivalent control of the nominal linear
+  // model plus a switching term smoothed by the boundary layer.
+  const double v = std::max(m.vx, car.v_eps);
+  s = y.e + lambda * y.E;
+  const double alpha_f = m.delta - (m.vy + car.lf * m.r) / v;
+  const double alpha_r = -(m.vy - car.lr * m.r) / v;
+  const double Mhat = car.lf * car.Cf * alpha_f - car.lr * car.Cr * alpha_r;
+  const double sat = std::clamp(s / boundary_layer, -1.0, 1.0);
+  return car.Iz * y.rd_dot - Mhat - car.Iz * gain_k * sat;
+}
+
+double PidLaw::demand(const Measurement&, const YawError& y, const NominalCar&, double& s) {
+  s = y.e;
+  return -(kp * y.e + ki * y.E + kd * y.e_dot);
+}
+
+double LqrLaw::demand(const Measurement& m, const YawError& y, const NominalCar& car, double& s) {
+  const double v = std::max(m.speed, car.v_eps);
+  if (v_gains < 0.0 || std::abs(v - v_gains) > 1.0) {
+    K = lqr_gains(car, v, Ts, q_vy, q_e, q_E, r_M);
+    v_gains = v;
+    ++recomputed;
   }
-  const int front = left ? kFL : kFR, rear = left ? kRL : kRR;
-  const double fz_f = std::max(d.Fz[front], 0.0), fz_r = std::max(d.Fz[rear], 0.0);
-  const double w_f = fz_f + fz_r > 0.0 ? fz_f / (fz_f + fz_r) : 0.5;
-  const double w_r = 1.0 - w_f;
-  const double dF = std::abs(dM) / (w_f * (md_->tf / 2) * std::cos(d.delta) + w_r * (md_->tr / 2));
-  hold.Tcontrol[front] = std::clamp(w_f * dF * d.R[front], 0.0, md_->Tmax);
-  hold.Tcontrol[rear] = std::clamp(w_r * dF * d.R[rear], 0.0, md_->Tmax);
+  // The lateral velocity of the steady turn at r_d (rear axle: Fyr = Cr alpha_r carries
+  // its share m v r lf / L of the centripetal force).
+  const double vy_ss = y.rd * (car.lr - car.m * car.lf * v * v / (car.L * car.Cr));
+  s = y.e;
+  return -(K[0] * (m.vy - vy_ss) + K[1] * y.e + K[2] * y.E);
 }
 
 }  // namespace blowout

@@ -68,6 +68,9 @@ void visit_columns(const Sample& s, F&& f) {
   f(ColumnName{"s_smc"}, s.ctrl.s);
   f(ColumnName{"dM_Nm"}, s.ctrl.dM);
   f(ColumnName{"path_m"}, s.path_m);
+  f(ColumnName{"detect_q_max"}, s.ctrl.q_max);
+  f(ColumnName{"detected"}, s.ctrl.detected ? 1.0 : 0.0);
+  wheels("abs_factor", "", [&](int w) { return s.hold.abs ? s.hold.brake_factor[w] : 1.0; });
 }
 
 void put(std::string& out, double v) {
@@ -108,6 +111,8 @@ nlohmann::ordered_json metrics_json(const Metrics& m) {
   for_each_metric(m, [&j](const char* name, const auto& v) {
     if constexpr (std::is_same_v<std::decay_t<decltype(v)>, std::optional<double>>)
       j[name] = v ? nlohmann::ordered_json(*v) : nlohmann::ordered_json(nullptr);
+    else if constexpr (std::is_same_v<std::decay_t<decltype(v)>, std::string_view>)
+      j[name] = std::string(v);
     else
       j[name] = v;
   });
@@ -163,6 +168,13 @@ std::string summary_text(const Scenario& s, const Metrics& m) {
   row(s.blowout.wheel == kNoWheel ? "path" : "path after blow-out", "%.2f m",
       m.path_after_blowout_m);
   row("peak control brake torque", "%.0f N m", m.peak_brake_torque_control_Nm);
+  row("control effort, chatter", "%.0f N m s, %.0f N m/s", m.control_effort_Nms,
+      m.control_chatter_Nmps);
+  if (m.detection_time_s)
+    row("blow-out detected", "%s at %.2f s", std::string(m.detected_wheel).c_str(),
+        *m.detection_time_s);
+  else if (s.blowout.wheel != kNoWheel)
+    row("blow-out detected", "never");
   return out;
 }
 

@@ -74,6 +74,10 @@ struct KeyCollector {
   void text(std::string_view k, T&, std::string_view) {
     leaves.push_back(full(k));
   }
+  template <class T>
+  void boolean(std::string_view k, T&, std::string_view) {
+    leaves.push_back(full(k));
+  }
   template <class T, class C>
   void choice(std::string_view k, T&, const C&, std::string_view) {
     leaves.push_back(full(k));
@@ -139,6 +143,14 @@ class Loader {
     if (!n) return;
     if (!n->is_string()) fail(key, *n, "expected a string, got " + detail::type_name(*n));
     out = n->as_string()->get();
+  }
+
+  void boolean(std::string_view k, bool& out, std::string_view) {
+    const std::string key = full(k);
+    const toml::node* n = find(key);
+    if (!n) return;
+    if (!n->is_boolean()) fail(key, *n, "expected true or false, got " + detail::type_name(*n));
+    out = n->as_boolean()->get();
   }
 
   template <class E, std::size_t N>
@@ -256,6 +268,27 @@ void resolve_tyre(const detail::TomlDoc& doc, const Loader& loader, const std::s
   if (!loader.find(sec + ".rolling_resistance") && t.mf) t.rolling_resistance = t.mf->QSY1;
 }
 
+// The controller's keys that depend on each other (docs/controller.md).
+void check_controller(const Loader& loader, const ControllerParams& c) {
+  auto fail = [&](const std::string& key, const std::string& what) {
+    if (const toml::node* n = loader.find(key)) loader.fail(key, *n, what);
+    throw InputError(key + ": " + what);
+  };
+  if (c.detect_samples != std::floor(c.detect_samples))
+    fail("controller.detect_samples",
+         "must be a whole number of samples, got " + plain(c.detect_samples));
+  if (!c.abs) return;
+  if (c.abs_slip_low >= c.abs_slip_high)
+    fail(loader.find("controller.abs_slip_low") ? "controller.abs_slip_low"
+                                                : "controller.abs_slip_high",
+         "controller.abs_slip_low (" + plain(c.abs_slip_low) +
+             ") must be below controller.abs_slip_high (" + plain(c.abs_slip_high) + ")");
+  if (c.slip_limit > 0.0)
+    fail("controller.abs",
+         "the ABS replaces the slip limiter: set controller.slip_limit = 0 or controller.abs = "
+         "false, not both");
+}
+
 // Writes a scenario as TOML, one commented line a key.
 class TomlWriter {
  public:
@@ -284,6 +317,9 @@ class TomlWriter {
   }
   void text(std::string_view k, const std::string& v, std::string_view doc) {
     line(k, quoted(v), std::string(doc));
+  }
+  void boolean(std::string_view k, const bool& v, std::string_view doc) {
+    line(k, v ? "true" : "false", "true or false: " + std::string(doc));
   }
   template <class E, std::size_t N>
   void choice(std::string_view k, const E& v, const Choice<E> (&choices)[N], std::string_view doc) {
@@ -526,6 +562,7 @@ Scenario scenario_from(const TomlDoc& doc) {
   visit_fields(s, loader);
   resolve_tyre(doc, loader, "tyre.front", s.tyre_front);
   resolve_tyre(doc, loader, "tyre.rear", s.tyre_rear);
+  check_controller(loader, s.controller);
   return s;
 }
 

@@ -36,14 +36,14 @@ struct Rhs {
   };
   Kept* last;
   void operator()(const StateVec& x, StateVec& dxdt, double t) const {
-    const Inputs in = inputs->at(t, hold->Tcontrol);
+    const Inputs in = inputs->at(t, *hold);
     TyreSolution ts;
     solve_tyres(*model, in, x, *guess, ts, false);
     finish_derivative(*model, in, x, ts, dxdt);
   }
   // The same, with the stiff part of the Jacobian; keeps the tyre solution in *last.
   void operator()(const StateVec& x, StateVec& dxdt, SpinJacobian& jac, double t) const {
-    const Inputs in = inputs->at(t, hold->Tcontrol);
+    const Inputs in = inputs->at(t, *hold);
     solve_tyres(*model, in, x, *guess, last->tyres, true);
     last->x = x;
     last->t = t;
@@ -132,7 +132,8 @@ RunResult simulate(const Scenario& sc, const RunOptions& opt) {
 
   const double t_end = sc.simulation.t_end_s;
   const double dt_out = sc.simulation.output_interval_s;
-  const bool controlled = sc.controller.type != ControllerType::None;
+  const bool controlled = controller.sampled();  // a law, the ABS or a detector
+  ControlTally tally;
   const double Ts = sc.controller.sample_time_s;
   const std::vector<double> bps = inputs.breakpoints();
   std::size_t ib = 0;
@@ -151,7 +152,7 @@ RunResult simulate(const Scenario& sc, const RunOptions& opt) {
   // the last evaluation (from rest, Newton may not converge in a spin).
   auto tyres_here = [&]() -> const TyreSolution& {
     if (!(kept.t == t && kept.x == x)) {
-      solve_tyres(md, inputs.at(t, hold.Tcontrol), x, guess, kept.tyres, true);
+      solve_tyres(md, inputs.at(t, hold), x, guess, kept.tyres, true);
       kept.x = x;
       kept.t = t;
     }
@@ -160,8 +161,7 @@ RunResult simulate(const Scenario& sc, const RunOptions& opt) {
   // Evaluates dxdt at (x, t) under the current hold; with diagnostics when asked.
   auto evaluate = [&](bool with_diag) {
     const TyreSolution& ts = tyres_here();
-    finish_derivative(md, inputs.at(t, hold.Tcontrol), x, ts, dxdt, with_diag ? &diag : nullptr,
-                      &jac);
+    finish_derivative(md, inputs.at(t, hold), x, ts, dxdt, with_diag ? &diag : nullptr, &jac);
     fresh = with_diag;
   };
   // The state integrates the whole path (a smooth integrand, whatever the step); the
@@ -183,7 +183,7 @@ RunResult simulate(const Scenario& sc, const RunOptions& opt) {
       if (!fresh) {
         StateVec scratch;
         const TyreSolution& ts = tyres_here();
-        finish_derivative(md, inputs.at(t, hold.Tcontrol), x, ts, scratch, &diag);
+        finish_derivative(md, inputs.at(t, hold), x, ts, scratch, &diag);
       }
       s.d = diag;
     }
@@ -202,6 +202,7 @@ RunResult simulate(const Scenario& sc, const RunOptions& opt) {
     if (controlled && same_time(t, k * Ts)) {
       if (!fresh) evaluate(true);
       signals = controller.update(t, x, diag, hold);
+      tally.sample(t, hold.Tcontrol, signals.active);
       evaluate(opt.record);
       ++k;
     }
@@ -231,6 +232,16 @@ RunResult simulate(const Scenario& sc, const RunOptions& opt) {
   m.y_end_m = x[st::Y];
   m.psi_end_rad = x[st::Psi];
   m.path_after_blowout_m = path_since_onset();
+  tally.finish(t, m.control_effort_Nms, m.control_chatter_Nmps);
+  const Detection& det = controller.detection();
+  if (det.fired()) {
+    m.detection_time_s = det.since;
+    m.detected_wheel = kWheelNames[det.wheel];
+  } else if (sc.controller.detection == DetectionMethod::Known && sc.blowout.wheel != kNoWheel &&
+             sc.blowout.onset_s <= t) {
+    m.detection_time_s = sc.blowout.onset_s;  // told, even when nothing samples
+    m.detected_wheel = kWheelNames[sc.blowout.wheel];
+  }
   return res;
 }
 

@@ -383,6 +383,8 @@ std::string metrics_cells(const Metrics& m) {
       add(s, v ? "true" : "false");
     else if constexpr (std::is_same_v<T, std::optional<double>>)
       add(s, v ? shortest(*v) : std::string());
+    else if constexpr (std::is_same_v<T, std::string_view>)
+      add(s, std::string(v));
     else
       add(s, shortest(v));
   });

@@ -226,9 +226,29 @@ INSTANTIATE_TEST_SUITE_P(
         BadInput{
             "set_key", "", "run --set blowout.whel=RL",
             "--set 'blowout.whel=RL': unknown key 'blowout.whel'; did you mean 'blowout.wheel'?"},
-        BadInput{"controller_type", "[controller]\ntype = \"lqr\"\n", "run FILE",
-                 "FILE:2:8: controller.type: unknown value \"lqr\"; allowed: \"none\", \"smc\", "
-                 "\"pid\""},
+        BadInput{"controller_type", "[controller]\ntype = \"mpc\"\n", "run FILE",
+                 "FILE:2:8: controller.type: unknown value \"mpc\"; allowed: \"none\", \"smc\", "
+                 "\"pid\", \"lqr\""},
+        BadInput{"abs_thresholds", "[controller]\nabs = true\nabs_slip_low = 0.2\n", "run FILE",
+                 "FILE:3:16: controller.abs_slip_low: controller.abs_slip_low (0.2) must be below "
+                 "controller.abs_slip_high (0.15)"},
+        BadInput{"abs_release", "[controller]\nabs_release_factor = 1\n", "run FILE",
+                 "FILE:2:22: controller.abs_release_factor: must be in (0, 1) (-), got 1"},
+        BadInput{"abs_bool", "[controller]\nabs = \"yes\"\n", "run FILE",
+                 "FILE:2:7: controller.abs: expected true or false, got a string"},
+        BadInput{"abs_and_slip_limit", "[controller]\nabs = true\nslip_limit = 0.1\n", "run FILE",
+                 "FILE:2:7: controller.abs: the ABS replaces the slip limiter: set "
+                 "controller.slip_limit = 0 or controller.abs = false, not both"},
+        BadInput{"lqr_weight", "[controller]\nlqr_r_moment = 0\n", "run FILE",
+                 "FILE:2:16: controller.lqr_r_moment: must be > 0 (1/(N m)^2), got 0"},
+        BadInput{"lqr_weight_negative", "", "run --set controller.lqr_q_yaw_rate=-1",
+                 "--set 'controller.lqr_q_yaw_rate=-1': controller.lqr_q_yaw_rate: must be > 0 "
+                 "(1/(rad/s)^2), got -1"},
+        BadInput{"detect_threshold", "[controller]\ndetect_threshold = 0\n", "run FILE",
+                 "FILE:2:20: controller.detect_threshold: must be > 0 (-), got 0"},
+        BadInput{"detect_samples", "[controller]\ndetect_samples = 2.5\n", "run FILE",
+                 "FILE:2:18: controller.detect_samples: must be a whole number of samples, got "
+                 "2.5"},
         BadInput{"allocation", "[controller]\nallocation = \"left\"\n", "run FILE",
                  "FILE:2:14: controller.allocation: unknown value \"left\"; allowed: "
                  "\"opposite_side\", \"both_sides\""},

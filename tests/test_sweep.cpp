@@ -52,7 +52,8 @@ TEST(Sweep, ResultsHaveOneRowACaseWithTheVariedKeysAndMetrics) {
       rows[0],
       "case,controller.type,initial.speed_mps,blowout.onset_s,stop_time_s,stopped,x_end_m,y_end_m,"
       "psi_end_rad,max_lateral_deviation_m,lane_exit_time_s,peak_yaw_rate_radps,peak_sideslip_rad,"
-      "path_after_blowout_m,peak_brake_torque_control_Nm,status,error");
+      "path_after_blowout_m,peak_brake_torque_control_Nm,control_effort_Nms,control_chatter_Nmps,"
+      "detection_time_s,detected_wheel,status,error");
   // Case 0: the first grid point, first draw; the last grid axis varies fastest.
   EXPECT_EQ(rows[1].rfind("0,none,20,", 0), 0u) << rows[1];
   EXPECT_EQ(rows[5].rfind("4,none,25,", 0), 0u) << rows[5];

@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <vector>
 
+#include "blowout/control/hold.hpp"
 #include "blowout/params.hpp"
 #include "blowout/vehicle.hpp"
 
@@ -37,6 +38,17 @@ class OpenLoopInputs {
     const double b = brake_fraction(t);
     for (int i = 0; i < kWheels; ++i) in.Tdriver[i] = brake_full_[i] * b;
     in.Tcontrol = Tcontrol;
+    return in;
+  }
+  // The same under the controllers' hold: with the ABS on, each wheel's driver and control
+  // torque scaled by its factor (docs/controller.md).
+  Inputs at(double t, const Hold& hold) const {
+    Inputs in = at(t, hold.Tcontrol);
+    if (hold.abs)
+      for (int i = 0; i < kWheels; ++i) {
+        in.Tdriver[i] *= hold.brake_factor[i];
+        in.Tcontrol[i] *= hold.brake_factor[i];
+      }
     return in;
   }
   // Times where an input has a kink (the integrator must not step across them).

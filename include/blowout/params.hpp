@@ -200,12 +200,17 @@ struct DriverSteerParams {
   }
 };
 
-enum class ControllerType { None, Smc, Pid };
+enum class ControllerType { None, Smc, Pid, Lqr };
 enum class Allocation { OppositeSide, BothSides };
-inline constexpr Choice<ControllerType> kControllerChoices[] = {
-    {"none", ControllerType::None}, {"smc", ControllerType::Smc}, {"pid", ControllerType::Pid}};
+enum class DetectionMethod { Known, WheelSpeed };
+inline constexpr Choice<ControllerType> kControllerChoices[] = {{"none", ControllerType::None},
+                                                                {"smc", ControllerType::Smc},
+                                                                {"pid", ControllerType::Pid},
+                                                                {"lqr", ControllerType::Lqr}};
 inline constexpr Choice<Allocation> kAllocationChoices[] = {
     {"opposite_side", Allocation::OppositeSide}, {"both_sides", Allocation::BothSides}};
+inline constexpr Choice<DetectionMethod> kDetectionChoices[] = {
+    {"known", DetectionMethod::Known}, {"wheel_speed", DetectionMethod::WheelSpeed}};
 
 // The sliding-mode controller and the PID baseline (docs/controller.md).
 struct ControllerParams {
@@ -222,6 +227,20 @@ struct ControllerParams {
   double pid_kp_Nms = 250000.0;  // N m per rad/s
   double pid_ki_Nm = 500000.0;   // N m per rad
   double pid_kd_Nms2 = 0.0;      // N m per rad/s^2
+  // LQR on the linear bicycle model (docs/controller.md): the weights of its cost.
+  double lqr_q_yaw_rate = 1.0e4;          // 1/(rad/s)^2, on the yaw-rate error
+  double lqr_q_integral = 1.0e5;          // 1/rad^2, on the yaw-rate error's integral
+  double lqr_q_lateral_velocity = 1.0e2;  // 1/(m/s)^2, on vy from its steady value
+  double lqr_r_moment = 1.0e-7;           // 1/(N m)^2, on the yaw moment
+  // Blow-out detection (docs/controller.md): told by the scenario, or from wheel speeds.
+  DetectionMethod detection = DetectionMethod::Known;
+  double detect_threshold = 0.05;  // q_i > 1 + this
+  double detect_samples = 3;       // for this many consecutive samples
+  // ABS: a two-threshold law on the total brake torque of each wheel, sampled every Ts.
+  bool abs = false;
+  double abs_slip_high = 0.15;      // release above this slip
+  double abs_slip_low = 0.05;       // reapply below this slip
+  double abs_release_factor = 0.3;  // released torque / commanded torque
 
   template <class S, class V>
   static void fields(S& s, V& v) {
@@ -241,6 +260,27 @@ struct ControllerParams {
     v.real("pid_kp_Nms", s.pid_kp_Nms, kNonNegative, "N m s/rad", "PID proportional gain");
     v.real("pid_ki_Nm", s.pid_ki_Nm, kNonNegative, "N m/rad", "PID integral gain");
     v.real("pid_kd_Nms2", s.pid_kd_Nms2, kNonNegative, "N m s^2/rad", "PID derivative gain");
+    v.real("lqr_q_yaw_rate", s.lqr_q_yaw_rate, kPositive, "1/(rad/s)^2",
+           "LQR weight on the yaw-rate error");
+    v.real("lqr_q_integral", s.lqr_q_integral, kPositive, "1/rad^2",
+           "LQR weight on the integral of the yaw-rate error");
+    v.real("lqr_q_lateral_velocity", s.lqr_q_lateral_velocity, kPositive, "1/(m/s)^2",
+           "LQR weight on the lateral velocity's departure from its steady value");
+    v.real("lqr_r_moment", s.lqr_r_moment, kPositive, "1/(N m)^2", "LQR weight on the yaw moment");
+    v.choice("detection", s.detection, kDetectionChoices,
+             "how the controller learns of the blow-out: known (told the wheel and onset, the "
+             "paper) or wheel_speed (from the wheel speeds)");
+    v.real("detect_threshold", s.detect_threshold, kPositive, "-",
+           "wheel_speed: a wheel is burst when its speed ratio q exceeds 1 + this");
+    v.real("detect_samples", s.detect_samples, kCount, "-",
+           "wheel_speed: for this many consecutive samples");
+    v.boolean("abs", s.abs, "anti-lock braking on every wheel (replaces slip_limit)");
+    v.real("abs_slip_high", s.abs_slip_high, kOpenUnit, "-",
+           "ABS: release a wheel's torque when its slip exceeds this");
+    v.real("abs_slip_low", s.abs_slip_low, kOpenUnit, "-",
+           "ABS: reapply it when the slip falls below this (< abs_slip_high)");
+    v.real("abs_release_factor", s.abs_release_factor, kOpenUnit, "-",
+           "ABS: the released torque, a fraction of the commanded one");
   }
 };
 

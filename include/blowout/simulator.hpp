@@ -4,6 +4,7 @@
 // outputs and locates the stop.
 #include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "blowout/controller.hpp"
@@ -34,10 +35,15 @@ struct Metrics {
   double peak_sideslip_rad = 0.0;
   double path_after_blowout_m = 0.0;
   double peak_brake_torque_control_Nm = 0.0;
+  double control_effort_Nms = 0.0;           // integral of the summed commanded control torques
+  double control_chatter_Nmps = 0.0;         // their total variation over the controlled time
+  std::optional<double> detection_time_s;    // when the detector fired, or none
+  std::string_view detected_wheel = "none";  // FL, FR, RL, RR or none
 };
 
-// The metrics by name, in the order of docs/model.md: f(name, value), value a double, a bool or
-// an optional<double>. The one list behind summary.json, the report and results.csv.
+// The metrics by name, in the order of docs/model.md: f(name, value), value a double, a bool,
+// an optional<double> or a std::string_view (a name). The one list behind summary.json, the report
+// and results.csv.
 template <class F>
 void for_each_metric(const Metrics& m, F&& f) {
   f("stop_time_s", m.stop_time_s);
@@ -51,6 +57,10 @@ void for_each_metric(const Metrics& m, F&& f) {
   f("peak_sideslip_rad", m.peak_sideslip_rad);
   f("path_after_blowout_m", m.path_after_blowout_m);
   f("peak_brake_torque_control_Nm", m.peak_brake_torque_control_Nm);
+  f("control_effort_Nms", m.control_effort_Nms);
+  f("control_chatter_Nmps", m.control_chatter_Nmps);
+  f("detection_time_s", m.detection_time_s);
+  f("detected_wheel", m.detected_wheel);
 }
 
 // Half-width a 1.8 m wide car may drift before leaving a 3.75 m lane, m.

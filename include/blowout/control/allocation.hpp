@@ -1,0 +1,48 @@
+#pragma once
+// After the law: the allocation of a yaw-moment demand to the wheels' brakes and the
+// per-wheel limits (T_max here; the ABS below; the continuous slip limiter acts in the
+// derivative). docs/controller.md.
+#include <algorithm>
+#include <cmath>
+
+#include "blowout/control/measurement.hpp"
+#include "blowout/params.hpp"
+
+namespace blowout {
+
+// Shares |dM| between the front and rear wheel of the side it asks for, in proportion to
+// their loads, each limited to [0, T_max]. With `opposite_side` only the side opposite
+// `burst` is ever braked (no torque when there is no burst wheel).
+inline void allocate(Allocation allocation, int burst, double dM, const Measurement& m,
+                     const NominalCar& car, PerWheel<double>& Tcontrol) {
+  if (dM == 0.0) return;
+  // dM < 0 asks for braking on the right wheels, dM > 0 on the left ones.
+  const bool left = dM > 0.0;
+  if (allocation == Allocation::OppositeSide && (burst == kNoWheel || is_left(burst) == left))
+    return;
+  const int front = left ? kFL : kFR, rear = left ? kRL : kRR;
+  const double fz_f = std::max(m.Fz[front], 0.0), fz_r = std::max(m.Fz[rear], 0.0);
+  const double w_f = fz_f + fz_r > 0.0 ? fz_f / (fz_f + fz_r) : 0.5;
+  const double w_r = 1.0 - w_f;
+  const double dF = std::abs(dM) / (w_f * (car.tf / 2) * std::cos(m.delta) + w_r * (car.tr / 2));
+  Tcontrol[front] = std::clamp(w_f * dF * m.R[front], 0.0, car.Tmax);
+  Tcontrol[rear] = std::clamp(w_r * dF * m.R[rear], 0.0, car.Tmax);
+}
+
+// The ABS: per wheel, a two-threshold (hysteresis) law on the wheel's slip, sampled with
+// the controllers. Released above `high`, reapplied below `low`; a released wheel's total
+// brake torque is `release_factor` of its command.
+struct Abs {
+  double high = 0.15, low = 0.05, release_factor = 0.3;
+  PerWheel<bool> released{};
+
+  void update(const Measurement& m, PerWheel<double>& brake_factor) {
+    for (int i = 0; i < kWheels; ++i) {
+      if (!released[i] && m.sx[i] > high) released[i] = true;
+      if (released[i] && m.sx[i] < low) released[i] = false;
+      brake_factor[i] = released[i] ? release_factor : 1.0;
+    }
+  }
+};
+
+}  // namespace blowout
