@@ -9,6 +9,7 @@ add_executable(blowout_tests
   test_integrator.cpp
   test_scenario.cpp
   test_controller.cpp
+  test_control.cpp
   test_reproduce.cpp
   test_sweep.cpp
   test_cli.cpp

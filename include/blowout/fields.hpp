@@ -39,6 +39,7 @@ inline constexpr Range kNonNegative{0.0, kInfinity, true, false};
 inline constexpr Range kUnitInterval{0.0, 1.0, true, true};
 inline constexpr Range kSlipLimit{0.0, 1.0, true, false};
 inline constexpr Range kOpenUnit{0.0, 1.0, false, false};
+inline constexpr Range kReapplyStep{0.0, 1.0, false, true};
 inline constexpr Range kCount{1.0, 1000.0, true, true};
 
 // One named value of an enumeration, as written in files.

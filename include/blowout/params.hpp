@@ -241,6 +241,7 @@ struct ControllerParams {
   double abs_slip_high = 0.15;      // release above this slip
   double abs_slip_low = 0.05;       // reapply below this slip
   double abs_release_factor = 0.3;  // released torque / commanded torque
+  double abs_reapply_step = 0.2;    // reapplied per sample, a fraction of the command
 
   template <class S, class V>
   static void fields(S& s, V& v) {
@@ -281,6 +282,9 @@ struct ControllerParams {
            "ABS: reapply it when the slip falls below this (< abs_slip_high)");
     v.real("abs_release_factor", s.abs_release_factor, kOpenUnit, "-",
            "ABS: the released torque, a fraction of the commanded one");
+    v.real("abs_reapply_step", s.abs_reapply_step, kReapplyStep, "-",
+           "ABS: below abs_slip_low the torque comes back in steps of this fraction of the "
+           "command per sample (1: at once)");
   }
 };
 

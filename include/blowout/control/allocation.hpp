@@ -30,17 +30,24 @@ inline void allocate(Allocation allocation, int burst, double dM, const Measurem
 }
 
 // The ABS: per wheel, a two-threshold (hysteresis) law on the wheel's slip, sampled with
-// the controllers. Released above `high`, reapplied below `low`; a released wheel's total
-// brake torque is `release_factor` of its command.
+// the controllers. Above `high` the wheel's total brake torque is released to
+// `release_factor` of its command (and released again, by the same factor, at every
+// sample the slip stays above `high`: a wheel whose sliding friction cannot turn it
+// against the released torque still recovers). Below `low` the torque is reapplied in
+// steps of `reapply_step` of the command per sample, up to the full command; between the
+// thresholds it is held. The steps keep the reapplied torque near what the tyre can
+// carry, so the next release comes before the slip runs far past `high`.
 struct Abs {
-  double high = 0.15, low = 0.05, release_factor = 0.3;
-  PerWheel<bool> released{};
+  double high = 0.15, low = 0.05, release_factor = 0.3, reapply_step = 0.2;
+  PerWheel<double> factor{1.0, 1.0, 1.0, 1.0};
 
   void update(const Measurement& m, PerWheel<double>& brake_factor) {
     for (int i = 0; i < kWheels; ++i) {
-      if (!released[i] && m.sx[i] > high) released[i] = true;
-      if (released[i] && m.sx[i] < low) released[i] = false;
-      brake_factor[i] = released[i] ? release_factor : 1.0;
+      if (m.sx[i] > high)
+        factor[i] *= release_factor;
+      else if (m.sx[i] < low)
+        factor[i] = std::min(1.0, factor[i] + reapply_step);
+      brake_factor[i] = factor[i];
     }
   }
 };

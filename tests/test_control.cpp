@@ -1,0 +1,406 @@
+// The controller seam (docs/controller.md): blow-out detection from wheel speeds, the
+// ABS, the control metrics, the LQR and its Riccati solver.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <numbers>
+#include <vector>
+
+#include "blowout/control/dare.hpp"
+#include "blowout/controller.hpp"
+#include "blowout/scenario.hpp"
+#include "blowout/simulator.hpp"
+#include "test_cases.hpp"
+
+using namespace blowout;
+using test::paper;
+
+namespace {
+
+// ---------------------------------------------------------------- detection
+
+Scenario detecting(int wheel, bool wet, bool braking) {
+  Scenario s = paper(wheel, ControllerType::Smc, braking);
+  s.controller.detection = DetectionMethod::WheelSpeed;
+  if (wet) s.road.friction_factor = 0.55;
+  return s;
+}
+
+TEST(Detection, FindsEveryBurstWheelWithinAThirdOfASecondDryWetBrakingOrNot) {
+  for (int w : {kFL, kFR, kRL, kRR})
+    for (bool wet : {false, true})
+      for (bool braking : {true, false}) {
+        const Scenario s = detecting(w, wet, braking);
+        const Metrics m = simulate(s, {.record = false}).metrics;
+        ASSERT_TRUE(m.detection_time_s.has_value())
+            << kWheelNames[w] << " wet " << wet << " braking " << braking;
+        EXPECT_EQ(m.detected_wheel, kWheelNames[w]) << "wet " << wet << " braking " << braking;
+        EXPECT_GE(*m.detection_time_s, s.blowout.onset_s);
+        EXPECT_LE(*m.detection_time_s, s.blowout.onset_s + 0.3)
+            << kWheelNames[w] << " wet " << wet << " braking " << braking;
+        std::printf("  %s %s %s: detected after %.2f s\n", kWheelNames[w].data(),
+                    wet ? "wet" : "dry", braking ? "braking" : "coasting",
+                    *m.detection_time_s - s.blowout.onset_s);
+      }
+}
+
+TEST(Detection, ControlStartsWhenTheDetectorFiresAndBrakesOppositeTheDetectedWheel) {
+  Scenario s = detecting(kRL, false, true);
+  const RunResult r = simulate(s);
+  const double t_det = *r.metrics.detection_time_s;
+  for (const Sample& smp : r.samples) {
+    for (int i = 0; i < kWheels; ++i) {
+      if (smp.t < t_det - 1e-9) {
+        EXPECT_EQ(smp.hold.Tcontrol[i], 0.0) << smp.t;
+      }
+      if (is_left(i)) {
+        EXPECT_EQ(smp.hold.Tcontrol[i], 0.0) << "burst side braked at " << smp.t;
+      }
+    }
+    EXPECT_EQ(smp.ctrl.detected, smp.t >= t_det - 1e-9) << smp.t;
+  }
+  // It keeps the car in its lane, like the paper's controller that is told the onset.
+  EXPECT_FALSE(r.metrics.lane_exit_time_s.has_value());
+  const Metrics known = simulate(paper(kRL, ControllerType::Smc), {.record = false}).metrics;
+  EXPECT_LT(r.metrics.max_lateral_deviation_m, 1.5 * known.max_lateral_deviation_m);
+}
+
+TEST(Detection, KnownOnsetReportsTheToldWheelAtTheOnsetEvenWithoutControl) {
+  const Metrics m = simulate(paper(kRR, ControllerType::None), {.record = false}).metrics;
+  ASSERT_TRUE(m.detection_time_s.has_value());
+  EXPECT_EQ(*m.detection_time_s, 1.0);
+  EXPECT_EQ(m.detected_wheel, "RR");
+  const Metrics none = simulate(paper(kNoWheel, ControllerType::Smc), {.record = false}).metrics;
+  EXPECT_FALSE(none.detection_time_s.has_value());
+  EXPECT_EQ(none.detected_wheel, "none");
+}
+
+// A healthy manoeuvre, no blow-out: the detector never fires. Returns the largest q seen
+// while the car moved.
+double expect_no_detection(Scenario s, const char* what) {
+  s.blowout.wheel = kNoWheel;
+  s.controller.type = ControllerType::Smc;
+  s.controller.allocation = Allocation::OppositeSide;  // it never brakes without a detection
+  s.controller.detection = DetectionMethod::WheelSpeed;
+  const RunResult r = simulate(s);
+  EXPECT_FALSE(r.metrics.detection_time_s.has_value())
+      << what << ": fired at " << r.metrics.detection_time_s.value_or(-1) << " on "
+      << r.metrics.detected_wheel;
+  double q = 0.0;
+  for (const Sample& smp : r.samples)
+    if (smp.x[st::Vx] > 5.0) q = std::max(q, smp.ctrl.q_max);
+  std::printf("  %-45s largest q %.4f\n", what, q);
+  return q;
+}
+
+TEST(Detection, NeverFiresInHealthyManoeuvres) {
+  Scenario brake;  // the paper's straight braking, 700/350 N m
+  expect_no_detection(brake, "straight braking 700/350 N m");
+
+  Scenario lock;  // hard braking that locks the wheels on a wet road
+  lock.road.friction_factor = 0.5;
+  lock.brake.front_Nm = 1500.0;
+  lock.brake.rear_Nm = 800.0;
+  const RunResult locked = simulate(lock);
+  double sx_max = 0.0;
+  for (const Sample& smp : locked.samples)
+    for (double sx : smp.d.sx) sx_max = std::max(sx_max, sx);
+  EXPECT_GT(sx_max, 0.9) << "the wheels should lock";
+  expect_no_detection(lock, "wet locking braking 1500/800 N m");
+
+  // A 100 m radius curve at 60 km/h: the steady steer of the bicycle model.
+  Scenario curve;
+  curve.initial.speed_mps = 60.0 / 3.6;
+  curve.brake.front_Nm = curve.brake.rear_Nm = 0.0;
+  curve.simulation.t_end_s = 8.0;
+  const Model md(curve);
+  const double v = curve.initial.speed_mps;
+  curve.steer.angle_rad = md.L * (1.0 + md.K_understeer * v * v) / 100.0;
+  // The car does turn on that radius: its yaw rate is v / R.
+  const Metrics mc = simulate(curve, {.record = false}).metrics;
+  EXPECT_NEAR(mc.peak_yaw_rate_radps, v / 100.0, 0.1 * v / 100.0);
+  expect_no_detection(curve, "100 m curve at 60 km/h");
+
+  Scenario sine;  // 0.05 rad at 0.5 Hz
+  sine.brake.front_Nm = sine.brake.rear_Nm = 0.0;
+  sine.simulation.t_end_s = 8.0;
+  for (int k = 0; k <= 400; ++k) {
+    const double t = 0.02 * k;
+    sine.steer.points.emplace_back(t, 0.05 * std::sin(2.0 * std::numbers::pi * 0.5 * t));
+  }
+  expect_no_detection(sine, "sine steer 0.05 rad at 0.5 Hz");
+
+  Scenario step;  // 0.2 rad step at 80 km/h
+  step.initial.speed_mps = 80.0 / 3.6;
+  step.brake.front_Nm = step.brake.rear_Nm = 0.0;
+  step.simulation.t_end_s = 6.0;
+  step.steer.points = {{1.0, 0.0}, {1.01, 0.2}};
+  expect_no_detection(step, "0.2 rad steer step at 80 km/h");
+}
+
+// ---------------------------------------------------------------- ABS
+
+// Straight braking at 1500/800 N m on a wet road (friction factor 0.5), no blow-out:
+// the torques lock the wheels without ABS. Optionally a small steer from the braking on.
+Scenario wet_lock(bool magic_formula, bool abs, bool steer) {
+  Scenario s = load_scenario(
+      "", {magic_formula ? "vehicle.preset=bmw_320i" : "vehicle.preset=paper", "blowout.wheel=none",
+           "road.friction_factor=0.5", "driver.brake.front_Nm=1500", "driver.brake.rear_Nm=800"});
+  s.controller.abs = abs;
+  if (steer) s.steer.points = {{1.5, 0.0}, {1.6, 0.02}};
+  return s;
+}
+
+TEST(Abs, ShortensTheWetStopWithMagicFormulaTyresAndKeepsTheCarOnItsLine) {
+  const RunResult locked = simulate(wet_lock(true, false, false));
+  const RunResult abs = simulate(wet_lock(true, true, false));
+  ASSERT_TRUE(locked.metrics.stopped && abs.metrics.stopped);
+  double sx_locked = 0.0;
+  for (const Sample& smp : locked.samples)
+    for (double sx : smp.d.sx) sx_locked = std::max(sx_locked, sx);
+  EXPECT_GT(sx_locked, 0.95) << "without ABS the wheels lock";
+  std::printf("  Magic Formula, wet: stop %.2f m locked, %.2f m with ABS\n",
+              locked.metrics.path_after_blowout_m, abs.metrics.path_after_blowout_m);
+  EXPECT_LT(abs.metrics.path_after_blowout_m, 0.9 * locked.metrics.path_after_blowout_m);
+  EXPECT_LT(abs.metrics.max_lateral_deviation_m, 0.1);
+}
+
+TEST(Abs, BrushTyresStopALittleLongerWithABSOnTheirLine) {
+  // The brush tyre's force never falls past a peak: a locked wheel brakes hardest.
+  const Metrics locked = simulate(wet_lock(false, false, false), {.record = false}).metrics;
+  const Metrics abs = simulate(wet_lock(false, true, false), {.record = false}).metrics;
+  std::printf("  brush, wet: stop %.2f m locked, %.2f m with ABS\n", locked.path_after_blowout_m,
+              abs.path_after_blowout_m);
+  EXPECT_GT(abs.path_after_blowout_m, locked.path_after_blowout_m);
+  EXPECT_LT(abs.path_after_blowout_m, 1.1 * locked.path_after_blowout_m);
+  EXPECT_LT(abs.max_lateral_deviation_m, 0.1);
+}
+
+TEST(Abs, KeepsTheCarSteerableWithEitherTyreModel) {
+  for (bool mf : {false, true}) {
+    const Metrics locked = simulate(wet_lock(mf, false, true), {.record = false}).metrics;
+    const Metrics abs = simulate(wet_lock(mf, true, true), {.record = false}).metrics;
+    std::printf("  %s, 0.02 rad steer: lateral displacement %.2f m locked, %.2f m with ABS\n",
+                mf ? "Magic Formula" : "brush", locked.y_end_m, abs.y_end_m);
+    EXPECT_GT(abs.y_end_m, 5.0 * std::abs(locked.y_end_m)) << mf;
+    EXPECT_GT(abs.y_end_m, 5.0) << mf;
+  }
+}
+
+TEST(Abs, HoldsEveryWheelsSlipBelowPointThreeAfterItsFirstCycle) {
+  for (bool mf : {false, true}) {
+    const RunResult r = simulate(wet_lock(mf, true, false));
+    for (int i = 0; i < kWheels; ++i) {
+      bool released = false, cycled = false;
+      double peak = 0.0;
+      int releases = 0;
+      for (const Sample& smp : r.samples) {
+        if (smp.hold.brake_factor[i] < 1.0 && !released) ++releases;
+        released = released || smp.hold.brake_factor[i] < 1.0;
+        if (released && smp.d.sx[i] < 0.05) cycled = true;
+        // Near standstill a sample's change of wheel speed is a large slip (the slip is
+        // over the speed): there the peaks grow (Magic Formula front wheels: 0.36 between
+        // 2 and 3 m/s, 0.42 below; docs/controller.md). Real ABS stop regulating at
+        // walking speed.
+        if (cycled && smp.x[st::Vx] > 3.0) peak = std::max(peak, std::abs(smp.d.sx[i]));
+      }
+      EXPECT_TRUE(cycled) << mf << " wheel " << i;
+      EXPECT_LT(peak, 0.3) << (mf ? "Magic Formula" : "brush") << " wheel " << kWheelNames[i];
+      EXPECT_GT(peak, 0.15) << "it cycles about the thresholds";
+    }
+  }
+}
+
+TEST(Abs, NeverActsOnADryRoadWithThePapersTorquesAndChangesNothing) {
+  for (int w : {kFL, kRL}) {
+    Scenario s = paper(w, ControllerType::Smc);
+    const RunResult off = simulate(s);
+    s.controller.abs = true;
+    const RunResult on = simulate(s);
+    ASSERT_EQ(off.samples.size(), on.samples.size());
+    for (std::size_t k = 0; k < on.samples.size(); ++k) {
+      EXPECT_EQ(on.samples[k].hold.brake_factor, (PerWheel<double>{1.0, 1.0, 1.0, 1.0}));
+      EXPECT_EQ(on.samples[k].x, off.samples[k].x) << on.samples[k].t;
+    }
+    EXPECT_EQ(on.metrics.stop_time_s, off.metrics.stop_time_s);
+  }
+  // Without a control law the ABS samples on its own; it never acts here either.
+  Scenario none = paper(kFL, ControllerType::None);
+  none.controller.abs = true;
+  const RunResult r = simulate(none);
+  for (const Sample& smp : r.samples)
+    EXPECT_EQ(smp.hold.brake_factor, (PerWheel<double>{1.0, 1.0, 1.0, 1.0}));
+  const Metrics off = simulate(paper(kFL, ControllerType::None), {.record = false}).metrics;
+  EXPECT_NEAR(r.metrics.max_lateral_deviation_m, off.max_lateral_deviation_m, 1e-4);
+}
+
+TEST(Abs, ActsWithoutAStabilityController) {
+  const Scenario s = wet_lock(false, true, false);
+  ASSERT_EQ(s.controller.type, ControllerType::None);
+  const RunResult r = simulate(s);
+  bool released = false;
+  for (const Sample& smp : r.samples)
+    for (double f : smp.hold.brake_factor) released = released || f < 1.0;
+  EXPECT_TRUE(released);
+  EXPECT_EQ(r.metrics.control_effort_Nms, 0.0);
+}
+
+// ---------------------------------------------------------------- control metrics
+
+TEST(ControlMetrics, EffortIsTheHeldTorquesIntegralAndChatterTheirVariationRate) {
+  Scenario s = paper(kFL, ControllerType::Smc);
+  s.simulation.output_interval_s = s.controller.sample_time_s;  // one row a sample
+  const RunResult r = simulate(s);
+  // The held torques, rectangle by rectangle, the last one ending at the stop.
+  double effort = 0.0, tv = 0.0;
+  PerWheel<double> prev{};
+  std::optional<double> first;
+  for (std::size_t k = 0; k < r.samples.size(); ++k) {
+    const Sample& smp = r.samples[k];
+    const double t_next = k + 1 < r.samples.size() ? r.samples[k + 1].t : r.metrics.stop_time_s;
+    for (int i = 0; i < kWheels; ++i) effort += smp.hold.Tcontrol[i] * (t_next - smp.t);
+    if (!first && smp.ctrl.active) first = smp.t;
+    if (first)
+      for (int i = 0; i < kWheels; ++i) tv += std::abs(smp.hold.Tcontrol[i] - prev[i]);
+    prev = smp.hold.Tcontrol;
+  }
+  ASSERT_TRUE(first.has_value());
+  EXPECT_EQ(*first, s.blowout.onset_s);
+  EXPECT_GT(effort, 100.0);
+  EXPECT_NEAR(r.metrics.control_effort_Nms, effort, 1e-9 * effort);
+  EXPECT_NEAR(r.metrics.control_chatter_Nmps, tv / (r.metrics.stop_time_s - *first),
+              1e-9 * r.metrics.control_chatter_Nmps);
+}
+
+TEST(ControlMetrics, ZeroWithoutControlAndChatterRisesWithAThinBoundaryLayer) {
+  const Metrics none = simulate(paper(kFL, ControllerType::None), {.record = false}).metrics;
+  EXPECT_EQ(none.control_effort_Nms, 0.0);
+  EXPECT_EQ(none.control_chatter_Nmps, 0.0);
+  Scenario s = paper(kFL, ControllerType::Smc);
+  const Metrics smooth = simulate(s, {.record = false}).metrics;
+  s.controller.boundary_layer = 2e-5;
+  const Metrics thin = simulate(s, {.record = false}).metrics;
+  std::printf("  chatter %.0f N m/s (Phi 0.02), %.0f N m/s (Phi 2e-5)\n",
+              smooth.control_chatter_Nmps, thin.control_chatter_Nmps);
+  EXPECT_GT(thin.control_chatter_Nmps, 10.0 * smooth.control_chatter_Nmps);
+}
+
+// ---------------------------------------------------------------- LQR and the DARE
+
+TEST(Dare, ScalarCaseMatchesItsClosedForm) {
+  // x+ = a x + b u: P solves b^2 P^2 + (r (1 - a^2) - q b^2) P - q r = 0.
+  for (double a : {0.5, 1.0, 1.3})
+    for (double b : {0.1, 2.0}) {
+      const double q = 3.0, r = 0.7;
+      const DareSolution s = solve_dare(1, 1, {a}, {b}, {q}, {r});
+      ASSERT_TRUE(s.converged);
+      const double c = r * (1 - a * a) - q * b * b;
+      const double P = (-c + std::sqrt(c * c + 4 * b * b * q * r)) / (2 * b * b);
+      EXPECT_NEAR(s.P[0], P, 1e-10 * P) << a << " " << b;
+      EXPECT_NEAR(s.K[0], b * P * a / (r + b * b * P), 1e-10) << a << " " << b;
+    }
+}
+
+TEST(Dare, TwoByTwoSolutionSatisfiesTheEquationAndStabilises) {
+  // A double integrator sampled at 0.1 s, an unstable pole too.
+  const std::vector<double> A = {1.2, 0.1, 0.0, 1.0}, B = {0.005, 0.1}, Q = {2.0, 0.3, 0.3, 1.0},
+                            R = {0.5};
+  const DareSolution s = solve_dare(2, 1, A, B, Q, R);
+  ASSERT_TRUE(s.converged);
+  auto at = [](const std::vector<double>& M, int i, int j) { return M[i * 2 + j]; };
+  // Residual of P = A'PA - A'PB (R + B'PB)^-1 B'PA + Q.
+  double PA[2][2] = {}, BtPB = R[0], BtPA[2] = {};
+  for (int i = 0; i < 2; ++i)
+    for (int j = 0; j < 2; ++j)
+      for (int k = 0; k < 2; ++k) PA[i][j] += at(s.P, i, k) * at(A, k, j);
+  for (int i = 0; i < 2; ++i)
+    for (int j = 0; j < 2; ++j) BtPB += B[i] * at(s.P, i, j) * B[j];
+  for (int j = 0; j < 2; ++j)
+    for (int i = 0; i < 2; ++i) BtPA[j] += B[i] * PA[i][j];
+  double worst = 0.0;
+  for (int i = 0; i < 2; ++i)
+    for (int j = 0; j < 2; ++j) {
+      double AtPA = 0.0;
+      for (int k = 0; k < 2; ++k) AtPA += at(A, k, i) * PA[k][j];
+      const double rhs = AtPA - BtPA[i] * BtPA[j] / BtPB + at(Q, i, j);
+      worst = std::max(worst, std::abs(rhs - at(s.P, i, j)) / std::abs(at(s.P, i, j)));
+    }
+  EXPECT_LT(worst, 1e-10);
+  EXPECT_NEAR(at(s.P, 0, 1), at(s.P, 1, 0), 1e-12 * std::abs(at(s.P, 0, 1)));
+  // The closed loop A - B K is stable: both eigenvalues inside the unit circle.
+  const double c00 = A[0] - B[0] * s.K[0], c01 = A[1] - B[0] * s.K[1], c10 = A[2] - B[1] * s.K[0],
+               c11 = A[3] - B[1] * s.K[1];
+  const double tr = c00 + c11, det = c00 * c11 - c01 * c10;
+  // Jury: |det| < 1 and |tr| < 1 + det.
+  EXPECT_LT(std::abs(det), 1.0);
+  EXPECT_LT(std::abs(tr), 1.0 + det);
+}
+
+TEST(Dare, ZeroOrderHoldOfAScalarSystem) {
+  std::vector<double> A, B;
+  zoh_discretise(1, 1, {-2.0}, {3.0}, 0.1, A, B);
+  EXPECT_NEAR(A[0], std::exp(-0.2), 1e-14);
+  EXPECT_NEAR(B[0], 3.0 * (std::exp(-0.2) - 1.0) / -2.0, 1e-14);
+}
+
+TEST(Lqr, KeepsTheCarInItsLaneInThePapersBrakingCases) {
+  for (int w : {kFL, kRL}) {
+    const Metrics none = simulate(paper(w, ControllerType::None), {.record = false}).metrics;
+    const Metrics lqr = simulate(paper(w, ControllerType::Lqr), {.record = false}).metrics;
+    std::printf("  %s: max deviation %.3f m without control, %.3f m with the LQR\n",
+                kWheelNames[w].data(), none.max_lateral_deviation_m, lqr.max_lateral_deviation_m);
+    EXPECT_TRUE(none.lane_exit_time_s.has_value());
+    EXPECT_FALSE(lqr.lane_exit_time_s.has_value()) << kWheelNames[w];
+    EXPECT_LT(lqr.max_lateral_deviation_m, 0.2 * none.max_lateral_deviation_m);
+  }
+}
+
+TEST(Lqr, GainsAtTheInitialSpeedAndTheirRecomputation) {
+  const Scenario s = paper(kFL, ControllerType::Lqr);
+  const Model md(s);
+  const NominalCar car(md);
+  const ControllerParams& c = s.controller;
+  const auto K = lqr_gains(car, 27.8, c.sample_time_s, c.lqr_q_lateral_velocity, c.lqr_q_yaw_rate,
+                           c.lqr_q_integral, c.lqr_r_moment);
+  std::printf(
+      "  LQR gains at 27.8 m/s (q_vy %g, q_r %g, q_E %g, r_M %g, Ts %g s):\n"
+      "    K_vy = %.6g N m s/m, K_e = %.6g N m s/rad, K_E = %.6g N m/rad\n",
+      c.lqr_q_lateral_velocity, c.lqr_q_yaw_rate, c.lqr_q_integral, c.lqr_r_moment, c.sample_time_s,
+      K[0], K[1], K[2]);
+  // A restoring moment: a positive yaw-rate error or its integral asks for a negative one.
+  EXPECT_GT(K[1], 0.0);
+  EXPECT_GT(K[2], 0.0);
+  // A heavier moment weight gives smaller gains.
+  const auto K10 = lqr_gains(car, 27.8, c.sample_time_s, c.lqr_q_lateral_velocity, c.lqr_q_yaw_rate,
+                             c.lqr_q_integral, 10 * c.lqr_r_moment);
+  EXPECT_LT(K10[1], K[1]);
+}
+
+TEST(Lqr, RecomputesItsGainsEachTimeTheSpeedEstimateMovedByOneMeterPerSecond) {
+  const Scenario s = paper(kFL, ControllerType::Lqr);
+  const Model md(s);
+  Controller ctl(md, s.controller, s.blowout);
+  Hold hold;
+  Diagnostics d;
+  d.Fz = {4000, 4000, 3500, 3500};
+  d.R = {0.3, 0.3, 0.3, 0.3};
+  StateVec x = initial_state(md, 27.8);
+  // Speeds from 27.8 m/s down in steps of 0.25 m/s, one sample each, after the onset.
+  long expected = 0;
+  double v_gains = -1.0;
+  for (int k = 0; k < 40; ++k) {
+    const double v = 27.8 - 0.25 * k;
+    for (int i = 0; i < kWheels; ++i) x[st::Omega + i] = v / 0.3;
+    x[st::Vx] = v;
+    ctl.update(1.0 + 0.01 * k, x, d, hold);
+    if (v_gains < 0.0 || std::abs(v - v_gains) > 1.0) ++expected, v_gains = v;
+    const LqrLaw& law = std::get<LqrLaw>(ctl.law());
+    EXPECT_EQ(law.recomputed, expected) << v;
+    EXPECT_NEAR(law.v_gains, v_gains, 1e-9);
+  }
+  EXPECT_EQ(expected, 8);
+}
+
+}  // namespace
