@@ -82,6 +82,12 @@ const std::vector<std::string> kFlatTyreDrag = {
     kFrictionRatio1, "tyre.front.rolling_resistance=0.013", "tyre.rear.rolling_resistance=0.013",
     "blowout.ratio_rolling_resistance=30"};
 
+// The section "what a controller must know": the wet road of the extensions (the road's
+// friction factor), the wheel-speed detector, the ABS.
+const std::string kRoadWet = "road.friction_factor=0.55";
+const std::string kDetect = "controller.detection=wheel_speed";
+const std::string kAbs = "controller.abs=true";
+
 std::string lower(std::string s) {
   for (char& c : s) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
   return s;
@@ -90,6 +96,11 @@ std::string lower(std::string s) {
 std::vector<std::string> concat(std::vector<std::string> a, const std::vector<std::string>& b) {
   a.insert(a.end(), b.begin(), b.end());
   return a;
+}
+
+std::string upper(std::string s) {
+  for (char& c : s) c = static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
+  return s;
 }
 
 std::vector<ReproGroup> reproduction_groups() {
@@ -141,6 +152,28 @@ std::vector<ReproGroup> reproduction_groups() {
                  {W + " burst, no control, the paper's blow-out → flat-tyre drag",
                   W + " burst, paper SMC, the paper's blow-out → flat-tyre drag"}});
   }
+  for (const char* w : {"fl", "fr", "rl", "rr"}) {
+    const std::string W = upper(w), k = std::string("know-") + w + "-";
+    g.push_back({std::string("know-") + w,
+                 W + " burst, driver braking, paper SMC: told the onset against the wheel-speed "
+                     "detector, dry and wet (road friction 0.55)",
+                 {k + "dry-known", k + "dry-wheel", k + "wet-known", k + "wet-wheel"},
+                 {{k + "dry-known", k + "dry-wheel"}, {k + "wet-known", k + "wet-wheel"}}});
+  }
+  for (const char* w : {"fl", "rl"}) {
+    const std::string W = upper(w), k = std::string("know-") + w + "-wet-";
+    g.push_back(
+        {std::string("abs-wet-") + w,
+         W + " burst, driver braking, wet road (friction 0.55): ABS alone, SMC alone, "
+             "SMC + ABS",
+         {k + "none", k + "abs", k + "known", k + "smc-abs"},
+         {{k + "none", k + "abs"}, {k + "none", k + "known"}, {k + "known", k + "smc-abs"}}});
+  }
+  g.push_back(
+      {"lqr",
+       "FL and RL bursts, driver braking: the paper SMC against the LQR",
+       {"know-fl-dry-known", "know-fl-dry-lqr", "know-rl-dry-known", "know-rl-dry-lqr"},
+       {{"know-fl-dry-known", "know-fl-dry-lqr"}, {"know-rl-dry-known", "know-rl-dry-lqr"}}});
   for (auto& grp : g)
     if (grp.pairs.empty())
       for (std::size_t k = 1; k < grp.cases.size(); ++k)
@@ -152,7 +185,9 @@ std::vector<ReproGroup> reproduction_groups() {
 const std::vector<std::string> kFigureGroups = {
     "fl-brake", "rl-brake", "fl-nobrake",      "rl-nobrake",
     "wet-fl",   "wet-rl",   "friction-dry-fl", "friction-wet-fl",
-    "tyres-fl", "tyres-rl", "literature-fl",   "literature-rl"};
+    "tyres-fl", "tyres-rl", "literature-fl",   "literature-rl",
+    "know-fl",  "know-rl",  "abs-wet-fl",      "abs-wet-rl",
+    "lqr"};
 
 // printf-formatted; a value that rounds to zero is shown without a sign ("0.00", not
 // "-0.00": the sign of a heading of 1e-6 deg says nothing).
@@ -182,11 +217,13 @@ struct Outcome {
 std::string table_header() {
   return "| case | controller | max lateral deviation (m) | lane exit (s) | final heading (deg) | "
          "peak yaw rate (deg/s) | peak sideslip (deg) | path after blow-out (m) | stop time (s) | "
-         "peak control torque (N m) |\n|---|---|---:|---:|---:|---:|---:|---:|---:|---:|\n";
+         "peak control torque (N m) | detected (s) | control effort (N m s) | control chatter (N "
+         "m/s) |\n|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n";
 }
 
 std::string table_row(const Outcome& o) {
-  if (!o.ok) return "| " + o.c->id + " | " + o.c->label + " | failed: " + o.error + " |||||||| \n";
+  if (!o.ok)
+    return "| " + o.c->id + " | " + o.c->label + " | failed: " + o.error + " |||||||||||\n";
   const Metrics& m = o.m;
   return "| " + o.c->id + " | " + o.c->label + " | " + fmt("%.3f", m.max_lateral_deviation_m) +
          " | " + (m.lane_exit_time_s ? fmt("%.2f", *m.lane_exit_time_s) : std::string("none")) +
@@ -194,7 +231,12 @@ std::string table_row(const Outcome& o) {
          fmt("%.2f", m.peak_yaw_rate_radps * kDeg) + " | " +
          fmt("%.2f", m.peak_sideslip_rad * kDeg) + " | " + fmt("%.2f", m.path_after_blowout_m) +
          " | " + fmt("%.3f", m.stop_time_s) + (m.stopped ? "" : " (not stopped)") + " | " +
-         fmt("%.0f", m.peak_brake_torque_control_Nm) + " |\n";
+         fmt("%.0f", m.peak_brake_torque_control_Nm) + " | " +
+         (m.detection_time_s
+              ? std::string(m.detected_wheel) + " at " + fmt("%.2f", *m.detection_time_s)
+              : std::string("never")) +
+         " | " + fmt("%.0f", m.control_effort_Nms) + " | " + fmt("%.0f", m.control_chatter_Nmps) +
+         " |\n";
 }
 
 std::string comparison_header() {
@@ -365,6 +407,45 @@ std::string findings(const std::string& set, const std::map<std::string, const O
          "measurements put a flat tyre's at about 30 times the inflated one's) and its friction "
          "kept (x1), against the paper's cases (no rolling resistance, friction x20); the other "
          "blow-out ratios are the paper's.\n";
+  } else if (set == "know") {
+    for (const char* w : {"fl", "fr", "rl", "rr"}) {
+      const std::string k = std::string("know-") + w + "-";
+      const Outcome *dk = get(k + "dry-known"), *dw = get(k + "dry-wheel"),
+                    *wk = get(k + "wet-known"), *ww = get(k + "wet-wheel");
+      if (!dk || !dw || !wk || !ww) continue;
+      auto delay = [](const Outcome* o) {
+        return o->m.detection_time_s ? fmt("%.2f", *o->m.detection_time_s - o->s.blowout.onset_s) +
+                                           " s after the "
+                                           "onset (" +
+                                           std::string(o->m.detected_wheel) + ")"
+                                     : std::string("never");
+      };
+      t += "- " + upper(w) + " burst: the wheel-speed detector fires " + delay(dw) + " dry, " +
+           delay(ww) + " wet; the max lateral deviation is " +
+           fmt("%.3f", dw->m.max_lateral_deviation_m) + " m against " +
+           fmt("%.3f", dk->m.max_lateral_deviation_m) + " m told the onset (dry), " +
+           fmt("%.3f", ww->m.max_lateral_deviation_m) + " m against " +
+           fmt("%.3f", wk->m.max_lateral_deviation_m) + " m (wet).\n";
+    }
+    for (const char* w : {"fl", "rl"}) {
+      const std::string k = std::string("know-") + w + "-wet-";
+      const Outcome *n = get(k + "none"), *a = get(k + "abs"), *sm = get(k + "known"),
+                    *sa = get(k + "smc-abs");
+      if (!n || !a || !sm || !sa) continue;
+      auto dev = [](const Outcome* o) {
+        return fmt("%.2f", o->m.max_lateral_deviation_m) + " m" +
+               (o->m.lane_exit_time_s ? " (out of its lane)" : "");
+      };
+      t += "- " + upper(w) + " burst on the wet road: max lateral deviation " + dev(n) +
+           " without control, " + dev(a) + " with the ABS alone, " + dev(sm) +
+           " with the SMC alone, " + dev(sa) + " with both; control effort " +
+           fmt("%.0f", sm->m.control_effort_Nms) + " N m s (SMC) and " +
+           fmt("%.0f", sa->m.control_effort_Nms) + " N m s (SMC + ABS).\n";
+    }
+    t += "- The detector compares each wheel's speed with the fastest other wheel's, moved to "
+         "its track by the yaw rate (docs/controller.md); it needs three samples above 1.05. "
+         "The gains sweep scenarios/sweeps/smc-gains.toml draws the deviation and the chatter "
+         "over the SMC's gain k and boundary layer Φ (tools/plot_smc_gains.py).\n";
   } else if (set == "friction") {
     for (const char* road : {"dry", "wet"}) {
       const std::string pre = road == std::string("wet") ? "wet-" : "";
@@ -394,11 +475,15 @@ const std::map<std::string, std::string>& set_titles() {
        "Beyond the paper: the burst tyre's twentyfold friction (ratio_friction 1 against 20)"},
       {"tyres",
        "Beyond the paper: tyre models (the BMW 320i with Magic Formula and brush tyres) and a "
-       "flat tyre's drag"}};
+       "flat tyre's drag"},
+      {"know",
+       "Beyond the paper: what a controller must know (a blow-out detector from wheel speeds, "
+       "ABS, LQR)"}};
   return t;
 }
 
-const std::vector<std::string> kSetOrder = {"paper", "paper-nobrake", "wet", "friction", "tyres"};
+const std::vector<std::string> kSetOrder = {"paper",    "paper-nobrake", "wet",
+                                            "friction", "tyres",         "know"};
 
 }  // namespace
 
@@ -446,6 +531,37 @@ std::vector<ReproCase> reproduction_cases() {
           {"lit-" + lower(w) + "-" + c, "tyres",
            std::string(c == std::string("none") ? "no control" : "paper SMC") + ", flat-tyre drag",
            concat(concat({wheel}, kFlatTyreDrag), {std::string("controller.type=") + c})});
+  }
+  for (const char* w : {"FL", "FR", "RL", "RR"}) {
+    const std::string wheel = std::string("blowout.wheel=") + w, k = "know-" + lower(w) + "-";
+    const std::string smc = "controller.type=smc";
+    cs.push_back({k + "dry-known", "know", "paper SMC, told the onset", {wheel, smc}});
+    cs.push_back(
+        {k + "dry-wheel", "know", "paper SMC, wheel-speed detector", {wheel, smc, kDetect}});
+    cs.push_back(
+        {k + "wet-known", "know", "wet, paper SMC, told the onset", {wheel, kRoadWet, smc}});
+    cs.push_back({k + "wet-wheel",
+                  "know",
+                  "wet, paper SMC, wheel-speed detector",
+                  {wheel, kRoadWet, smc, kDetect}});
+  }
+  for (const char* w : {"FL", "RL"}) {
+    const std::string wheel = std::string("blowout.wheel=") + w, k = "know-" + lower(w) + "-";
+    cs.push_back({k + "wet-none", "know", "wet, no control", {wheel, kRoadWet}});
+    cs.push_back({k + "wet-abs", "know", "wet, ABS alone", {wheel, kRoadWet, kAbs}});
+    cs.push_back({k + "wet-smc-abs",
+                  "know",
+                  "wet, paper SMC + ABS, told the onset",
+                  {wheel, kRoadWet, "controller.type=smc", kAbs}});
+    cs.push_back({k + "wet-wheel-abs",
+                  "know",
+                  "wet, paper SMC + ABS, wheel-speed detector",
+                  {wheel, kRoadWet, "controller.type=smc", kAbs, kDetect}});
+    cs.push_back({k + "dry-lqr", "know", "LQR, told the onset", {wheel, "controller.type=lqr"}});
+    cs.push_back({k + "dry-lqr-wheel",
+                  "know",
+                  "LQR, wheel-speed detector",
+                  {wheel, "controller.type=lqr", kDetect}});
   }
   return cs;
 }
