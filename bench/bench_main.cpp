@@ -84,6 +84,28 @@ void BM_PaperRunSmc(benchmark::State& state) {
 }
 BENCHMARK(BM_PaperRunSmc)->Unit(benchmark::kMillisecond)->UseRealTime()->ThreadRange(1, 2);
 
+// The paper SMC run with what a realistic controller adds (docs/controller.md): the
+// wheel-speed detector, the ABS, both; and the LQR, its gains recomputed as the speed falls.
+void BM_PaperRunSmcSensors(benchmark::State& state) {
+  Scenario s = paper_smc();
+  const bool detect = state.range(0) & 1, abs = state.range(0) & 2;
+  if (detect) s.controller.detection = DetectionMethod::WheelSpeed;
+  s.controller.abs = abs;
+  state.SetLabel(detect && abs ? "detector + ABS"
+                 : detect      ? "detector"
+                 : abs         ? "ABS"
+                               : "known onset");
+  run_case(state, s);
+}
+BENCHMARK(BM_PaperRunSmcSensors)->DenseRange(0, 3)->Unit(benchmark::kMillisecond);
+
+void BM_PaperRunLqr(benchmark::State& state) {
+  Scenario s = paper_smc();
+  s.controller.type = ControllerType::Lqr;
+  run_case(state, s);
+}
+BENCHMARK(BM_PaperRunLqr)->Unit(benchmark::kMillisecond);
+
 void BM_PaperRunNoControl(benchmark::State& state) {
   run_case(state, Scenario{});
 }

@@ -77,13 +77,15 @@ Measurement Controller::measure(double t, const StateVec& x, const Diagnostics& 
                                 const Hold& hold) const {
   Measurement m;
   m.t = t;
-  PerWheel<double> u;
+  double sum = 0.0, lo = INFINITY, hi = -INFINITY;
   for (int i = 0; i < kWheels; ++i) {
     m.omega[i] = x[st::Omega + i];
-    u[i] = m.omega[i] * car_.R0[i];
+    const double u = m.omega[i] * car_.R0[i];
+    sum += u;
+    lo = std::min(lo, u);
+    hi = std::max(hi, u);
   }
-  std::sort(u.begin(), u.end());
-  m.speed = 0.5 * (u[1] + u[2]);
+  m.speed = 0.5 * (sum - lo - hi);  // the mean of the two middle values
   m.r = x[st::R];
   m.ay = d.ay;
   m.delta = d.delta;

@@ -372,6 +372,25 @@ TEST(Lqr, GainsAtTheInitialSpeedAndTheirRecomputation) {
   // A restoring moment: a positive yaw-rate error or its integral asks for a negative one.
   EXPECT_GT(K[1], 0.0);
   EXPECT_GT(K[2], 0.0);
+  // The same from the public routines: the bicycle model discretised, the DARE solved.
+  const double v = 27.8, a = car.lf, b = car.lr, Cf = car.Cf, Cr = car.Cr;
+  const std::vector<double> Ac = {-(Cf + Cr) / (car.m * v),
+                                  -(a * Cf - b * Cr) / (car.m * v) - v,
+                                  0.0,
+                                  -(a * Cf - b * Cr) / (car.Iz * v),
+                                  -(a * a * Cf + b * b * Cr) / (car.Iz * v),
+                                  0.0,
+                                  0.0,
+                                  1.0,
+                                  0.0};
+  std::vector<double> Ad, Bd;
+  zoh_discretise(3, 1, Ac, {0.0, 1.0 / car.Iz, 0.0}, c.sample_time_s, Ad, Bd);
+  const DareSolution sol =
+      solve_dare(3, 1, Ad, Bd,
+                 {c.lqr_q_lateral_velocity, 0, 0, 0, c.lqr_q_yaw_rate, 0, 0, 0, c.lqr_q_integral},
+                 {c.lqr_r_moment});
+  ASSERT_TRUE(sol.converged);
+  for (int i = 0; i < 3; ++i) EXPECT_NEAR(sol.K[i], K[i], 1e-8 * std::abs(K[i])) << i;
   // A heavier moment weight gives smaller gains.
   const auto K10 = lqr_gains(car, 27.8, c.sample_time_s, c.lqr_q_lateral_velocity, c.lqr_q_yaw_rate,
                              c.lqr_q_integral, 10 * c.lqr_r_moment);

@@ -30,35 +30,48 @@ std::vector<double> to(const Mat& M) {
 
 }  // namespace
 
+namespace {
+
+// The structured doubling algorithm, for dynamic or fixed-size matrices (the LQR uses the
+// fixed 3 x 3 instance, the public solve_dare the dynamic one: the same code):
+// A_k+1 = A_k W^-1 A_k, G_k+1 = G_k + A_k W^-1 G_k A_k', H_k+1 = H_k + A_k' H_k W^-1 A_k,
+// W = I + G_k H_k, from A_0 = A, G_0 = B R^-1 B', H_0 = Q; H_k converges quadratically to
+// P. Returns the iterations taken (negative if it did not converge).
+template <class MatN, class MatB, class MatM>
+int sda(const MatN& A, const MatB& B, const MatN& Q, const MatM& R, MatN& P) {
+  MatN Ak = A, Gk = B * R.ldlt().solve(B.transpose()), Hk = Q;
+  const MatN I = MatN::Identity(A.rows(), A.cols());
+  for (int k = 0; k < 100; ++k) {
+    const Eigen::PartialPivLU<MatN> W(I + Gk * Hk);
+    const MatN WA = W.solve(Ak), WG = W.solve(Gk);
+    const MatN H1 = Hk + Ak.transpose() * Hk * WA;
+    Gk = Gk + Ak * WG * Ak.transpose();
+    Ak = Ak * WA;
+    const double change = (H1 - Hk).norm(), size = H1.norm();
+    Hk = 0.5 * (H1 + H1.transpose());  // symmetric, as P is
+    if (!std::isfinite(change)) break;
+    if (change <= 1e-13 * size) {
+      P = Hk;
+      return k + 1;
+    }
+  }
+  P = Hk;
+  return -100;
+}
+
+}  // namespace
+
 DareSolution solve_dare(int n, int m, const std::vector<double>& A_, const std::vector<double>& B_,
                         const std::vector<double>& Q_, const std::vector<double>& R_) {
   const Mat A = from(A_, n, n), B = from(B_, n, m), Q = from(Q_, n, n), R = from(R_, m, m);
-  // Structured doubling: A_k+1 = A_k W^-1 A_k, G_k+1 = G_k + A_k W^-1 G_k A_k',
-  // H_k+1 = H_k + A_k' H_k W^-1 A_k, W = I + G_k H_k; H_k converges quadratically to P.
-  Mat Ak = A, Gk = B * R.ldlt().solve(B.transpose()), Hk = Q;
-  const Mat I = Mat::Identity(n, n);
+  Mat P;
+  const int it = sda(A, B, Q, R, P);
   DareSolution out;
-  for (int k = 0; k < 100; ++k) {
-    const Eigen::PartialPivLU<Mat> W(I + Gk * Hk);
-    const Mat WA = W.solve(Ak), WG = W.solve(Gk);
-    const Mat H1 = Hk + Ak.transpose() * Hk * WA;
-    const Mat G1 = Gk + Ak * WG * Ak.transpose();
-    const Mat A1 = Ak * WA;
-    const double change = (H1 - Hk).norm(), size = H1.norm();
-    Ak = A1;
-    Gk = G1;
-    Hk = 0.5 * (H1 + H1.transpose());  // symmetric, as P is
-    out.iterations = k + 1;
-    if (!std::isfinite(change)) break;
-    if (change <= 1e-13 * size) {
-      out.converged = true;
-      break;
-    }
-  }
-  const Mat S = R + B.transpose() * Hk * B;
-  const Mat K = S.ldlt().solve(B.transpose() * Hk * A);
-  out.P = to(Hk);
-  out.K = to(K);
+  out.iterations = it < 0 ? -it : it;
+  out.converged = it > 0;
+  const Mat S = R + B.transpose() * P * B;
+  out.P = to(P);
+  out.K = to(S.ldlt().solve(B.transpose() * P * A));
   return out;
 }
 
@@ -78,16 +91,24 @@ std::array<double, 3> lqr_gains(const NominalCar& car, double v, double Ts, doub
   // The linear bicycle model at speed v; states (vy, e = r - r_d, E), input the yaw
   // moment M (r_d constant over a sample, so de/dt = dr/dt).
   const double Cf = car.Cf, Cr = car.Cr, a = car.lf, b = car.lr;
-  const double a11 = -(Cf + Cr) / (car.m * v), a12 = -(a * Cf - b * Cr) / (car.m * v) - v;
-  const double a21 = -(a * Cf - b * Cr) / (car.Iz * v),
-               a22 = -(a * a * Cf + b * b * Cr) / (car.Iz * v);
-  const std::vector<double> Ac = {a11, a12, 0.0, a21, a22, 0.0, 0.0, 1.0, 0.0};
-  const std::vector<double> Bc = {0.0, 1.0 / car.Iz, 0.0};
-  std::vector<double> A, B;
-  zoh_discretise(3, 1, Ac, Bc, Ts, A, B);
-  const std::vector<double> Q = {q_vy, 0, 0, 0, q_e, 0, 0, 0, q_E};
-  const DareSolution s = solve_dare(3, 1, A, B, Q, {r_M});
-  return {s.K[0], s.K[1], s.K[2]};
+  Eigen::Matrix4d M = Eigen::Matrix4d::Zero();  // [[Ac, Bc], [0, 0]] Ts
+  M(0, 0) = -(Cf + Cr) / (car.m * v);
+  M(0, 1) = -(a * Cf - b * Cr) / (car.m * v) - v;
+  M(1, 0) = -(a * Cf - b * Cr) / (car.Iz * v);
+  M(1, 1) = -(a * a * Cf + b * b * Cr) / (car.Iz * v);
+  M(2, 1) = 1.0;
+  M(1, 3) = 1.0 / car.Iz;
+  M *= Ts;
+  const Eigen::Matrix4d E = M.exp();  // zero-order hold: [[A, B], [0, 1]]
+  const Eigen::Matrix3d A = E.topLeftCorner<3, 3>();
+  const Eigen::Vector3d B = E.topRightCorner<3, 1>();
+  const Eigen::Matrix3d Q = Eigen::Vector3d(q_vy, q_e, q_E).asDiagonal();
+  const Eigen::Matrix<double, 1, 1> R(r_M);
+  Eigen::Matrix3d P;
+  sda(A, B, Q, R, P);
+  const double S = r_M + B.dot(P * B);
+  const Eigen::RowVector3d K = (B.transpose() * P * A) / S;
+  return {K(0), K(1), K(2)};
 }
 
 }  // namespace blowout

@@ -35,15 +35,13 @@ inline PerWheel<double> wheel_speed_ratios(const Measurement& m, const NominalCa
 }
 
 // The paper's detector: told the burst wheel and the onset by the scenario (the only
-// place that knowledge enters a controller). It fires at the onset.
+// place that knowledge enters a controller). It fires at the onset; it computes no ratio.
 struct KnownOnsetDetector {
   int wheel = kNoWheel;
   double onset_s = 0.0;
   Detection d{};
 
-  const Detection& update(const Measurement& m, const NominalCar& car) {
-    d.q_max = 0.0;
-    for (double q : wheel_speed_ratios(m, car)) d.q_max = std::max(d.q_max, q);
+  const Detection& update(const Measurement& m, const NominalCar&) {
     if (!d.fired() && wheel != kNoWheel && m.t >= onset_s - 1e-9) {
       d.wheel = wheel;
       d.since = onset_s;
