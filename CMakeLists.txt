@@ -72,9 +72,11 @@ add_library(blowout_model
   src/simulator.cpp
 )
 # The LQR's Riccati solver uses Eigen (header-only, Debian libeigen3-dev): needed to build
-# blowout::model, not by its users (its headers do not include Eigen).
+# blowout::model, not by its users (its headers do not include Eigen), so only its include
+# directory, privately: no link dependency for the exported targets to carry.
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
-target_link_libraries(blowout_model PRIVATE $<BUILD_INTERFACE:Eigen3::Eigen>)
+target_include_directories(blowout_model SYSTEM PRIVATE
+  $<TARGET_PROPERTY:Eigen3::Eigen,INTERFACE_INCLUDE_DIRECTORIES>)
 target_include_directories(blowout_model PUBLIC
   $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
   $<BUILD_INTERFACE:${BLOWOUT_GENERATED_DIR}>

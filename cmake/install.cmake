@@ -28,7 +28,7 @@ endforeach()
 install(TARGETS blowout RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 
 # The command line's data: plotting scripts, scenarios, tyre data (when present).
-install(FILES tools/plot_reproduction.py tools/plot_sweep.py tools/plot_tyre.py
+install(FILES tools/plot_reproduction.py tools/plot_sweep.py tools/plot_tyre.py tools/plot_smc_gains.py
   DESTINATION ${BLOWOUT_INSTALL_DATA_SUBDIR}/tools)
 install(DIRECTORY scenarios/ DESTINATION ${BLOWOUT_INSTALL_DATA_SUBDIR}/scenarios)
 install(DIRECTORY data/ DESTINATION ${BLOWOUT_INSTALL_DATA_SUBDIR}/data OPTIONAL)
