@@ -5,13 +5,18 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <fstream>
+#include <map>
 #include <numbers>
+#include <sstream>
 #include <vector>
 
 #include "blowout/control/dare.hpp"
 #include "blowout/controller.hpp"
+#include "blowout/reproduce.hpp"
 #include "blowout/scenario.hpp"
 #include "blowout/simulator.hpp"
+#include "cli_helpers.hpp"
 #include "test_cases.hpp"
 
 using namespace blowout;
@@ -420,6 +425,80 @@ TEST(Lqr, RecomputesItsGainsEachTimeTheSpeedEstimateMovedByOneMeterPerSecond) {
     EXPECT_NEAR(law.v_gains, v_gains, 1e-9);
   }
   EXPECT_EQ(expected, 8);
+}
+
+// The shipped gains sweep: inside the boundary layer only k/Phi matters, and the sampled
+// loop (Ts = 0.01 s) chatters once Ts k/Phi passes 2 (docs/controller.md); its figure.
+TEST(SmcGainsSweep, ChatterJumpsPastTheDiscreteStabilityEdgeAndTheFigureIsDrawn) {
+  namespace fs = std::filesystem;
+  using blowout::testing::kSource;
+  const fs::path out = blowout::testing::scratch() / "smc-gains";
+  const auto r = blowout::testing::run_cli(
+      "sweep " + (kSource / "scenarios/sweeps/smc-gains.toml").string() + " --out " + out.string());
+  ASSERT_EQ(r.code, 0) << r.err;
+  std::ifstream in(out / "results.csv");
+  std::string line;
+  std::getline(in, line);
+  std::map<std::string, std::size_t> col;
+  {
+    std::stringstream h(line);
+    std::string c;
+    for (std::size_t i = 0; std::getline(h, c, ','); ++i) col[c] = i;
+  }
+  int rows = 0;
+  double calm_max = 0.0, wild_min = INFINITY;
+  while (std::getline(in, line)) {
+    std::vector<std::string> f;
+    std::stringstream ls(line);
+    for (std::string c; std::getline(ls, c, ',');) f.push_back(c);
+    const double k = std::stod(f[col.at("controller.gain_k")]),
+                 phi = std::stod(f[col.at("controller.boundary_layer")]),
+                 chatter = std::stod(f[col.at("control_chatter_Nmps")]);
+    ++rows;
+    if (k / phi <= 200.0) calm_max = std::max(calm_max, chatter);
+    if (k / phi >= 320.0 && k >= 0.5) wild_min = std::min(wild_min, chatter);
+  }
+  EXPECT_EQ(rows, 49);
+  EXPECT_GT(wild_min, 50.0 * calm_max) << calm_max << " " << wild_min;
+  const std::string cmd = "/usr/bin/python3 " + (kSource / "tools/plot_smc_gains.py").string() +
+                          " " + out.string() + " >/dev/null";
+  ASSERT_EQ(std::system(cmd.c_str()), 0);
+  EXPECT_GT(fs::file_size(out / "smc-gains.png"), 10000u);
+}
+
+// The reproduction's section: every case of it runs, the detection time is in its table,
+// its sentences repeat the table's numbers.
+TEST(ReproduceKnow, SectionRunsWithDetectionEffortAndChatterInItsTable) {
+  ReproOptions o;
+  o.out = blowout::testing::scratch() / "know";
+  o.plots = false;
+  o.jobs = 2;
+  for (const auto& c : reproduction_cases())
+    if (c.section == "know") o.only.push_back(c.id);
+  ASSERT_EQ(o.only.size(), 28u);
+  std::ostringstream progress;
+  ASSERT_EQ(reproduce(o, progress), 0) << progress.str();
+  const std::string md = blowout::testing::slurp(o.out / "summary.md");
+  const std::size_t sec = md.find("\n## Beyond the paper: what a controller must know");
+  ASSERT_NE(sec, std::string::npos);
+  const std::string part = md.substr(sec);
+  for (const char* w : {"FL", "FR", "RL", "RR"}) {
+    const std::string lw = std::string(1, char(std::tolower(w[0]))) + char(std::tolower(w[1]));
+    // The detector's row: the detected wheel 0.1 s after the onset.
+    const std::size_t row = part.find("| know-" + lw + "-dry-wheel |");
+    ASSERT_NE(row, std::string::npos) << w;
+    const std::string line = part.substr(row, part.find('\n', row) - row);
+    EXPECT_NE(line.find(std::string("| ") + w + " at 1.10 |"), std::string::npos) << line;
+    EXPECT_NE(part.find("- " + std::string(w) +
+                        " burst: the wheel-speed detector fires 0.10 s after "
+                        "the onset (" +
+                        w + ") dry, 0.10 s after the onset (" + w + ") wet"),
+              std::string::npos)
+        << w;
+  }
+  EXPECT_NE(part.find("| detected (s) | control effort (N m s) | control chatter (N m/s) |"),
+            std::string::npos);
+  std::filesystem::remove_all(o.out);
 }
 
 }  // namespace
