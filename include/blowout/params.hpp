@@ -219,7 +219,7 @@ struct ControllerParams {
   double gain_k = 2.0;           // k, rad/s^2, switching gain
   double boundary_layer = 0.02;  // Phi, rad/s
   double lambda = 0.0;           // 1/s, integral weight of the surface
-  double detect_delay_s = 0.0;   // control starts at onset + this
+  double detect_delay_s = 0.0;   // control starts at the detection (known: the onset) + this
   Allocation allocation = Allocation::OppositeSide;
   double actuator_time_constant_s = 0.0;  // first-order lag of the control torque; 0: none
   double slip_limit = 0.0;                // ABS-like limit on braking slip; 0: off
@@ -251,7 +251,7 @@ struct ControllerParams {
     v.real("boundary_layer", s.boundary_layer, kPositive, "rad/s", "SMC boundary layer Phi");
     v.real("lambda", s.lambda, kNonNegative, "1/s", "SMC integral weight (s = e + lambda E)");
     v.real("detect_delay_s", s.detect_delay_s, kNonNegative, "s",
-           "control starts at blow-out onset + this");
+           "control starts when the blow-out is detected (known: at its onset) + this");
     v.choice("allocation", s.allocation, kAllocationChoices,
              "which wheels brake: the side opposite the burst tyre, or either side");
     v.real("actuator_time_constant_s", s.actuator_time_constant_s, kNonNegative, "s",
@@ -274,7 +274,7 @@ struct ControllerParams {
     v.real("detect_threshold", s.detect_threshold, kPositive, "-",
            "wheel_speed: a wheel is burst when its speed ratio q exceeds 1 + this");
     v.real("detect_samples", s.detect_samples, kCount, "-",
-           "wheel_speed: for this many consecutive samples");
+           "wheel_speed: for this many consecutive samples (a whole number)");
     v.boolean("abs", s.abs, "anti-lock braking on every wheel (replaces slip_limit)");
     v.real("abs_slip_high", s.abs_slip_high, kOpenUnit, "-",
            "ABS: release a wheel's torque when its slip exceeds this");
