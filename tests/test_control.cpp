@@ -145,6 +145,53 @@ TEST(Detection, NeverFiresInHealthyManoeuvres) {
   expect_no_detection(step, "0.2 rad steer step at 80 km/h");
 }
 
+TEST(Detection, FrontRightMirrorsFrontLeftExactly) {
+  const RunResult fl = simulate(detecting(kFL, false, true));
+  const RunResult fr = simulate(detecting(kFR, false, true));
+  ASSERT_EQ(fl.samples.size(), fr.samples.size());
+  EXPECT_EQ(*fl.metrics.detection_time_s, *fr.metrics.detection_time_s);
+  for (std::size_t k = 0; k < fl.samples.size(); ++k) {
+    EXPECT_EQ(fl.samples[k].x[st::Y], -fr.samples[k].x[st::Y]);
+    EXPECT_EQ(fl.samples[k].ctrl.q_max, fr.samples[k].ctrl.q_max);
+    EXPECT_EQ(fl.samples[k].hold.Tcontrol[kFR], fr.samples[k].hold.Tcontrol[kFL]);
+  }
+}
+
+TEST(Measurement, SpeedEstimateIgnoresOneFastAndOneLockedWheel) {
+  const Scenario s = paper(kFL, ControllerType::Smc);
+  const Model md(s);
+  const Controller ctl(md, s.controller, s.blowout);
+  StateVec x = initial_state(md, 20.0);
+  // R0 = 0.3 m: a burst wheel at 30 m/s, a locked one, two at 20 and 21 m/s.
+  x[st::Omega + kFL] = 30.0 / 0.3;
+  x[st::Omega + kFR] = 20.0 / 0.3;
+  x[st::Omega + kRL] = 21.0 / 0.3;
+  x[st::Omega + kRR] = 0.0;
+  const Measurement m = ctl.measure(1.0, x, Diagnostics{}, Hold{});
+  EXPECT_NEAR(m.speed, 20.5, 1e-12);
+  // The burst wheel's ratio against the fastest other (21 m/s), the locked one's zero.
+  const NominalCar car(md);
+  const PerWheel<double> q = wheel_speed_ratios(m, car);
+  EXPECT_NEAR(q[kFL], 30.0 / 21.0, 1e-12);
+  EXPECT_EQ(q[kRR], 0.0);
+}
+
+TEST(ControlMetrics, TallyOfAKnownCommandSequence) {
+  ControlTally tally;
+  tally.sample(0.0, {0, 0, 0, 0}, false);
+  tally.sample(1.0, {100, 0, 0, 0}, true);  // the first active sample: its command counts
+  tally.sample(2.0, {50, 0, 0, 20}, true);
+  double effort = 0.0, chatter = 0.0;
+  tally.finish(2.5, effort, chatter);  // the stop, half a sample later
+  EXPECT_DOUBLE_EQ(effort, 100.0 * 1.0 + 70.0 * 0.5);
+  EXPECT_DOUBLE_EQ(chatter, (100.0 + 50.0 + 20.0) / (2.5 - 1.0));
+  ControlTally idle;
+  idle.sample(0.0, {0, 0, 0, 0}, false);
+  idle.finish(1.0, effort, chatter);
+  EXPECT_EQ(effort, 0.0);
+  EXPECT_EQ(chatter, 0.0);
+}
+
 // ---------------------------------------------------------------- ABS
 
 // Straight braking at 1500/800 N m on a wet road (friction factor 0.5), no blow-out:
