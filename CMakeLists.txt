@@ -110,6 +110,7 @@ add_library(blowout_model
   src/road.cpp
   src/path_follower.cpp
   src/controller.cpp
+  src/control/lqr.cpp
   src/simulator.cpp
   src/limits.cpp
 )
@@ -121,6 +122,12 @@ if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
   set_source_files_properties(src/simulator.cpp src/vehicle.cpp PROPERTIES COMPILE_OPTIONS
                               "-fno-tree-loop-vectorize")
 endif()
+# The LQR's Riccati solver uses Eigen (header-only, Debian libeigen3-dev): needed to build
+# blowout::model, not by its users (its headers do not include Eigen), so only its include
+# directory, privately: no link dependency for the exported targets to carry.
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+target_include_directories(blowout_model SYSTEM PRIVATE
+  $<TARGET_PROPERTY:Eigen3::Eigen,INTERFACE_INCLUDE_DIRECTORIES>)
 target_include_directories(blowout_model PUBLIC
   $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
   $<BUILD_INTERFACE:${BLOWOUT_GENERATED_DIR}>

@@ -39,8 +39,8 @@ struct Segment {
 };
 
 // dx/dt of the car under the open-loop inputs and a hold, the load loop warm-started.
-void eval(const Model& md, const OpenLoopInputs& in, const Hold& hold, const StateVec& x,
-          double t, StateVec& dxdt, LoadGuess& guess, SpinJacobian* jac = nullptr) {
+void eval(const Model& md, const OpenLoopInputs& in, const Hold& hold, const StateVec& x, double t,
+          StateVec& dxdt, LoadGuess& guess, SpinJacobian* jac = nullptr) {
   const Inputs u = in.at(t, hold.Tcontrol);
   TyreSolution ts;
   solve_tyres(md, u, x, guess, ts, jac != nullptr);

@@ -47,9 +47,13 @@ void check_run_bounds(const Scenario& s) {
   if (s.numerics.method == Method::Rk4)
     check(t_end / s.numerics.fixed_step_s, kMaxSteps, "rk4 steps", "numerics.fixed_step_s",
           s.numerics.fixed_step_s, t_end);
-  if (s.controller.type != ControllerType::None)
+  if (s.controller.type != ControllerType::None || s.controller.abs ||
+      s.controller.detection != DetectionMethod::Known)
     check(t_end / s.controller.sample_time_s, kMaxSteps, "controller samples",
           "controller.sample_time_s", s.controller.sample_time_s, t_end);
+  if (s.driver.model == DriverModel::PathFollower)
+    check(t_end / s.driver.sample_time_s, kMaxSteps, "driver samples", "driver.sample_time_s",
+          s.driver.sample_time_s, t_end);
   check(t_end / s.simulation.output_interval_s, kMaxOutputRows, "output rows",
         "simulation.output_interval_s", s.simulation.output_interval_s, t_end);
 }

@@ -41,7 +41,7 @@ struct Rhs {
   Kept* last;
   // The inputs at (x, t): the steer angle is the driver's state when it steers.
   Inputs at(const StateVec& x, double t) const {
-    Inputs in = inputs->at(t, hold->Tcontrol);
+    Inputs in = inputs->at(t, *hold);
     if (driver) in.delta = driver->applied(x[st::Delta]);
     return in;
   }
@@ -160,7 +160,8 @@ RunResult simulate(const Scenario& sc, const RunOptions& opt) {
 
   const double t_end = sc.simulation.t_end_s;
   const double dt_out = sc.simulation.output_interval_s;
-  const bool controlled = sc.controller.type != ControllerType::None;
+  const bool controlled = controller.sampled();  // a law, the ABS or a detector
+  ControlTally tally;
   const double Ts = sc.controller.sample_time_s;
   const std::vector<double> bps = inputs.breakpoints();
   std::size_t ib = 0;
@@ -248,6 +249,7 @@ RunResult simulate(const Scenario& sc, const RunOptions& opt) {
     if (controlled && same_time(t, k * Ts)) {
       if (!fresh) evaluate(true);
       signals = controller.update(t, x, diag, hold);
+      tally.sample(t, hold.Tcontrol, signals.active);
       evaluate(opt.record);
       ++k;
     }
@@ -261,6 +263,7 @@ RunResult simulate(const Scenario& sc, const RunOptions& opt) {
     // passed, so that the next event is strictly later and the state moves on.
     while (j * dt_out <= t || same_time(t, j * dt_out)) ++j;
     while (controlled && (k * Ts <= t || same_time(t, k * Ts))) ++k;
+    while (driver && (kd * Td <= t || same_time(t, kd * Td))) ++kd;
     // Next event: an output or controller sample, an input kink, or the end.
     double t_next = std::min(t_end, j * dt_out);
     if (controlled) t_next = std::min(t_next, k * Ts);
@@ -285,6 +288,16 @@ RunResult simulate(const Scenario& sc, const RunOptions& opt) {
   m.lateral_offset_end_m = last_road.e_y;  // the final instant is always recorded
   m.heading_error_end_rad = last_road.e_psi;
   m.path_after_blowout_m = path_since_onset();
+  tally.finish(t, m.control_effort_Nms, m.control_chatter_Nmps);
+  const Detection& det = controller.detection();
+  if (det.fired()) {
+    m.detection_time_s = det.since;
+    m.detected_wheel = kWheelNames[det.wheel];
+  } else if (sc.controller.detection == DetectionMethod::Known && sc.blowout.wheel != kNoWheel &&
+             sc.blowout.onset_s <= t) {
+    m.detection_time_s = sc.blowout.onset_s;  // told, even when nothing samples
+    m.detected_wheel = kWheelNames[sc.blowout.wheel];
+  }
   return res;
 }
 

@@ -53,7 +53,8 @@ TEST(Sweep, ResultsHaveOneRowACaseWithTheVariedKeysAndMetrics) {
       "case,controller.type,initial.speed_mps,blowout.onset_s,stop_time_s,stopped,speed_end_mps,"
       "x_end_m,y_end_m,psi_end_rad,max_lateral_deviation_m,lateral_offset_end_m,"
       "heading_error_end_rad,lane_exit_time_s,peak_yaw_rate_radps,peak_sideslip_rad,spun,"
-      "path_after_blowout_m,peak_brake_torque_control_Nm,status,error");
+      "path_after_blowout_m,peak_brake_torque_control_Nm,control_effort_Nms,control_chatter_Nmps,"
+      "detection_time_s,detected_wheel,status,error");
   // Case 0: the first grid point, first draw; the last grid axis varies fastest.
   EXPECT_EQ(rows[1].rfind("0,none,20,", 0), 0u) << rows[1];
   EXPECT_EQ(rows[5].rfind("4,none,25,", 0), 0u) << rows[5];

@@ -41,6 +41,9 @@ inline constexpr Range kSlipLimit{0.0, 1.0, true, false};
 inline constexpr Range kSteerLimit{0.0, 1.5707963267948966, false, false};
 // The fallback of an optional value that has none (written as "unset").
 inline constexpr double kUnset = std::numeric_limits<double>::quiet_NaN();
+inline constexpr Range kOpenUnit{0.0, 1.0, false, false};
+inline constexpr Range kReapplyStep{0.0, 1.0, false, true};
+inline constexpr Range kCount{1.0, 1000.0, true, true};
 
 // One named value of an enumeration, as written in files.
 template <class E>

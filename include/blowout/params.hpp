@@ -207,12 +207,17 @@ struct DriverSteerParams {
   }
 };
 
-enum class ControllerType { None, Smc, Pid };
+enum class ControllerType { None, Smc, Pid, Lqr };
 enum class Allocation { OppositeSide, BothSides };
-inline constexpr Choice<ControllerType> kControllerChoices[] = {
-    {"none", ControllerType::None}, {"smc", ControllerType::Smc}, {"pid", ControllerType::Pid}};
+enum class DetectionMethod { Known, WheelSpeed };
+inline constexpr Choice<ControllerType> kControllerChoices[] = {{"none", ControllerType::None},
+                                                                {"smc", ControllerType::Smc},
+                                                                {"pid", ControllerType::Pid},
+                                                                {"lqr", ControllerType::Lqr}};
 inline constexpr Choice<Allocation> kAllocationChoices[] = {
     {"opposite_side", Allocation::OppositeSide}, {"both_sides", Allocation::BothSides}};
+inline constexpr Choice<DetectionMethod> kDetectionChoices[] = {
+    {"known", DetectionMethod::Known}, {"wheel_speed", DetectionMethod::WheelSpeed}};
 
 // The sliding-mode controller and the PID baseline (docs/controller.md).
 struct ControllerParams {
@@ -221,7 +226,7 @@ struct ControllerParams {
   double gain_k = 2.0;           // k, rad/s^2, switching gain
   double boundary_layer = 0.02;  // Phi, rad/s
   double lambda = 0.0;           // 1/s, integral weight of the surface
-  double detect_delay_s = 0.0;   // control starts at onset + this
+  double detect_delay_s = 0.0;   // control starts at the detection (known: the onset) + this
   Allocation allocation = Allocation::OppositeSide;
   double actuator_time_constant_s = 0.0;  // first-order lag of the control torque; 0: none
   double slip_limit = 0.0;                // ABS-like limit on braking slip; 0: off
@@ -229,6 +234,21 @@ struct ControllerParams {
   double pid_kp_Nms = 250000.0;  // N m per rad/s
   double pid_ki_Nm = 500000.0;   // N m per rad
   double pid_kd_Nms2 = 0.0;      // N m per rad/s^2
+  // LQR on the linear bicycle model (docs/controller.md): the weights of its cost.
+  double lqr_q_yaw_rate = 1.0e4;          // 1/(rad/s)^2, on the yaw-rate error
+  double lqr_q_integral = 1.0e5;          // 1/rad^2, on the yaw-rate error's integral
+  double lqr_q_lateral_velocity = 1.0e2;  // 1/(m/s)^2, on vy from its steady value
+  double lqr_r_moment = 1.0e-7;           // 1/(N m)^2, on the yaw moment
+  // Blow-out detection (docs/controller.md): told by the scenario, or from wheel speeds.
+  DetectionMethod detection = DetectionMethod::Known;
+  double detect_threshold = 0.05;  // q_i > 1 + this
+  double detect_samples = 3;       // for this many consecutive samples
+  // ABS: a two-threshold law on the total brake torque of each wheel, sampled every Ts.
+  bool abs = false;
+  double abs_slip_high = 0.15;      // release above this slip
+  double abs_slip_low = 0.05;       // reapply below this slip
+  double abs_release_factor = 0.3;  // released torque / commanded torque
+  double abs_reapply_step = 0.2;    // reapplied per sample, a fraction of the command
 
   template <class S, class V>
   static void fields(S& s, V& v) {
@@ -238,7 +258,7 @@ struct ControllerParams {
     v.real("boundary_layer", s.boundary_layer, kPositive, "rad/s", "SMC boundary layer Phi");
     v.real("lambda", s.lambda, kNonNegative, "1/s", "SMC integral weight (s = e + lambda E)");
     v.real("detect_delay_s", s.detect_delay_s, kNonNegative, "s",
-           "control starts at blow-out onset + this");
+           "control starts when the blow-out is detected (known: at its onset) + this");
     v.choice("allocation", s.allocation, kAllocationChoices,
              "which wheels brake: the side opposite the burst tyre, or either side");
     v.real("actuator_time_constant_s", s.actuator_time_constant_s, kNonNegative, "s",
@@ -248,6 +268,30 @@ struct ControllerParams {
     v.real("pid_kp_Nms", s.pid_kp_Nms, kNonNegative, "N m s/rad", "PID proportional gain");
     v.real("pid_ki_Nm", s.pid_ki_Nm, kNonNegative, "N m/rad", "PID integral gain");
     v.real("pid_kd_Nms2", s.pid_kd_Nms2, kNonNegative, "N m s^2/rad", "PID derivative gain");
+    v.real("lqr_q_yaw_rate", s.lqr_q_yaw_rate, kPositive, "1/(rad/s)^2",
+           "LQR weight on the yaw-rate error");
+    v.real("lqr_q_integral", s.lqr_q_integral, kPositive, "1/rad^2",
+           "LQR weight on the integral of the yaw-rate error");
+    v.real("lqr_q_lateral_velocity", s.lqr_q_lateral_velocity, kPositive, "1/(m/s)^2",
+           "LQR weight on the lateral velocity's departure from its steady value");
+    v.real("lqr_r_moment", s.lqr_r_moment, kPositive, "1/(N m)^2", "LQR weight on the yaw moment");
+    v.choice("detection", s.detection, kDetectionChoices,
+             "how the controller learns of the blow-out: known (told the wheel and onset, the "
+             "paper) or wheel_speed (from the wheel speeds)");
+    v.real("detect_threshold", s.detect_threshold, kPositive, "-",
+           "wheel_speed: a wheel is burst when its speed ratio q exceeds 1 + this");
+    v.real("detect_samples", s.detect_samples, kCount, "-",
+           "wheel_speed: for this many consecutive samples (a whole number)");
+    v.boolean("abs", s.abs, "anti-lock braking on every wheel (replaces slip_limit)");
+    v.real("abs_slip_high", s.abs_slip_high, kOpenUnit, "-",
+           "ABS: release a wheel's torque when its slip exceeds this");
+    v.real("abs_slip_low", s.abs_slip_low, kOpenUnit, "-",
+           "ABS: reapply it when the slip falls below this (< abs_slip_high)");
+    v.real("abs_release_factor", s.abs_release_factor, kOpenUnit, "-",
+           "ABS: the released torque, a fraction of the commanded one");
+    v.real("abs_reapply_step", s.abs_reapply_step, kReapplyStep, "-",
+           "ABS: below abs_slip_low the torque comes back in steps of this fraction of the "
+           "command per sample (1: at once)");
   }
 };
 
@@ -317,7 +361,7 @@ struct DriverParams {
              "along the road's centre line");
     v.applies(s.model == DriverModel::PathFollower,
               "read only by the path follower (driver.model = \"path_follower\")");
-    v.real("sample_time_s", s.sample_time_s, kPositive, "s", "the driver's sample period");
+    v.real("sample_time_s", s.sample_time_s, kEventInterval, "s", "the driver's sample period");
     v.real("preview_time_s", s.preview_time_s, kNonNegative, "s",
            "preview distance = max(preview_min_m, preview_time_s * vx)");
     v.real("preview_min_m", s.preview_min_m, kPositive, "m", "shortest preview distance");

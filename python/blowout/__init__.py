@@ -191,6 +191,8 @@ def _results_array(text):
             col = _np.array([int(c) for c in cells], dtype=_np.int64)
         elif kinds.get(name) == "bool":
             col = _np.array([c == "true" for c in cells], dtype=bool)
+        elif kinds.get(name) == "text":  # detected_wheel: FL..RR or none
+            col = _np.array(cells, dtype=str) if cells else _np.array([], dtype="U1")
         elif name in kinds:
             col = _np.array([float(c) if c else _math.nan for c in cells], dtype=float)
         else:  # a varied key (numbers, or words such as "smc"), or status and error

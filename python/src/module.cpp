@@ -171,6 +171,8 @@ py::dict metrics_dict(const Metrics& m) {
       d[name] = v ? py::object(py::float_(*v)) : py::object(py::none());
     else if constexpr (std::is_same_v<T, bool>)
       d[name] = py::bool_(v);
+    else if constexpr (std::is_same_v<T, std::string_view>)
+      d[name] = py::str(std::string(v));
     else
       d[name] = py::float_(v);
   });
@@ -272,10 +274,11 @@ PYBIND11_MODULE(_core, m) {
           using T = std::decay_t<decltype(v)>;
           kinds.emplace_back(name, std::is_same_v<T, bool>                    ? "bool"
                                    : std::is_same_v<T, std::optional<double>> ? "optional"
+                                   : std::is_same_v<T, std::string_view>      ? "text"
                                                                               : "real");
         });
         return kinds;
       },
-      "(name, kind) of every metric, kind bool, optional (None when absent) or real");
+      "(name, kind) of every metric, kind bool, optional (None when absent), text or real");
   m.def("scenario_keys", &scenario_keys, "every scenario key, dotted, in file order");
 }
