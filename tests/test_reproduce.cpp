@@ -283,31 +283,47 @@ void check_findings(const nlohmann::json& j, const std::map<std::string, nlohman
   }
 }
 
-TEST(Reproduce, TyreModelSentencesAgreeWithTheirNumbers) {
+// The cases of one report section (and extra ids) run without figures: summary.json, its
+// cases by id, summary.md.
+struct SectionRun {
+  fs::path out;
+  nlohmann::json j;
+  std::map<std::string, nlohmann::json> cases;
+  std::string md;
+  std::size_t count = 0;  // cases asked for
+};
+void run_section(const std::string& section, const std::vector<std::string>& extra, SectionRun& r) {
   ReproOptions o;
-  o.out = scratch() / "tyres";
+  o.out = r.out = scratch() / section;
   o.plots = false;
   for (const auto& c : reproduction_cases())
-    if (c.section == "tyres") o.only.push_back(c.id);
-  for (const char* id : {"fl-brake-none", "fl-brake-smc", "rl-brake-none", "rl-brake-smc"})
-    o.only.push_back(id);
+    if (c.section == section) o.only.push_back(c.id);
+  o.only.insert(o.only.end(), extra.begin(), extra.end());
+  r.count = o.only.size();
   std::ostringstream progress;
   ASSERT_EQ(reproduce(o, progress), 0) << progress.str();
   std::ifstream js(o.out / "summary.json");
-  const auto j = nlohmann::json::parse(js);
-  std::map<std::string, nlohmann::json> cases;
-  for (const auto& c : j["cases"]) {
+  r.j = nlohmann::json::parse(js);
+  for (const auto& c : r.j["cases"]) {
     EXPECT_EQ(c["status"], "ok") << c["case"];
-    cases[c["case"].get<std::string>()] = c;
+    r.cases[c["case"].get<std::string>()] = c;
   }
-  EXPECT_EQ(cases.size(), o.only.size());
+  r.md = blowout::testing::slurp(o.out / "summary.md");
+}
+
+TEST(Reproduce, TyreModelSentencesAgreeWithTheirNumbers) {
+  SectionRun r;
+  run_section("tyres", {"fl-brake-none", "fl-brake-smc", "rl-brake-none", "rl-brake-smc"}, r);
+  const auto& j = r.j;
+  const auto& cases = r.cases;
+  EXPECT_EQ(cases.size(), r.count);
 
   std::set<std::string> figures;
   for (const auto& f : j["figures"]) figures.insert(f["name"].get<std::string>());
   for (const char* f : {"tyres-fl", "tyres-rl", "literature-fl", "literature-rl"})
     EXPECT_TRUE(figures.count(f)) << f;
 
-  const std::string md = blowout::testing::slurp(o.out / "summary.md");
+  const std::string& md = r.md;
   const std::size_t section = md.find("\n## Beyond the paper: tyre models");
   ASSERT_NE(section, std::string::npos);
   const std::set<std::pair<std::string, std::string>> expected = {
@@ -318,22 +334,15 @@ TEST(Reproduce, TyreModelSentencesAgreeWithTheirNumbers) {
   std::set<std::pair<std::string, std::string>> seen;
   check_findings(j, cases, md, section, "psi_end_rad", seen);
   EXPECT_EQ(seen, expected);
-  fs::remove_all(o.out);
+  fs::remove_all(r.out);
 }
 
 TEST(Reproduce, DriverInTheLoopSentencesAgreeWithTheirNumbers) {
-  ReproOptions o;
-  o.out = scratch() / "driver";
-  o.plots = false;
-  for (const auto& c : reproduction_cases())
-    if (c.section == "driver") o.only.push_back(c.id);
-  ASSERT_EQ(o.only.size(), 27u);
-  std::ostringstream progress;
-  ASSERT_EQ(reproduce(o, progress), 0) << progress.str();
-  std::ifstream js(o.out / "summary.json");
-  const auto j = nlohmann::json::parse(js);
-  std::map<std::string, nlohmann::json> cases;
-  for (const auto& c : j["cases"]) cases[c["case"].get<std::string>()] = c;
+  SectionRun r;
+  run_section("driver", {}, r);
+  ASSERT_EQ(r.count, 27u);
+  const auto& j = r.j;
+  const auto& cases = r.cases;
   std::set<std::string> figures;
   for (const auto& f : j["figures"]) {
     figures.insert(f["name"].get<std::string>());
@@ -343,9 +352,9 @@ TEST(Reproduce, DriverInTheLoopSentencesAgreeWithTheirNumbers) {
     for (const char* g : {"-reaction", "-control"})
       EXPECT_TRUE(figures.count(std::string(m) + g)) << m << g;
   // Every case directory has the road for the figures.
-  EXPECT_TRUE(fs::exists(o.out / "cases" / "curve-r1.0-none" / "road.csv"));
+  EXPECT_TRUE(fs::exists(r.out / "cases" / "curve-r1.0-none" / "road.csv"));
 
-  const std::string md = blowout::testing::slurp(o.out / "summary.md");
+  const std::string& md = r.md;
   const std::size_t section = md.find("\n## Beyond the paper: a driver in the loop");
   ASSERT_NE(section, std::string::npos);
   std::set<std::pair<std::string, std::string>> seen;
@@ -367,24 +376,16 @@ TEST(Reproduce, DriverInTheLoopSentencesAgreeWithTheirNumbers) {
                                     : "it does not grow steadily with the reaction time";
     EXPECT_NE(md.find(claim, section), std::string::npos) << m;
   }
-  fs::remove_all(o.out);
+  fs::remove_all(r.out);
 }
 
 TEST(Reproduce, WetRoadSentencesSayWhatTheirCarsDid) {
   // Each wet case's fate in words (spins or not, leaves its lane or not, how far, whether
   // it stopped) agrees with its own metrics.
-  ReproOptions o;
-  o.out = scratch() / "wet";
-  o.plots = false;
-  for (const auto& c : reproduction_cases())
-    if (c.section == "wet") o.only.push_back(c.id);
-  std::ostringstream progress;
-  ASSERT_EQ(reproduce(o, progress), 0) << progress.str();
-  std::ifstream js(o.out / "summary.json");
-  const auto j = nlohmann::json::parse(js);
-  std::map<std::string, nlohmann::json> cases;
-  for (const auto& c : j["cases"]) cases[c["case"].get<std::string>()] = c;
-  const std::string md = blowout::testing::slurp(o.out / "summary.md");
+  SectionRun r;
+  run_section("wet", {}, r);
+  const auto& cases = r.cases;
+  const std::string& md = r.md;
   char buf[64];
   for (const char* w : {"fl", "rl"}) {
     const std::string W = w == std::string("fl") ? "FL" : "RL";
@@ -417,5 +418,5 @@ TEST(Reproduce, WetRoadSentencesSayWhatTheirCarsDid) {
       from = p + 1;
     }
   }
-  fs::remove_all(o.out);
+  fs::remove_all(r.out);
 }
