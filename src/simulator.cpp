@@ -157,6 +157,14 @@ RunResult simulate(const Scenario& sc, const RunOptions& opt) {
   const Rhs rhs{&md, &inputs, driver ? &*driver : nullptr, &hold, &guess, &kept};
   RunResult res;
   const double lane = lane_exit_offset(sc);
+  // The samples, allocated once for up to t_end (at most 65536 rows: a long run grows
+  // past that). Grown by doubling instead, a run's few hundred kilobytes go back to the
+  // kernel and are fetched again at every run (glibc's mmap and trim thresholds), which
+  // made a recorded paper run take 2.7 ms instead of 0.7 (docs/performance.md).
+  if (opt.record)
+    res.samples.reserve(std::min<std::size_t>(
+        65536,
+        static_cast<std::size_t>(sc.simulation.t_end_s / sc.simulation.output_interval_s) + 2));
 
   const double t_end = sc.simulation.t_end_s;
   const double dt_out = sc.simulation.output_interval_s;
