@@ -16,6 +16,22 @@ option(BLOWOUT_WARNINGS "Compile blowout's own sources with -Wall -Wextra -Wpeda
 # last bits of the results differ (docs/performance.md).
 option(BLOWOUT_NATIVE "Optimise for this machine's CPU (-march=native)" OFF)
 option(BLOWOUT_INSTALL "Generate the install rules" ${PROJECT_IS_TOP_LEVEL})
+# Checking builds (a separate build directory each; .ci/run, docs/fuzzing.md):
+# BLOWOUT_SANITIZE: AddressSanitizer and UndefinedBehaviorSanitizer, any report fatal.
+# BLOWOUT_FUZZ: the libFuzzer targets (clang), the whole build instrumented for them.
+option(BLOWOUT_SANITIZE "Build with -fsanitize=address,undefined (a checking build)" OFF)
+option(BLOWOUT_FUZZ "Build the libFuzzer targets of fuzz/ (clang; implies the sanitizers)" OFF)
+if(BLOWOUT_SANITIZE OR BLOWOUT_FUZZ)
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=undefined
+                      -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+if(BLOWOUT_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "BLOWOUT_FUZZ needs clang (libFuzzer): -DCMAKE_CXX_COMPILER=clang++-14")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link)
+endif()
 
 find_package(tomlplusplus 3 REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
@@ -80,14 +96,20 @@ add_library(blowout_io
   src/scenario.cpp
   src/output.cpp
   src/did_you_mean.cpp
+  src/input_file.cpp
   src/tir.cpp
   src/tyre_files.cpp
   src/presets.cpp
   src/tyre_table.cpp
+  src/toml_impl.cpp
 )
 target_link_libraries(blowout_io
-  PUBLIC blowout_model nlohmann_json::nlohmann_json   # output.hpp returns JSON
-  PRIVATE tomlplusplus::tomlplusplus)
+  PUBLIC blowout_model nlohmann_json::nlohmann_json)   # output.hpp returns JSON
+# toml++ from its headers: src/toml_impl.cpp compiles its parser with checks that throw
+# (src/toml.hpp) instead of linking Debian's shared library, whose assertions abort and
+# whose unreachable paths are undefined behaviour on some malformed inputs.
+get_target_property(BLOWOUT_TOML_INCLUDE_DIRS tomlplusplus::tomlplusplus INTERFACE_INCLUDE_DIRECTORIES)
+target_include_directories(blowout_io SYSTEM PRIVATE ${BLOWOUT_TOML_INCLUDE_DIRS})
 
 # blowout::study: many runs: the paper's reproduction and parameter sweeps.
 add_library(blowout_study
@@ -96,7 +118,8 @@ add_library(blowout_study
 )
 target_link_libraries(blowout_study
   PUBLIC blowout_io
-  PRIVATE tomlplusplus::tomlplusplus Threads::Threads)
+  PRIVATE Threads::Threads)
+target_include_directories(blowout_study SYSTEM PRIVATE ${BLOWOUT_TOML_INCLUDE_DIRS})
 
 foreach(layer model io study)
   add_library(blowout::${layer} ALIAS blowout_${layer})
@@ -131,6 +154,9 @@ endif()
 if(BLOWOUT_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
+endif()
+if(BLOWOUT_BUILD_TESTS OR BLOWOUT_FUZZ)
+  add_subdirectory(fuzz)
 endif()
 if(BLOWOUT_BUILD_BENCHMARKS)
   add_subdirectory(bench)

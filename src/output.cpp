@@ -144,7 +144,8 @@ std::string summary_text(const Scenario& s, const Metrics& m) {
     out += buf;
     out += '\n';
   };
-  out += "blowout " + std::string(kVersion) + " | " + s.name + ": " + case_label(s) + "\n";
+  out += "blowout " + std::string(kVersion) + " | " + terminal_safe(s.name) + ": " + case_label(s) +
+         "\n";
   row("initial speed", "%.1f km/h", s.initial.speed_mps * 3.6);
   if (s.blowout.wheel != kNoWheel) row("blow-out onset", "%.3f s", s.blowout.onset_s);
   row(m.stopped ? "stop time" : "end time (not stopped)", "%.3f s", m.stop_time_s);

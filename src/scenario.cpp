@@ -1,10 +1,13 @@
 #include "blowout/scenario.hpp"
 
 #include <algorithm>
+#include <cerrno>
 #include <charconv>
 #include <cmath>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <iostream>
 #include <limits>
 #include <set>
 #include <span>
@@ -14,6 +17,7 @@
 #include "blowout/tyre_files.hpp"
 #include "blowout/version.hpp"
 #include "did_you_mean.hpp"
+#include "input_file.hpp"
 #include "scenario_toml.hpp"
 
 namespace blowout {
@@ -47,6 +51,7 @@ struct KeyCollector {
   std::string sec;
   std::vector<std::string> leaves;
   std::set<std::string, std::less<>> tables;
+  std::set<std::string, std::less<>> strings;  // the leaves whose values are strings
   std::string full(std::string_view k) const {
     return sec.empty() ? std::string(k) : sec + "." + std::string(k);
   }
@@ -73,10 +78,12 @@ struct KeyCollector {
   template <class T>
   void text(std::string_view k, T&, std::string_view) {
     leaves.push_back(full(k));
+    strings.insert(full(k));
   }
   template <class T, class C>
   void choice(std::string_view k, T&, const C&, std::string_view) {
     leaves.push_back(full(k));
+    strings.insert(full(k));
   }
   template <class T>
   void steer(std::string_view ka, std::string_view kp, T&) {
@@ -155,7 +162,7 @@ class Loader {
         out = c.value;
         return;
       }
-    fail(key, *n, "unknown value \"" + v + "\"; allowed: " + allowed(choices));
+    fail(key, *n, "unknown value \"" + detail::shown(v) + "\"; allowed: " + allowed(choices));
   }
 
   void steer(std::string_view ka, std::string_view kp, DriverSteerParams& out) {
@@ -303,18 +310,27 @@ class TomlWriter {
   }
 
  private:
+  // A TOML basic string that reads back as v: control characters and DEL as \uXXXX
+  // (a byte that is not UTF-8, which no TOML file holds, as U+FFFD).
   static std::string quoted(const std::string& v) {
     std::string q = "\"";
-    for (char ch : v) {
+    for (std::size_t i = 0; i < v.size();) {
+      const unsigned char ch = static_cast<unsigned char>(v[i]);
       if (ch == '"' || ch == '\\') {
         q += '\\';
-        q += ch;
-      } else if (static_cast<unsigned char>(ch) < 0x20) {
+        q += static_cast<char>(ch);
+        ++i;
+      } else if (ch < 0x20 || ch == 0x7f) {
         char buf[8];
-        std::snprintf(buf, sizeof buf, "\\u%04x", ch);
+        std::snprintf(buf, sizeof buf, "\\u%04x", static_cast<unsigned>(ch));
         q += buf;
+        ++i;
+      } else if (const std::size_t n = detail::utf8_length(v, i); n > 0) {
+        q.append(v, i, n);
+        i += n;
       } else {
-        q += ch;
+        q += "\\ufffd";
+        ++i;
       }
     }
     return q + "\"";
@@ -329,10 +345,21 @@ void check_known_keys(const detail::TomlDoc& doc, const toml::table& tbl, const 
   const KeyCollector& sch = schema();
   for (const auto& [k, node] : tbl) {
     const std::string key = path.empty() ? std::string(k.str()) : path + "." + std::string(k.str());
+    const std::string* origin = detail::origin_of(doc, key);
+    const std::string where = origin ? *origin : detail::location_of(k.source());
+    // "vehicle.mass_kg" = 1 is the key 'vehicle.mass_kg' of the top-level table in TOML,
+    // not mass_kg in [vehicle]: refused rather than ignored.
+    if (k.str().find('.') != std::string_view::npos) {
+      const std::string dotted = detail::shown(key);
+      const std::string table = node.is_table() ? dotted : dotted.substr(0, dotted.rfind('.'));
+      throw InputError(where + ": \"" + detail::shown(k.str()) +
+                       "\": a quoted key with a dot names no scenario key; write it unquoted (" +
+                       dotted + " = ...) or as a table ([" + table + "])");
+    }
     if (sch.tables.count(key)) {
       if (!node.is_table())
-        throw InputError(detail::location(doc, key, node) + ": " + key + ": expected a table [" +
-                         key + "], got " + detail::type_name(node));
+        throw InputError(where + ": " + key + ": expected a table [" + key + "], got " +
+                         detail::type_name(node));
       check_known_keys(doc, *node.as_table(), key);
       continue;
     }
@@ -359,9 +386,7 @@ void check_known_keys(const detail::TomlDoc& doc, const toml::table& tbl, const 
       for (const auto& cand : sch.leaves)
         consider(cand, std::string_view(cand).substr(cand.rfind('.') + 1), last);
     }
-    std::string msg = detail::location_of(k.source());
-    if (doc.origins.count(key)) msg = doc.origins.find(key)->second;
-    msg += ": unknown key '" + key + "'";
+    std::string msg = where + ": unknown key '" + detail::shown(key) + "'";
     if (best_d <= limit) {
       msg += "; did you mean '" + best + "'?";
     } else {
@@ -378,13 +403,21 @@ void check_known_keys(const detail::TomlDoc& doc, const toml::table& tbl, const 
   }
 }
 
-// A word that is read as a string: letters, digits and the characters of file paths
-// (builtin:pac2002_commonroad.tir, ../tyres/my-tyre.tir).
+// A --set value that TOML does not read and that does not try to be a number, a
+// string, an array or a table: read as a string (blowout.wheel=RL, name=ss-v10,
+// tyre.front.tir_file=../tyres/my-tyre.tir). It must be UTF-8 (a TOML string is).
 bool is_bare_word(std::string_view v) {
-  return !v.empty() && std::all_of(v.begin(), v.end(), [](char c) {
-    return std::isalnum(static_cast<unsigned char>(c)) ||
-           std::string_view("_-./:+~").find(c) != std::string_view::npos;
-  });
+  if (v.empty() || std::string_view("\"'[{").find(v.front()) != std::string_view::npos)
+    return false;
+  return detail::is_utf8(v);
+}
+
+// A value that starts as a number does: 1e400, 1.5.2, 12abc are not strings.
+bool looks_numeric(std::string_view v) {
+  if (!v.empty() && (v.front() == '+' || v.front() == '-')) v.remove_prefix(1);
+  return !v.empty() &&
+         (std::isdigit(static_cast<unsigned char>(v.front())) ||
+          (v.front() == '.' && v.size() > 1 && std::isdigit(static_cast<unsigned char>(v[1]))));
 }
 
 bool is_key_path(std::string_view k) {
@@ -399,6 +432,60 @@ bool is_key_path(std::string_view k) {
 
 namespace detail {
 
+std::size_t utf8_length(std::string_view s, std::size_t i) {
+  const auto byte = [&](std::size_t k) { return static_cast<unsigned char>(s[k]); };
+  const unsigned char c = byte(i);
+  std::size_t n = 0;
+  char32_t cp = 0;
+  if (c < 0x80) return 1;
+  if (c >= 0xC2 && c <= 0xDF)
+    n = 2, cp = c & 0x1F;
+  else if (c >= 0xE0 && c <= 0xEF)
+    n = 3, cp = c & 0x0F;
+  else if (c >= 0xF0 && c <= 0xF4)
+    n = 4, cp = c & 0x07;
+  else
+    return 0;
+  if (i + n > s.size()) return 0;
+  for (std::size_t k = 1; k < n; ++k) {
+    if ((byte(i + k) & 0xC0) != 0x80) return 0;
+    cp = (cp << 6) | (byte(i + k) & 0x3F);
+  }
+  // Overlong forms, surrogates and code points past U+10FFFF are not UTF-8.
+  if ((n == 3 && cp < 0x800) || (n == 4 && (cp < 0x10000 || cp > 0x10FFFF)) ||
+      (cp >= 0xD800 && cp <= 0xDFFF))
+    return 0;
+  return n;
+}
+
+bool is_utf8(std::string_view s) {
+  for (std::size_t i = 0; i < s.size();) {
+    const std::size_t n = utf8_length(s, i);
+    if (n == 0) return false;
+    i += n;
+  }
+  return true;
+}
+
+std::string shown(std::string_view text, std::size_t max) {
+  std::string out;
+  for (std::size_t i = 0; i < text.size();) {
+    if (out.size() >= max) return out + "...";
+    const unsigned char c = static_cast<unsigned char>(text[i]);
+    const std::size_t n = utf8_length(text, i);
+    if (c < 0x20 || c == 0x7f || n == 0) {
+      char buf[8];
+      std::snprintf(buf, sizeof buf, n == 0 ? "\\x%02x" : "\\u%04x", static_cast<unsigned>(c));
+      out += buf;
+      ++i;
+    } else {
+      out.append(text, i, n);
+      i += n;
+    }
+  }
+  return out;
+}
+
 std::string shortest(double v) {
   char buf[64];
   auto [end, ec] = std::to_chars(buf, buf + sizeof buf, v + 0.0);
@@ -412,8 +499,24 @@ std::string location_of(const toml::source_region& src) {
   return s;
 }
 
+const std::string* origin_of(const TomlDoc& doc, std::string_view key) {
+  // The key itself, else the table it is in (--set 'vehicle={mass_kg=-1}'), else a key
+  // inside it (--set Vehicle.mass_kg=1 makes the table 'Vehicle').
+  for (std::string_view k = key;;) {
+    if (auto it = doc.origins.find(k); it != doc.origins.end()) return &it->second;
+    const std::size_t dot = k.rfind('.');
+    if (dot == std::string_view::npos) break;
+    k = k.substr(0, dot);
+  }
+  const std::string prefix = std::string(key) + ".";
+  if (auto it = doc.origins.lower_bound(prefix);
+      it != doc.origins.end() && it->first.rfind(prefix, 0) == 0)
+    return &it->second;
+  return nullptr;
+}
+
 std::string location(const TomlDoc& doc, std::string_view key, const toml::node& node) {
-  if (auto it = doc.origins.find(key); it != doc.origins.end()) return it->second;
+  if (const std::string* o = origin_of(doc, key)) return *o;
   return location_of(node.source());
 }
 
@@ -436,37 +539,181 @@ std::string type_name(const toml::node& n) {
   }
 }
 
-std::string repr(const toml::node& n) {
+namespace {
+
+// Appends n to out as TOML on one line, stopping once out is longer than max.
+void append_repr(std::string& out, const toml::node& n, std::size_t max, bool nested) {
+  if (out.size() > max) return;
   if (const auto* f = n.as_floating_point()) {
     const double v = f->get();
-    if (std::isnan(v)) return "nan";
-    if (std::isinf(v)) return v > 0 ? "inf" : "-inf";
-    return detail::shortest(v);
+    if (std::isnan(v))
+      out += "nan";
+    else if (std::isinf(v))
+      out += v > 0 ? "inf" : "-inf";
+    else
+      out += nested ? number(v) : shortest(v);  // in an array: as TOML writes it
+  } else if (const auto* i = n.as_integer()) {
+    out += std::to_string(i->get());
+  } else if (const auto* b = n.as_boolean()) {
+    out += b->get() ? "true" : "false";
+  } else if (const auto* s = n.as_string()) {
+    out += '"' + shown(s->get(), max) + '"';
+  } else if (const auto* a = n.as_array()) {
+    out += a->empty() ? "[" : "[ ";
+    for (std::size_t k = 0; k < a->size() && out.size() <= max; ++k) {
+      if (k) out += ", ";
+      append_repr(out, *a->get(k), max, true);
+    }
+    out += a->empty() ? "]" : " ]";
+  } else if (const auto* t = n.as_table()) {
+    out += '{';
+    bool first = true;
+    for (const auto& [k, v] : *t) {
+      if (out.size() > max) break;
+      out += first ? " " : ", ";
+      first = false;
+      out += shown(k.str(), max) + " = ";
+      append_repr(out, v, max, true);
+    }
+    out += first ? "}" : " }";
+  } else {
+    // Dates and times: toml++ prints them from their integer fields.
+    std::ostringstream os;
+    n.visit([&](const auto& v) {
+      using T = std::decay_t<decltype(v)>;
+      if constexpr (toml::is_date<T> || toml::is_time<T> || toml::is_date_time<T>) os << v;
+    });
+    out += os.str();
   }
-  if (const auto* i = n.as_integer()) return std::to_string(i->get());
-  if (const auto* s = n.as_string()) return "\"" + s->get() + "\"";
-  std::ostringstream os;
-  os << toml::toml_formatter(n, toml::format_flags::none);
-  std::string r = os.str();
-  if (r.size() > 60) r = r.substr(0, 57) + "...";
+}
+
+}  // namespace
+
+std::string repr(const toml::node& n) {
+  constexpr std::size_t kMax = 80;
+  std::string r;
+  append_repr(r, n, kMax, false);
+  if (r.size() > kMax) r = r.substr(0, kMax - 3) + "...";
   return r;
 }
 
-toml::table read_toml_file(const std::string& path) {
-  std::error_code ec;
-  if (!std::filesystem::exists(path, ec))
-    throw InputError(path + ": cannot read scenario file: no such file");
-  if (std::filesystem::is_directory(path, ec))
-    throw InputError(path + ": cannot read scenario file: it is a directory");
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(path + ": cannot read scenario file: permission denied or unreadable");
-  std::ostringstream text;
-  text << in.rdbuf();
-  try {
-    return toml::parse(text.str(), path);
-  } catch (const toml::parse_error& e) {
-    throw InputError(location_of(e.source()) + ": malformed TOML: " + std::string(e.description()));
+namespace {
+
+// The first byte outside a string or a comment that is not ASCII (TOML allows none
+// there), or npos. toml++ 3.3.0 runs into an "unreachable" path in a noexcept function
+// (is_non_ascii_horizontal_whitespace) for U+00A1-U+0499 there, so such input is refused
+// before it is parsed.
+std::size_t non_ascii_outside_strings(std::string_view t) {
+  enum class In { Code, Comment, Basic, Literal, MultiBasic, MultiLiteral } in = In::Code;
+  const auto at = [&](std::size_t i, std::string_view w) { return t.compare(i, w.size(), w) == 0; };
+  for (std::size_t i = 0; i < t.size(); ++i) {
+    const char c = t[i];
+    switch (in) {
+      case In::Code:
+        if (static_cast<unsigned char>(c) >= 0x80) return i;
+        if (c == '#') {
+          in = In::Comment;
+        } else if (c == '"') {
+          in = at(i, "\"\"\"") ? In::MultiBasic : In::Basic;
+          if (in == In::MultiBasic) i += 2;
+        } else if (c == '\'') {
+          in = at(i, "'''") ? In::MultiLiteral : In::Literal;
+          if (in == In::MultiLiteral) i += 2;
+        }
+        break;
+      case In::Comment:
+        if (c == '\n') in = In::Code;
+        break;
+      case In::Basic:
+        if (c == '\\')
+          ++i;
+        else if (c == '"' || c == '\n')
+          in = In::Code;
+        break;
+      case In::Literal:
+        if (c == '\'' || c == '\n') in = In::Code;
+        break;
+      case In::MultiBasic:
+        if (c == '\\') {
+          ++i;
+        } else if (at(i, "\"\"\"")) {
+          in = In::Code;
+          i += 2;
+        }
+        break;
+      case In::MultiLiteral:
+        if (at(i, "'''")) {
+          in = In::Code;
+          i += 2;
+        }
+        break;
+    }
   }
+  return std::string_view::npos;
+}
+
+}  // namespace
+
+toml::table parse_toml_text(std::string_view text, const std::string& path) {
+  if (const std::size_t bad = non_ascii_outside_strings(text); bad != std::string_view::npos) {
+    const std::size_t line_start = text.rfind('\n', bad) + 1;  // npos + 1 == 0
+    std::size_t line = 1, column = 1;
+    for (std::size_t i = 0; i < line_start; ++i) line += text[i] == '\n';
+    for (std::size_t i = line_start; i < bad; ++i)
+      column += (static_cast<unsigned char>(text[i]) & 0xC0) != 0x80;
+    const std::size_t n = utf8_length(text, bad);
+    throw InputError(path + ":" + std::to_string(line) + ":" + std::to_string(column) +
+                     ": malformed TOML: unexpected character '" +
+                     shown(text.substr(bad, n ? n : 1)) +
+                     "' outside a string or a comment (only ASCII is allowed there)");
+  }
+  try {
+    return toml::parse(text, path);
+  } catch (const toml::parse_error& e) {
+    throw InputError(location_of(e.source()) + ": malformed TOML: " + shown(e.description(), 200));
+  } catch (const TomlInternalError& e) {
+    // A table header "[[[": toml++ 3.3.0 asserts where it should report an error.
+    std::size_t line = 1;
+    for (std::size_t p = 0; p < text.size(); p = text.find('\n', p) + 1, ++line) {
+      const std::size_t b = text.find_first_not_of(" \t", p);
+      if (b == std::string_view::npos) break;
+      const std::size_t c = text.find_first_not_of(" \t", b + 2);
+      if (text.compare(b, 2, "[[") == 0 && c != std::string_view::npos && text[c] == '[')
+        throw InputError(path + ":" + std::to_string(line) + ":" + std::to_string(c - p + 1) +
+                         ": malformed TOML: a table name cannot start with '['; expected "
+                         "[table] or [[array-of-tables]]");
+      if (text.find('\n', p) == std::string_view::npos) break;
+    }
+    throw InputError(path + ": malformed TOML: " + e.what());
+  }
+}
+
+toml::table read_toml_file(const std::string& path, std::string_view what) {
+  return parse_toml_text(read_input_file(path, what), path);
+}
+
+namespace {
+
+void collect_entries(const toml::table& t, const std::string& prefix,
+                     std::vector<std::pair<std::string, const toml::node*>>& out) {
+  const KeyCollector& sch = schema();
+  for (const auto& [k, node] : t) {
+    const std::string key =
+        prefix.empty() ? std::string(k.str()) : prefix + "." + std::string(k.str());
+    const bool leaf = std::find(sch.leaves.begin(), sch.leaves.end(), key) != sch.leaves.end();
+    if (!leaf && node.is_table())
+      collect_entries(*node.as_table(), key, out);
+    else
+      out.emplace_back(key, &node);
+  }
+}
+
+}  // namespace
+
+std::vector<std::pair<std::string, const toml::node*>> scenario_entries(const toml::table& t) {
+  std::vector<std::pair<std::string, const toml::node*>> out;
+  collect_entries(t, "", out);
+  return out;
 }
 
 void set_value(TomlDoc& doc, std::string_view key, const toml::node& value, std::string origin) {
@@ -488,27 +735,56 @@ void set_value(TomlDoc& doc, std::string_view key, const toml::node& value, std:
 }
 
 void apply_set(TomlDoc& doc, const std::string& expr) {
-  const std::string origin = "--set '" + expr + "'";
+  const std::string origin = "--set '" + shown(expr) + "'";
+  for (const char c : expr)
+    if (static_cast<unsigned char>(c) < 0x20 || c == 0x7f) {
+      char code[8];
+      std::snprintf(code, sizeof code, "U+%04X", static_cast<unsigned>(c));
+      throw InputError(origin + ": a control character (" + code +
+                       (c == '\n'   ? ", a newline"
+                        : c == '\t' ? ", a tab"
+                                    : "") +
+                       "); a --set takes one key=value on one line, without control characters");
+    }
   const std::size_t eq = expr.find('=');
   if (eq == std::string::npos)
     throw InputError(origin + ": expected section.key=value, e.g. blowout.wheel=RL");
   std::string key = expr.substr(0, eq), value = expr.substr(eq + 1);
   auto trim = [](std::string& s) {
-    s.erase(0, s.find_first_not_of(" \t"));
-    s.erase(s.find_last_not_of(" \t") + 1);
+    s.erase(0, s.find_first_not_of(' '));
+    s.erase(s.find_last_not_of(' ') + 1);
   };
   trim(key);
   trim(value);
   if (!is_key_path(key))
-    throw InputError(origin + ": '" + key +
+    throw InputError(origin + ": '" + shown(key) +
                      "' is not a key; expected section.key=value, e.g. blowout.wheel=RL");
   if (value.empty()) throw InputError(origin + ": no value after '='");
   try {
-    const toml::table t = toml::parse("v = " + value, origin);
+    const std::string text = "v = " + value;
+    // Not ASCII outside quotes: a bare word (name=café); toml++ must not see it
+    // (parse_toml_text).
+    if (non_ascii_outside_strings(text) != std::string::npos)
+      throw TomlInternalError("not ASCII outside a string");
+    const toml::table t = toml::parse(text, origin);
     set_value(doc, key, *t.get("v"), origin);
-  } catch (const toml::parse_error&) {
+  } catch (const InputError&) {
+    throw;
+  } catch (const std::exception& e) {  // toml::parse_error, TomlInternalError
+    // For a key whose value is a string, any bare word is one (name=100km/h).
+    if (looks_numeric(value) && !schema().strings.count(key)) {
+      char* end = nullptr;
+      errno = 0;
+      const double d = std::strtod(value.c_str(), &end);
+      if (end == value.c_str() + value.size() && (errno == ERANGE || !std::isfinite(d)) && d != 0.0)
+        throw InputError(origin + ": " + shown(value) +
+                         " is out of the range of a double (at most about 1.8e308 in magnitude)");
+      const auto* pe = dynamic_cast<const toml::parse_error*>(&e);
+      throw InputError(origin + ": '" + shown(value) + "' is not a number (" +
+                       (pe ? shown(pe->description(), 120) : std::string("malformed")) + ")");
+    }
     if (!is_bare_word(value))
-      throw InputError(origin + ": '" + value +
+      throw InputError(origin + ": '" + shown(value) +
                        "' is not a TOML value (a number, \"string\", bare word, boolean or array)");
     set_value(doc, key, toml::value<std::string>(value), origin);
   }
@@ -538,7 +814,28 @@ Scenario load_scenario(const std::string& path, const std::vector<std::string>& 
     doc.default_name = std::filesystem::path(path).stem().string();
   }
   for (const auto& e : sets) detail::apply_set(doc, e);
-  return detail::scenario_from(doc);
+  Scenario s = detail::scenario_from(doc);
+  for (const auto& w : scenario_warnings(s)) std::cerr << "blowout: warning: " << w << "\n";
+  return s;
+}
+
+std::vector<std::string> scenario_warnings(const Scenario& s) {
+  std::vector<std::string> w;
+  if (s.simulation.v_stop_mps >= s.initial.speed_mps)
+    w.push_back("simulation.v_stop_mps = " + plain(s.simulation.v_stop_mps) +
+                " m/s is at or above initial.speed_mps = " + plain(s.initial.speed_mps) +
+                " m/s: the run ends at its start");
+  if (s.blowout.wheel != kNoWheel && s.blowout.onset_s >= s.simulation.t_end_s)
+    w.push_back("blowout.onset_s = " + plain(s.blowout.onset_s) +
+                " s is at or after simulation.t_end_s = " + plain(s.simulation.t_end_s) +
+                " s: the tyre does not burst in the run");
+  double steer = std::abs(s.steer.angle_rad);
+  for (const auto& p : s.steer.points) steer = std::max(steer, std::abs(p.second));
+  if (steer > 1.0)
+    w.push_back("driver.steer: a steer angle of " + plain(steer) + " rad (" +
+                plain(steer * 180.0 / 3.141592653589793) +
+                " deg) is beyond +-1 rad; steer angles are in radians");
+  return w;
 }
 
 std::string resolved_toml(const Scenario& s) {
@@ -547,6 +844,10 @@ std::string resolved_toml(const Scenario& s) {
         << ": every parameter as used. SI units; see docs/conventions.md.\n";
   visit_fields(s, w);
   return w.out.str();
+}
+
+std::string terminal_safe(std::string_view text) {
+  return detail::shown(text, std::string::npos);
 }
 
 std::vector<std::string> scenario_keys() {

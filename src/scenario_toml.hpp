@@ -1,12 +1,13 @@
 #pragma once
 // Internal: the TOML side of scenario loading, shared by `run`, `check` and sweeps.
-#include <toml++/toml.h>
-
 #include <map>
 #include <string>
 #include <string_view>
+#include <utility>
+#include <vector>
 
 #include "blowout/params.hpp"
+#include "toml.hpp"
 
 namespace blowout::detail {
 
@@ -18,8 +19,19 @@ struct TomlDoc {
   std::string default_name = "paper-default";
 };
 
-// Parses a TOML file; a missing file or malformed TOML is an InputError.
-toml::table read_toml_file(const std::string& path);
+// Parses a TOML file (`what` names it in messages); a file that cannot be read
+// (read_input_file) or malformed TOML is an InputError.
+toml::table read_toml_file(const std::string& path, std::string_view what = "scenario file");
+
+// Parses TOML text; `path` names it in messages. Malformed TOML (and input that trips
+// the TOML reader's own checks, src/toml.hpp) is an InputError.
+toml::table parse_toml_text(std::string_view text, const std::string& path);
+
+// The entries of a table of scenario keys, each written "section.key" = v (quoted) or
+// section.key = v (a dotted key, which TOML makes nested tables): the dotted scenario key
+// and its node, in file order. A table is descended into unless its path is a key of the
+// schema (whose value may itself be a table, such as a sweep's range).
+std::vector<std::pair<std::string, const toml::node*>> scenario_entries(const toml::table& t);
 
 // Sets the dotted key to value (tables along the way are created), remembering origin.
 void set_value(TomlDoc& doc, std::string_view key, const toml::node& value, std::string origin);
@@ -30,14 +42,24 @@ void apply_set(TomlDoc& doc, const std::string& expr);
 // Validates the document against the schema and builds the scenario.
 Scenario scenario_from(const TomlDoc& doc);
 
-// Where a node sits ("file:line:col"), or its recorded origin.
+// Where a node sits ("file:line:col"), or its recorded origin (that of the key, of the
+// table it is in, or of a key inside it).
+const std::string* origin_of(const TomlDoc& doc, std::string_view key);
 std::string location(const TomlDoc& doc, std::string_view key, const toml::node& node);
 std::string location_of(const toml::source_region& src);
 
 // The shortest text that reads back as the same double ("-0" printed as "0").
 std::string shortest(double v);
 
-// A node's value as a short string, for messages.
+// Text echoed in a message: control characters and DEL as \uXXXX (no terminal escape
+// codes), bytes that are not UTF-8 as \xNN, cut after about max bytes with "...".
+std::string shown(std::string_view text, std::size_t max = 80);
+
+// The length of the UTF-8 sequence at s[i], 0 if it is not one; is_utf8: all of s is.
+std::size_t utf8_length(std::string_view s, std::size_t i);
+bool is_utf8(std::string_view s);
+
+// A node's value on one line of at most 80 characters, for messages.
 std::string repr(const toml::node& node);
 std::string type_name(const toml::node& node);
 

@@ -23,6 +23,7 @@
 #include "blowout/simulator.hpp"
 #include "blowout/version.hpp"
 #include "did_you_mean.hpp"
+#include "input_file.hpp"
 #include "scenario_toml.hpp"
 
 namespace blowout {
@@ -153,10 +154,7 @@ std::string fnv1a(const std::string& text) {
 }
 
 std::string slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
+  return detail::read_input_file(p.string(), "sweep file");
 }
 
 [[noreturn]] void bad(const toml::node& n, const std::string& what) {
@@ -218,7 +216,7 @@ detail::TomlDoc case_doc(const Sweep& sw, long k, std::vector<std::string>* cell
 }
 
 Sweep parse_sweep(const fs::path& file) {
-  const toml::table root = detail::read_toml_file(file.string());
+  const toml::table root = detail::read_toml_file(file.string(), "sweep file");
   Sweep sw;
   sw.name = file.stem().string();
   std::string identity = slurp(file);
@@ -259,9 +257,10 @@ Sweep parse_sweep(const fs::path& file) {
 
   if (const toml::node* n = root.get("grid")) {
     if (!n->is_table()) bad(*n, "[grid]: expected a table of \"section.key\" = values");
-    for (const auto& [k, node] : *n->as_table()) {
+    for (const auto& [key, entry] : detail::scenario_entries(*n->as_table())) {
+      const toml::node& node = *entry;
       GridAxis ax;
-      ax.key = std::string(k.str());
+      ax.key = key;
       ax.where = detail::location_of(node.source());
       check_key(ax.key, node, "grid");
       if (const toml::array* arr = node.as_array()) {
@@ -305,8 +304,8 @@ Sweep parse_sweep(const fs::path& file) {
     if (!n->is_table())
       bad(*n, "[random]: expected a table with samples, seed and \"section.key\" = distributions");
     const toml::table& t = *n->as_table();
-    for (const auto& [k, node] : t) {
-      const std::string key(k.str());
+    for (const auto& [key, item] : detail::scenario_entries(t)) {
+      const toml::node& node = *item;
       if (key == "samples") {
         if (!node.is_integer() || node.as_integer()->get() < 1)
           bad(node, "[random] samples: expected an integer >= 1, got " + detail::repr(node));
@@ -442,6 +441,10 @@ std::string duration_text(double s) {
 }
 
 }  // namespace
+
+long check_sweep(const fs::path& file) {
+  return parse_sweep(file).total();
+}
 
 void parse_shard(const std::string& text, int& index, int& count) {
   const std::string usage =

@@ -14,6 +14,7 @@
 
 #include "blowout/errors.hpp"
 #include "did_you_mean.hpp"
+#include "input_file.hpp"
 
 namespace blowout {
 namespace {
@@ -434,24 +435,7 @@ MagicFormulaCoeffs parse_tir(std::string_view text, const std::string& origin,
 }
 
 MagicFormulaCoeffs read_tir_file(const std::string& path, std::vector<std::string>* warnings) {
-  const auto fail = [&](const std::string& why) -> MagicFormulaCoeffs {
-    throw InputError(path + ": cannot read tyre property file: " + why);
-  };
-  std::error_code ec;
-  const auto st = std::filesystem::status(path, ec);
-  if (st.type() == std::filesystem::file_type::not_found) return fail("no such file");
-  if (st.type() == std::filesystem::file_type::directory) return fail("is a directory");
-  errno = 0;
-  std::ifstream in(path, std::ios::binary);
-  if (!in) {
-    const int e = errno;
-    if (e == EACCES) return fail("permission denied");
-    return fail(e ? lower(std::strerror(e)) : std::string("cannot open it"));
-  }
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  if (in.bad()) return fail("read error");
-  return parse_tir(ss.str(), path, warnings);
+  return parse_tir(detail::read_input_file(path, "tyre property file"), path, warnings);
 }
 
 }  // namespace blowout

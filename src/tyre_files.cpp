@@ -10,6 +10,7 @@
 #include "blowout/errors.hpp"
 #include "blowout/tir.hpp"
 #include "builtin_tyres.hpp"
+#include "input_file.hpp"
 
 namespace blowout {
 
@@ -25,11 +26,6 @@ struct Cache {
 Cache& cache() {
   static Cache c;
   return c;
-}
-
-// A file that cannot be read: the reader's own message.
-std::shared_ptr<const MagicFormulaCoeffs> load_uncached(const std::string& path) {
-  return std::make_shared<const MagicFormulaCoeffs>(read_tir_file(path));
 }
 
 }  // namespace
@@ -52,12 +48,7 @@ std::shared_ptr<const MagicFormulaCoeffs> load_tyre_file(const std::string& path
   const bool builtin = path.rfind(kBuiltin, 0) == 0;
   std::string text;
   if (!builtin) {
-    std::error_code ec;
-    std::ifstream in(path, std::ios::binary);
-    if (!in || !std::filesystem::is_regular_file(path, ec)) return load_uncached(path);
-    std::ostringstream os;
-    os << in.rdbuf();
-    text = os.str();
+    text = detail::read_input_file(path, "tyre property file");
   }
   const std::string key = builtin ? path : path + '\n' + text;
   Cache& c = cache();

@@ -11,6 +11,7 @@
 
 #include "blowout/errors.hpp"
 #include "blowout/types.hpp"
+#include "input_file.hpp"
 
 namespace blowout {
 
@@ -56,16 +57,7 @@ std::optional<double> to_number(std::string_view s) {
 }
 
 std::string read_points_file(const fs::path& path) {
-  std::error_code ec;
-  const std::string p = path.string();
-  if (!fs::exists(path, ec)) throw InputError(p + ": cannot read points file: no such file");
-  if (fs::is_directory(path, ec))
-    throw InputError(p + ": cannot read points file: it is a directory");
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(p + ": cannot read points file: permission denied or unreadable");
-  std::ostringstream text;
-  text << in.rdbuf();
-  return text.str();
+  return detail::read_input_file(path.string(), "points file");
 }
 
 }  // namespace

@@ -17,6 +17,7 @@ add_executable(blowout_tests
   test_tir.cpp
   test_extensions.cpp
   test_tyre_cli.cpp
+  test_input_hardening.cpp
 )
 target_link_libraries(blowout_tests PRIVATE blowout::study blowout::io blowout::model GTest::gtest_main)
 blowout_target_options(blowout_tests)

@@ -254,6 +254,6 @@ TEST(Tir, UnreadableFile) {
     FAIL() << "no error";
   } catch (const InputError& e) {
     EXPECT_EQ(std::string(e.what()),
-              std::string(BLOWOUT_SOURCE_DIR) + ": cannot read tyre property file: is a directory");
+              std::string(BLOWOUT_SOURCE_DIR) + ": cannot read tyre property file: it is a directory");
   }
 }

@@ -30,7 +30,7 @@ constexpr int kExitFailure = 1;
 constexpr int kExitBadInput = 2;
 
 int fail(const std::string& msg, int code) {
-  std::cerr << "blowout: error: " << msg << "\n";
+  std::cerr << "blowout: error: " << terminal_safe(msg) << "\n";
   return code;
 }
 
@@ -259,7 +259,7 @@ int main(int argc, char** argv) {
     if (*tyre_cmd) return cmd_tyre(file, sets, tyre);
     if (*check) {
       const Scenario s = load_scenario(file, sets);
-      std::cout << file << ": ok (" << s.name << ": " << case_label(s) << ")\n";
+      std::cout << file << ": ok (" << terminal_safe(s.name) << ": " << case_label(s) << ")\n";
       return 0;
     }
     if (*reproduce_cmd) {

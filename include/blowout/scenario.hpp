@@ -18,6 +18,15 @@ Scenario load_scenario(const std::string& path, const std::vector<std::string>& 
 // gives back the same scenario, bit for bit.
 std::string resolved_toml(const Scenario& s);
 
+// What is legal but surely not meant: a stop speed at or above the initial speed, a
+// blow-out onset at or after the end of the run, a steer angle beyond 1 rad. One line
+// each; load_scenario prints them to stderr ("blowout: warning: ...").
+std::vector<std::string> scenario_warnings(const Scenario& s);
+
+// Text for the terminal: control characters and DEL written as \uXXXX, so that a name
+// or value cannot carry terminal escape codes.
+std::string terminal_safe(std::string_view text);
+
 // Every leaf key of the schema, dotted ("vehicle.mass_kg"), in schema order.
 std::vector<std::string> scenario_keys();
 

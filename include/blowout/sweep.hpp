@@ -19,6 +19,10 @@ struct SweepOptions {
   bool progress_bar = false;  // a bar on a terminal; plain lines otherwise
 };
 
+// Reads and validates a sweep file (every case's scenario) without running it; returns
+// its number of cases. Bad input: InputError.
+long check_sweep(const std::filesystem::path& file);
+
 // Parses "I/N" (1 <= I <= N); an InputError says what is wrong.
 void parse_shard(const std::string& text, int& index, int& count);
 
