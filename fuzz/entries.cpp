@@ -80,10 +80,18 @@ int sweep(const std::uint8_t* data, std::size_t size) {
             return 0;
   } catch (const InputError&) {
   }
-  static const std::filesystem::path dir =
-      std::filesystem::temp_directory_path() / ("blowout-fuzz-" + std::to_string(::getpid()));
-  std::filesystem::create_directories(dir);
-  const std::filesystem::path file = dir / "sweep.toml";
+  // The file, in a folder of this process removed when it ends.
+  struct Dir {
+    std::filesystem::path path =
+        std::filesystem::temp_directory_path() / ("blowout-fuzz-" + std::to_string(::getpid()));
+    Dir() { std::filesystem::create_directories(path); }
+    ~Dir() {
+      std::error_code ec;
+      std::filesystem::remove_all(path, ec);
+    }
+  };
+  static const Dir dir;
+  const std::filesystem::path file = dir.path / "sweep.toml";
   std::ofstream(file, std::ios::binary | std::ios::trunc) << text;
   return guarded([&] { check_sweep(file); });
 }

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "blowout/params.hpp"
+#include "message_text.hpp"
 #include "toml.hpp"
 
 namespace blowout::detail {
@@ -50,14 +51,6 @@ std::string location_of(const toml::source_region& src);
 
 // The shortest text that reads back as the same double ("-0" printed as "0").
 std::string shortest(double v);
-
-// Text echoed in a message: control characters and DEL as \uXXXX (no terminal escape
-// codes), bytes that are not UTF-8 as \xNN, cut after about max bytes with "...".
-std::string shown(std::string_view text, std::size_t max = 80);
-
-// The length of the UTF-8 sequence at s[i], 0 if it is not one; is_utf8: all of s is.
-std::size_t utf8_length(std::string_view s, std::size_t i);
-bool is_utf8(std::string_view s);
 
 // A node's value on one line of at most 80 characters, for messages.
 std::string repr(const toml::node& node);

@@ -165,7 +165,7 @@ std::string slurp(const fs::path& p) {
 void check_key(const std::string& key, const toml::node& n, const char* section) {
   const auto keys = scenario_keys();
   if (std::find(keys.begin(), keys.end(), key) != keys.end()) return;
-  bad(n, std::string("[") + section + "] \"" + key + "\": unknown scenario key" +
+  bad(n, std::string("[") + section + "] \"" + detail::shown(key) + "\": unknown scenario key" +
              detail::did_you_mean(key, keys) +
              " (keys are written section.key, as in scenarios/example.toml)");
 }

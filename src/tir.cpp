@@ -15,6 +15,7 @@
 #include "blowout/errors.hpp"
 #include "did_you_mean.hpp"
 #include "input_file.hpp"
+#include "message_text.hpp"
 
 namespace blowout {
 namespace {
@@ -182,7 +183,12 @@ class Parser {
     throw InputError(origin_ + ":" + std::to_string(line_) + ": " + what);
   }
   std::string where() const { return origin_ + ":" + std::to_string(line_); }
-  std::string section_tag() const { return "[" + section_ + "]"; }
+  std::string section_tag() const {
+    std::string t = "[";  // appended piecewise: GCC 12 warns (-Wrestrict) on "[" + string
+    t += detail::shown(section_);
+    t += ']';
+    return t;
+  }
 
   void handle_line(std::string_view raw) {
     const std::string_view s = trim(strip_comment(raw));
@@ -192,20 +198,20 @@ class Parser {
       return;
     }
     if (!in_section_) {
-      fail("'" + std::string(s) +
+      fail("'" + detail::shown(s) +
            "' before the first section header; a .tir file starts with a [SECTION] header");
     }
     if (kind_ == Kind::Ignored || kind_ == Kind::Unknown) return;  // not read
     const std::size_t eq = s.find('=');
     if (eq == std::string_view::npos) {
-      fail("'" + std::string(s) + "' in " + section_tag() +
+      fail("'" + detail::shown(s) + "' in " + section_tag() +
            " is not an assignment; expected KEY = value");
     }
     const std::string key = upper(trim(s.substr(0, eq)));
     if (key.empty() || !std::all_of(key.begin(), key.end(), [](char ch) {
           return std::isalnum(static_cast<unsigned char>(ch)) || ch == '_';
         })) {
-      fail("'" + std::string(trim(s.substr(0, eq))) + "' in " + section_tag() +
+      fail("'" + detail::shown(trim(s.substr(0, eq))) + "' in " + section_tag() +
            " is not a key; expected KEY = value with KEY made of letters, digits and _");
     }
     const std::string_view value = trim(s.substr(eq + 1));
@@ -228,9 +234,9 @@ class Parser {
   void open_section(std::string_view s) {
     const std::size_t close = s.find(']');
     if (close == std::string_view::npos)
-      fail("malformed section header '" + std::string(s) + "'; expected [NAME]");
+      fail("malformed section header '" + detail::shown(s) + "'; expected [NAME]");
     if (!trim(s.substr(close + 1)).empty()) {
-      fail("text after the section header '" + std::string(s.substr(0, close + 1)) +
+      fail("text after the section header '" + detail::shown(s.substr(0, close + 1)) +
            "'; a header stands alone on its line");
     }
     section_ = upper(trim(s.substr(1, close - 1)));
@@ -247,8 +253,8 @@ class Parser {
       kind_ = Kind::Ignored;  // LONG_SLIP_RANGE, VERTICAL_FORCE_RANGE, ...
     if (kind_ == Kind::Units) saw_units_ = true;
     if (kind_ == Kind::Unknown)
-      warn(where() + ": unknown section [" + section_ +
-           "], not an MF-Tyre/ADAMS section; its contents are ignored");
+      warn(where() + ": unknown section " + section_tag() +
+           ", not an MF-Tyre/ADAMS section; its contents are ignored");
   }
 
   void warn(std::string w) {
@@ -269,9 +275,9 @@ class Parser {
     if (!v.empty() && (v.front() == '\'' || v.front() == '"')) {
       const std::size_t close = v.find(v.front(), 1);
       if (close == std::string_view::npos)
-        fail(key + " = " + std::string(v) + ": unterminated string; expected a quoted 'value'");
+        fail(key + " = " + detail::shown(v) + ": unterminated string; expected a quoted 'value'");
       if (!trim(v.substr(close + 1)).empty()) {
-        fail(key + " = " + std::string(v) +
+        fail(key + " = " + detail::shown(v) +
              ": text after the quoted string; expected KEY = 'value'");
       }
       return std::string(v.substr(1, close - 1));
@@ -286,7 +292,7 @@ class Parser {
     const auto [end, ec] = std::from_chars(t.data(), t.data() + t.size(), x);
     if (t.empty() || (v.front() == '+' && t.front() == '-') || ec != std::errc() ||
         end != t.data() + t.size() || !std::isfinite(x)) {
-      fail(key + " = " + (v.empty() ? std::string("(nothing)") : std::string(v)) +
+      fail(key + " = " + (v.empty() ? std::string("(nothing)") : detail::shown(v)) +
            " is not a number; a number is expected (e.g. 1.1739, -8.8098e-06)");
     }
     return x;
@@ -307,10 +313,10 @@ class Parser {
         allowed.append(a);
         allowed += '\'';
       }
-      fail(key + " = '" + given + "' is not the SI unit; allowed: " + allowed +
+      fail(key + " = '" + detail::shown(given) + "' is not the SI unit; allowed: " + allowed +
            " (the model reads SI files only)");
     }
-    fail("unknown key " + key +
+    fail("unknown key " + detail::shown(key) +
          " in [UNITS]; allowed: LENGTH, FORCE, ANGLE, MASS, TIME, PRESSURE (SI units)");
   }
 
@@ -324,7 +330,7 @@ class Parser {
     } else if (u == "RIGHT") {
       c_.tyre_side_left = false;
     } else {
-      fail("TYRESIDE = '" + side + "' is not a tyre side; allowed: 'LEFT', 'RIGHT'");
+      fail("TYRESIDE = '" + detail::shown(side) + "' is not a tyre side; allowed: 'LEFT', 'RIGHT'");
     }
   }
 
@@ -344,8 +350,8 @@ class Parser {
         mf6_ += (mf6_.empty() ? "" : ", ") + key + " (line " + std::to_string(line_) + ")";
         return;
       }
-      fail("unknown key " + key + " in " + section_tag() + "; did you mean " + closest_key(key) +
-           "?");
+      fail("unknown key " + detail::shown(key) + " in " + section_tag() + "; did you mean " +
+           closest_key(key) + "?");
     }
     first_occurrence(key);
     const double x = number_value(key, value);
@@ -353,7 +359,7 @@ class Parser {
       const char* what = key == "FNOMIN"            ? "the nominal load (N)"
                          : key == "UNLOADED_RADIUS" ? "the unloaded radius (m)"
                                                     : "the nominal-load scaling factor";
-      fail(key + " = " + std::string(value) + " is not positive; " + what + " must be > 0");
+      fail(key + " = " + detail::shown(value) + " is not positive; " + what + " must be > 0");
     }
     *field = x;
   }

@@ -136,3 +136,37 @@ TEST(ScenarioErrors, MessagesNameFileLineKeyAndWhatIsAllowed) {
   EXPECT_EQ(error_of("", {"vehicle=3"}),
             "--set 'vehicle=3': vehicle: expected a table [vehicle], got an integer");
 }
+
+TEST(ScenarioWarnings, OnlyRunsSurelyNotMeant) {
+  EXPECT_TRUE(scenario_warnings(Scenario{}).empty());
+  for (const auto& e : fs::directory_iterator(kSource / "scenarios/paper"))
+    EXPECT_TRUE(scenario_warnings(load_scenario(e.path().string())).empty()) << e.path();
+  Scenario s;
+  s.simulation.v_stop_mps = s.initial.speed_mps;    // at: warned
+  s.blowout.onset_s = s.simulation.t_end_s - 1e-9;  // before the end: not warned
+  s.steer.points = {{0.0, 0.0}, {1.0, -1.0}};       // at 1 rad: not warned
+  ASSERT_EQ(scenario_warnings(s).size(), 1u);
+  EXPECT_EQ(scenario_warnings(s)[0].rfind("simulation.v_stop_mps = ", 0), 0u);
+  s.simulation.v_stop_mps = 0.5;
+  s.blowout.onset_s = s.simulation.t_end_s;
+  s.steer.points.push_back({2.0, -1.0001});
+  const auto w = scenario_warnings(s);
+  ASSERT_EQ(w.size(), 2u);
+  EXPECT_EQ(w[0],
+            "blowout.onset_s = 15 s is at or after simulation.t_end_s = 15 s: the tyre "
+            "does not burst in the run");
+  EXPECT_EQ(w[1].rfind("driver.steer: a steer angle of 1.0001 rad", 0), 0u) << w[1];
+}
+
+TEST(ScenarioText, TerminalSafeEscapesEveryControlCharacter) {
+  std::string all;
+  for (int c = 0; c < 0x20; ++c) all += static_cast<char>(c);
+  all += '\x7f';
+  const std::string safe = terminal_safe(all);
+  for (char c : safe) EXPECT_FALSE(static_cast<unsigned char>(c) < 0x20 || c == 0x7f);
+  EXPECT_EQ(safe.substr(0, 12), "\\u0000\\u0001");
+  EXPECT_EQ(safe.substr(safe.size() - 6), "\\u007f");
+  EXPECT_EQ(terminal_safe("Щ ok é"), "Щ ok é");                    // UTF-8 as it is
+  EXPECT_EQ(terminal_safe("a\xff"), "a\\xff");                     // a byte that is not UTF-8
+  EXPECT_EQ(terminal_safe(std::string(1000, 'x')).size(), 1000u);  // not cut
+}

@@ -253,7 +253,29 @@ TEST(Tir, UnreadableFile) {
     read_tir_file(BLOWOUT_SOURCE_DIR);
     FAIL() << "no error";
   } catch (const InputError& e) {
-    EXPECT_EQ(std::string(e.what()),
-              std::string(BLOWOUT_SOURCE_DIR) + ": cannot read tyre property file: it is a directory");
+    EXPECT_EQ(std::string(e.what()), std::string(BLOWOUT_SOURCE_DIR) +
+                                         ": cannot read tyre property file: it is a directory");
+  }
+}
+
+TEST(Tir, EchoedValuesAreCutAndShowNoControlCharacters) {
+  EXPECT_EQ(error_of(with_line(16, "FNOMIN = " + std::string(1000, '9') + "x")),
+            "bad.tir:16: FNOMIN = " + std::string(80, '9') +
+                "... is not a number; a number is expected (e.g. 1.1739, -8.8098e-06)");
+  EXPECT_EQ(error_of(with_line(11, "TYRESIDE = '\x1b[2J'")),
+            "bad.tir:11: TYRESIDE = '\\u001b[2J' is not a tyre side; allowed: 'LEFT', 'RIGHT'");
+  EXPECT_EQ(error_of(with_line(22, std::string(200, 'P') + " = 1")),
+            "bad.tir:22: unknown key " + std::string(80, 'P') +
+                "... in [LONGITUDINAL_COEFFICIENTS]; did you mean PPX1?");
+}
+
+TEST(Tir, APipeOrDeviceIsNotRead) {
+  try {
+    read_tir_file("/dev/zero");
+    FAIL() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_STREQ(e.what(),
+                 "/dev/zero: cannot read tyre property file: it is a character device, not a "
+                 "regular file");
   }
 }

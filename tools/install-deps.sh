@@ -8,6 +8,7 @@ packages=(
   libtomlplusplus-dev nlohmann-json3-dev libcli11-dev
   libgtest-dev libgmock-dev libbenchmark-dev libsundials-dev
   libeigen3-dev
+  clang-14 libclang-rt-14-dev
   python3-numpy python3-matplotlib
 )
 
