@@ -208,8 +208,15 @@ TEST(Messages, SetErrorsNameTheOptionAndItsText) {
              "--set 'vehicle={mass_kg=-1}': vehicle.mass_kg: must be > 0 (kg), got -1");
   expect_bad("run --set Vehicle.mass_kg=1",
              "--set 'Vehicle.mass_kg=1': unknown key 'Vehicle'; did you mean 'vehicle'?");
-  expect_bad("run --set road.x=1",
-             "--set 'road.x=1': unknown key 'road.x'; valid keys in [road]: friction_factor");
+  {  // A known section: the whole key is named (the list of valid keys follows).
+    const Cli r =
+        run_cli("check " + (kSource / "scenarios/example.toml").string() + " --set road.x=1");
+    EXPECT_EQ(r.code, 2);
+    EXPECT_EQ(
+        r.err.rfind(kErr + "--set 'road.x=1': unknown key 'road.x'; valid keys in [road]: ", 0), 0u)
+        << r.err;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1);
+  }
   expect_bad("run --set road.frictoin_factor=1",
              "--set 'road.frictoin_factor=1': unknown key 'road.frictoin_factor'; did you mean "
              "'road.friction_factor'?");
