@@ -27,12 +27,16 @@ struct TomlInternalError : std::runtime_error {
 #include <toml++/impl/preprocessor.h>
 
 // preprocessor.h has defined them (TOML_ASSERT as nothing under NDEBUG, TOML_UNREACHABLE
-// as __builtin_unreachable); toml.h includes it only once, so these stay.
+// as __builtin_unreachable, TOML_ASSUME as __builtin_assume with clang); toml.h includes
+// it only once, so these stay.
 #undef TOML_ASSERT
 #define TOML_ASSERT(expr) \
   ((expr) ? static_cast<void>(0) : ::blowout::detail::toml_check_failed("assertion " #expr))
 #undef TOML_ASSERT_ASSUME
 #define TOML_ASSERT_ASSUME(expr) TOML_ASSERT(expr)
+// No optimiser assumptions (clang's __builtin_assume): a wrong one is undefined behaviour.
+#undef TOML_ASSUME
+#define TOML_ASSUME(...) static_assert(true)
 #undef TOML_UNREACHABLE
 #define TOML_UNREACHABLE ::blowout::detail::toml_check_failed("unreachable code")
 
