@@ -553,11 +553,21 @@ namespace {
 std::size_t non_ascii_outside_strings(std::string_view t) {
   enum class In { Code, Comment, Basic, Literal, MultiBasic, MultiLiteral } in = In::Code;
   const auto at = [&](std::size_t i, std::string_view w) { return t.compare(i, w.size(), w) == 0; };
+  // The last character of code before a quote: a string starts only where TOML allows
+  // one (a quote after a number, `x = 2"Щ"`, starts none: toml++ reads ahead through it
+  // looking for the end of the number).
+  char prev = '\n';
   for (std::size_t i = 0; i < t.size(); ++i) {
     const char c = t[i];
     switch (in) {
       case In::Code:
         if (static_cast<unsigned char>(c) >= 0x80) return i;
+        if ((c == '"' || c == '\'') &&
+            std::string_view("\n=[,{.").find(prev) == std::string_view::npos) {
+          prev = c;
+          break;
+        }
+        if (c != ' ' && c != '\t' && c != '\r') prev = c;
         if (c == '#') {
           in = In::Comment;
         } else if (c == '"') {
@@ -569,7 +579,7 @@ std::size_t non_ascii_outside_strings(std::string_view t) {
         }
         break;
       case In::Comment:
-        if (c == '\n') in = In::Code;
+        if (c == '\n') in = In::Code, prev = '\n';
         break;
       case In::Basic:
         if (c == '\\')
@@ -727,8 +737,8 @@ void apply_set(TomlDoc& doc, const std::string& expr) {
         throw InputError(origin + ": " + shown(value) +
                          " is out of the range of a double (at most about 1.8e308 in magnitude)");
       const auto* pe = dynamic_cast<const toml::parse_error*>(&e);
-      throw InputError(origin + ": '" + shown(value) + "' is not a number (" +
-                       (pe ? shown(pe->description(), 120) : std::string("malformed")) + ")");
+      throw InputError(origin + ": '" + shown(value) + "' is not a number" +
+                       (pe ? " (" + shown(pe->description(), 120) + ")" : std::string()));
     }
     if (!is_bare_word(value))
       throw InputError(origin + ": '" + shown(value) +

@@ -299,10 +299,24 @@ TEST(TomlReader, Toml330DefectsAreBadInput) {
   expect_bad("run " + q(c), c.string() +
                                 ":3:6: malformed TOML: unexpected character 'é' outside a string "
                                 "or a comment (only ASCII is allowed there)");
+  // toml++ reads ahead through a quote that cannot start a string (fuzzing found it).
+  const fs::path j = write("j.toml", "x = 2\"Щ\"\n");
+  expect_bad("run " + q(j), j.string() +
+                                ":1:7: malformed TOML: unexpected character 'Щ' outside a string "
+                                "or a comment (only ASCII is allowed there)");
+  expect_bad("run --set 'initial.speed_mps=2\"Щ\"'",
+             "--set 'initial.speed_mps=2\"Щ\"': '2\"Щ\"' is not a number");
   // Non-ASCII text in strings and comments is fine.
   const fs::path d = write("d.toml", "# Щ\nname = \"Щ é\"\ndescription = '''\nЩ\n'''  # é\n");
   const Cli r = run_cli("check " + q(d));
   EXPECT_EQ(r.code, 0) << r.err;
+  const fs::path k = write("k.toml",
+                           "\"name\" = \"Щ\"\nvehicle.\"mass_kg\" = 1500.0 # Щ\n"
+                           "[ \"tyre\" . 'front' ]\nmodel = 'brush' # Щ\n[driver.steer]\n"
+                           "points = [ # Щ\n  [0.0, 0.0],\n  [1.0, 0.1], # é\n]\n");
+  const Cli rk = run_cli("check " + q(k));
+  EXPECT_EQ(rk.code, 0) << rk.err;
+  EXPECT_EQ(rk.out, k.string() + ": ok (Щ: FL burst, driver braking, controller none)\n");
   // Floats in an echoed array are formatted by blowout (toml++'s formatter overflows).
   const fs::path e = write("e.toml", "[driver.steer]\npoints = [[1e300, -1e308, 2.0]]\n");
   expect_bad("run " + q(e), e.string() +
