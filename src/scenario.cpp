@@ -546,38 +546,78 @@ std::string repr(const toml::node& n) {
 
 namespace {
 
-// The first byte outside a string or a comment that is not ASCII (TOML allows none
-// there), or npos. toml++ 3.3.0 runs into an "unreachable" path in a noexcept function
-// (is_non_ascii_horizontal_whitespace) for U+00A1-U+0499 there, so such input is refused
-// before it is parsed.
+// The first byte beyond ASCII that toml++ 3.3.0 would classify (or npos): one outside a
+// string or a comment (TOML allows none there), and one that its look-ahead for the end
+// of a value reaches. For U+00A1-U+0499 that classification runs into an "unreachable"
+// path in a noexcept function (is_non_ascii_horizontal_whitespace), so such input is
+// refused before it is parsed. The look-ahead: from where a value that is not a string,
+// an array or a table starts, toml++ reads up to a space, a line break, ']', '}', ',' or
+// '#', through quotes and brackets (`x = 2"Щ"`, `x = [5.0["Щ"]`).
 std::size_t non_ascii_outside_strings(std::string_view t) {
   enum class In { Code, Comment, Basic, Literal, MultiBasic, MultiLiteral } in = In::Code;
   const auto at = [&](std::size_t i, std::string_view w) { return t.compare(i, w.size(), w) == 0; };
-  // The last character of code before a quote: a string starts only where TOML allows
-  // one (a quote after a number, `x = 2"Щ"`, starts none: toml++ reads ahead through it
-  // looking for the end of the number).
-  char prev = '\n';
+  const auto beyond_ascii = [&](std::size_t i) { return static_cast<unsigned char>(t[i]) >= 0x80; };
+  const auto ends_value = [](char c) {
+    return std::string_view(" \t\r\n\v\f]},#").find(c) != std::string_view::npos;
+  };
+  std::string nest;     // open arrays ('a') and inline tables ('t')
+  bool header = false;  // inside a [table] header
+  char prev = '\n';     // the last character of code, a line break at a line's start
   for (std::size_t i = 0; i < t.size(); ++i) {
     const char c = t[i];
     switch (in) {
-      case In::Code:
-        if (static_cast<unsigned char>(c) >= 0x80) return i;
-        if ((c == '"' || c == '\'') &&
-            std::string_view("\n=[,{.").find(prev) == std::string_view::npos) {
+      case In::Code: {
+        if (beyond_ascii(i)) return i;
+        const bool value = prev == '=' || (!nest.empty() && nest.back() == 'a' && !header);
+        const bool key = !value && std::string_view("\n{,.[").find(prev) != std::string_view::npos;
+        if (c == ' ' || c == '\t' || c == '\r') break;
+        if (c == '\n') {
+          prev = '\n';
+          if (nest.empty()) header = false;
+          break;
+        }
+        if (c == '#') {
+          in = In::Comment;
+          break;
+        }
+        if ((c == '"' || c == '\'') && (value || key)) {
+          const bool multi = at(i, c == '"' ? "\"\"\"" : "'''");
+          in = c == '"' ? (multi ? In::MultiBasic : In::Basic)
+                        : (multi ? In::MultiLiteral : In::Literal);
+          if (multi) i += 2;
           prev = c;
           break;
         }
-        if (c != ' ' && c != '\t' && c != '\r') prev = c;
-        if (c == '#') {
-          in = In::Comment;
-        } else if (c == '"') {
-          in = at(i, "\"\"\"") ? In::MultiBasic : In::Basic;
-          if (in == In::MultiBasic) i += 2;
-        } else if (c == '\'') {
-          in = at(i, "'''") ? In::MultiLiteral : In::Literal;
-          if (in == In::MultiLiteral) i += 2;
+        if (c == '[') {
+          if (nest.empty() && prev == '\n')
+            header = true;
+          else
+            nest += 'a';
+          prev = c;
+          break;
         }
+        if (c == '{') {
+          nest += 't';
+          prev = c;
+          break;
+        }
+        if (c == ']' || c == '}') {
+          if (!nest.empty()) nest.pop_back();
+          prev = c;
+          break;
+        }
+        if (c == '=' || c == ',' || c == '.' || !value) {
+          prev = c;
+          break;
+        }
+        // A value that is not a string, an array or a table (or a stray quote): read it
+        // as toml++ looks ahead through it.
+        for (; i < t.size() && !ends_value(t[i]); ++i)
+          if (beyond_ascii(i)) return i;
+        prev = t[i - 1];
+        --i;  // the terminator is code
         break;
+      }
       case In::Comment:
         if (c == '\n') in = In::Code, prev = '\n';
         break;

@@ -304,6 +304,10 @@ TEST(TomlReader, Toml330DefectsAreBadInput) {
   expect_bad("run " + q(j), j.string() +
                                 ":1:7: malformed TOML: unexpected character 'Щ' outside a string "
                                 "or a comment (only ASCII is allowed there)");
+  const fs::path la = write("la.toml", "x = [5.0[\"é\"]]\n");
+  expect_bad("run " + q(la), la.string() +
+                                 ":1:11: malformed TOML: unexpected character 'é' outside a "
+                                 "string or a comment (only ASCII is allowed there)");
   expect_bad("run --set 'initial.speed_mps=2\"Щ\"'",
              "--set 'initial.speed_mps=2\"Щ\"': '2\"Щ\"' is not a number");
   // Non-ASCII text in strings and comments is fine.
