@@ -552,8 +552,11 @@ namespace {
 // path in a noexcept function (is_non_ascii_horizontal_whitespace), so such input is
 // refused before it is parsed. The look-ahead: from where a value that is not a string,
 // an array or a table starts, toml++ reads up to a space, a line break, ']', '}', ',' or
-// '#', through quotes and brackets (`x = 2"Щ"`, `x = [5.0["Щ"]`).
-std::size_t non_ascii_outside_strings(std::string_view t) {
+// '#', through quotes and brackets (`x = 2"Щ"`, `x = [5.0["Щ"]`). And in a """string""",
+// the character after a backslash, or the first one after a line-ending backslash (then
+// *after_backslash is set: valid TOML that toml++ 3.3.0 cannot read; \uXXXX can be).
+std::size_t non_ascii_outside_strings(std::string_view t, bool* after_backslash) {
+  *after_backslash = false;
   enum class In { Code, Comment, Basic, Literal, MultiBasic, MultiLiteral } in = In::Code;
   const auto at = [&](std::size_t i, std::string_view w) { return t.compare(i, w.size(), w) == 0; };
   const auto beyond_ascii = [&](std::size_t i) { return static_cast<unsigned char>(t[i]) >= 0x80; };
@@ -632,6 +635,16 @@ std::size_t non_ascii_outside_strings(std::string_view t) {
         break;
       case In::MultiBasic:
         if (c == '\\') {
+          // After a backslash toml++ classifies the next character, and after a
+          // line-ending backslash the first one that is not a space or a line break.
+          std::size_t k = i + 1;
+          while (k < t.size() && std::string_view(" \t\r\n").find(t[k]) != std::string_view::npos)
+            ++k;
+          if (k < t.size() && beyond_ascii(k) &&
+              (k == i + 1 || t.substr(i + 1, k - i - 1).find('\n') != std::string_view::npos)) {
+            *after_backslash = true;
+            return k;
+          }
           ++i;
         } else if (at(i, "\"\"\"")) {
           in = In::Code;
@@ -652,7 +665,9 @@ std::size_t non_ascii_outside_strings(std::string_view t) {
 }  // namespace
 
 toml::table parse_toml_text(std::string_view text, const std::string& path) {
-  if (const std::size_t bad = non_ascii_outside_strings(text); bad != std::string_view::npos) {
+  bool after_backslash = false;
+  if (const std::size_t bad = non_ascii_outside_strings(text, &after_backslash);
+      bad != std::string_view::npos) {
     const std::size_t line_start = text.rfind('\n', bad) + 1;  // npos + 1 == 0
     std::size_t line = 1, column = 1;
     for (std::size_t i = 0; i < line_start; ++i) line += text[i] == '\n';
@@ -660,9 +675,13 @@ toml::table parse_toml_text(std::string_view text, const std::string& path) {
       column += (static_cast<unsigned char>(text[i]) & 0xC0) != 0x80;
     const std::size_t n = utf8_length(text, bad);
     throw InputError(path + ":" + std::to_string(line) + ":" + std::to_string(column) +
-                     ": malformed TOML: unexpected character '" +
-                     shown(text.substr(bad, n ? n : 1)) +
-                     "' outside a string or a comment (only ASCII is allowed there)");
+                     (after_backslash
+                          ? ": cannot read the character '" + shown(text.substr(bad, n ? n : 1)) +
+                                "' after a backslash in a \"\"\"string\"\"\" (the TOML reader, "
+                                "toml++ 3.3.0, fails there); write it as a \\u escape"
+                          : ": malformed TOML: unexpected character '" +
+                                shown(text.substr(bad, n ? n : 1)) +
+                                "' outside a string or a comment (only ASCII is allowed there)"));
   }
   try {
     return toml::parse(text, path);
@@ -761,7 +780,8 @@ void apply_set(TomlDoc& doc, const std::string& expr) {
     const std::string text = "v = " + value;
     // Not ASCII outside quotes: a bare word (name=café); toml++ must not see it
     // (parse_toml_text).
-    if (non_ascii_outside_strings(text) != std::string::npos)
+    bool after_backslash = false;
+    if (non_ascii_outside_strings(text, &after_backslash) != std::string::npos)
       throw TomlInternalError("not ASCII outside a string");
     const toml::table t = toml::parse(text, origin);
     set_value(doc, key, *t.get("v"), origin);

@@ -308,6 +308,14 @@ TEST(TomlReader, Toml330DefectsAreBadInput) {
   expect_bad("run " + q(la), la.string() +
                                  ":1:11: malformed TOML: unexpected character 'é' outside a "
                                  "string or a comment (only ASCII is allowed there)");
+  // Valid TOML that toml++ 3.3.0 cannot read: said so, with the way around it.
+  const fs::path bs = write("bs.toml", "description = \"\"\"a \\\n   é\"\"\"\n");
+  expect_bad("run " + q(bs), bs.string() +
+                                 ":2:4: cannot read the character 'é' after a backslash in a "
+                                 "\"\"\"string\"\"\" (the TOML reader, toml++ 3.3.0, fails there); "
+                                 "write it as a \\u escape");
+  const fs::path bs2 = write("bs2.toml", "description = \"\"\"a \\\n   \\u00e9 é\"\"\"\n");
+  EXPECT_EQ(blowout::load_scenario(bs2.string()).description, "a é é");
   expect_bad("run --set 'initial.speed_mps=2\"Щ\"'",
              "--set 'initial.speed_mps=2\"Щ\"': '2\"Щ\"' is not a number");
   // Non-ASCII text in strings and comments is fine.
