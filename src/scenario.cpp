@@ -573,7 +573,7 @@ std::size_t non_ascii_outside_strings(std::string_view t, bool* after_backslash)
         if (beyond_ascii(i)) return i;
         const bool value = prev == '=' || (!nest.empty() && nest.back() == 'a' && !header);
         const bool key = !value && std::string_view("\n{,.[").find(prev) != std::string_view::npos;
-        if (c == ' ' || c == '\t' || c == '\r') break;
+        if (c == ' ' || c == '\t' || c == '\r' || c == '\v' || c == '\f') break;
         if (c == '\n') {
           prev = '\n';
           if (nest.empty()) header = false;
@@ -615,10 +615,11 @@ std::size_t non_ascii_outside_strings(std::string_view t, bool* after_backslash)
         }
         // A value that is not a string, an array or a table (or a stray quote): read it
         // as toml++ looks ahead through it.
+        const std::size_t start = i;
         for (; i < t.size() && !ends_value(t[i]); ++i)
           if (beyond_ascii(i)) return i;
         prev = t[i - 1];
-        --i;  // the terminator is code
+        if (i > start) --i;  // the terminator is code (always: c is none)
         break;
       }
       case In::Comment:
