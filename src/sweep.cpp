@@ -35,6 +35,7 @@
 #include "blowout/simulator.hpp"
 #include "blowout/version.hpp"
 #include "did_you_mean.hpp"
+#include "input_file.hpp"
 #include "scenario_toml.hpp"
 
 namespace blowout {
@@ -261,10 +262,7 @@ std::string fnv1a(const std::string& text) {
 }
 
 std::string slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
+  return detail::read_input_file(p.string(), "sweep file");
 }
 
 [[noreturn]] void bad(const toml::node& n, const std::string& what) {
@@ -275,7 +273,7 @@ std::string slurp(const fs::path& p) {
 void check_key(const std::string& key, const toml::node& n, const char* section) {
   const auto keys = scenario_keys();
   if (std::find(keys.begin(), keys.end(), key) != keys.end()) return;
-  bad(n, std::string("[") + section + "] \"" + key + "\": unknown scenario key" +
+  bad(n, std::string("[") + section + "] \"" + detail::shown(key) + "\": unknown scenario key" +
              detail::did_you_mean(key, keys) +
              " (keys are written section.key, as in scenarios/example.toml)");
 }
@@ -299,18 +297,6 @@ void apply_table(detail::TomlDoc& doc, const toml::table& t, const std::string& 
   }
 }
 
-// The entries of a table in the order they are written in the file (toml++ iterates
-// in key order).
-std::vector<std::pair<std::string, const toml::node*>> in_file_order(const toml::table& t) {
-  std::vector<std::pair<std::string, const toml::node*>> v;
-  for (const auto& [k, node] : t) v.emplace_back(std::string(k.str()), &node);
-  std::stable_sort(v.begin(), v.end(), [&t](const auto& a, const auto& b) {
-    const auto pa = t.find(a.first)->first.source().begin,
-               pb = t.find(b.first)->first.source().begin;
-    return pa.line != pb.line ? pa.line < pb.line : pa.column < pb.column;
-  });
-  return v;
-}
 
 // A value of a range, at most 15 significant digits: 0.6, not 0.6000000000000001.
 double range_value(double from, double to, std::int64_t i, std::int64_t count) {
@@ -400,7 +386,7 @@ Sweep parse_sweep_table(const toml::table& root, const std::string& where, const
   // The shape of every axis first (cheap), then the count, then every value.
   if (const toml::node* n = root.get("grid")) {
     if (!n->is_table()) bad(*n, "[grid]: expected a table of \"section.key\" = values");
-    for (const auto& [key, np] : in_file_order(*n->as_table())) {
+    for (const auto& [key, np] : detail::scenario_entries(*n->as_table())) {
       const toml::node& node = *np;
       GridAxis ax;
       ax.key = key;
@@ -445,7 +431,7 @@ Sweep parse_sweep_table(const toml::table& root, const std::string& where, const
     if (!random_node->is_table())
       bad(*random_node,
           "[random]: expected a table with samples, seed and \"section.key\" = distributions");
-    for (const auto& [key, np] : in_file_order(*random_node->as_table())) {
+    for (const auto& [key, np] : detail::scenario_entries(*random_node->as_table())) {
       const toml::node& node = *np;
       if (key == "samples") {
         if (!node.is_integer() || node.as_integer()->get() < 1)
@@ -528,7 +514,8 @@ Sweep parse_sweep_table(const toml::table& root, const std::string& where, const
 }
 
 Sweep parse_sweep(const fs::path& file) {
-  return parse_sweep_table(detail::read_toml_file(file.string()), file.string(), file.parent_path(),
+  return parse_sweep_table(detail::read_toml_file(file.string(), "sweep file"), file.string(),
+                           file.parent_path(),
                            file.stem().string(), slurp(file));
 }
 
@@ -936,6 +923,10 @@ std::string duration_text(double s) {
 }
 
 }  // namespace
+
+long check_sweep(const fs::path& file) {
+  return parse_sweep(file).total();
+}
 
 void parse_shard(const std::string& text, int& index, int& count) {
   const std::string usage =

@@ -37,7 +37,7 @@ constexpr int kExitFailure = 1;
 constexpr int kExitBadInput = 2;
 
 int fail(const std::string& msg, int code) {
-  std::cerr << "blowout: error: " << msg << "\n";
+  std::cerr << "blowout: error: " << terminal_safe(msg) << "\n";
   return code;
 }
 
@@ -410,7 +410,7 @@ int main(int argc, char** argv) {
     if (*plot_cmd) return cmd_plot(plot);
     if (*check) {
       const Scenario s = load_scenario(file, sets);
-      std::cout << file << ": ok (" << s.name << ": " << case_label(s) << ")\n";
+      std::cout << file << ": ok (" << terminal_safe(s.name) << ": " << case_label(s) << ")\n";
       return 0;
     }
     if (*reproduce_cmd) {
