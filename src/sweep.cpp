@@ -925,7 +925,7 @@ std::string duration_text(double s) {
 }  // namespace
 
 long check_sweep(const fs::path& file) {
-  return parse_sweep(file).total();
+  return parse_sweep(file).total;
 }
 
 void parse_shard(const std::string& text, int& index, int& count) {
