@@ -183,6 +183,11 @@ TEST(OutputFailure, ASweepThatCannotWriteACaseStopsAndResumeRedoesIt) {
 }
 
 TEST(Threads, ThreadsThatCannotStartAreReportedAndTheRestRunTheSweep) {
+#if defined(__SANITIZE_ADDRESS__)
+  // AddressSanitizer reserves terabytes of address space for its shadow memory: under
+  // ulimit -v the program cannot start at all.
+  GTEST_SKIP() << "under AddressSanitizer";
+#endif
   // 256 threads of 8 MB stacks do not fit in 300 MB of address space.
   const fs::path f = write("many.toml", R"([scenario]
 simulation.t_end_s = 0.2
