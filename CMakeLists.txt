@@ -25,6 +25,10 @@ if(BLOWOUT_SANITIZE OR BLOWOUT_FUZZ)
   add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=undefined
                       -fno-omit-frame-pointer)
   add_link_options(-fsanitize=address,undefined)
+  if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+    # GCC 12 with -fsanitize=address warns falsely in <regex>'s std::function members.
+    add_compile_options(-Wno-maybe-uninitialized)
+  endif()
 endif()
 if(BLOWOUT_FUZZ)
   if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
