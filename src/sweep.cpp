@@ -297,12 +297,17 @@ void apply_table(detail::TomlDoc& doc, const toml::table& t, const std::string& 
   }
 }
 
-
 // A value of a range, at most 15 significant digits: 0.6, not 0.6000000000000001.
 double range_value(double from, double to, std::int64_t i, std::int64_t count) {
   if (i == 0) return from;
   if (i == count - 1) return to;
-  const double v = from + (to - from) * static_cast<double>(i) / static_cast<double>(count - 1);
+  const double f = static_cast<double>(i) / static_cast<double>(count - 1);
+  // to - from overflows for ends near the largest doubles: then the weighted mean (the
+  // usual form keeps the values of existing sweeps to the bit).
+  const double span = to - from;
+  const double v = std::isfinite(span)
+                       ? from + span * static_cast<double>(i) / static_cast<double>(count - 1)
+                       : from * (1.0 - f) + to * f;
   char buf[32];
   std::snprintf(buf, sizeof buf, "%.15g", v);
   return std::strtod(buf, nullptr);
@@ -515,8 +520,7 @@ Sweep parse_sweep_table(const toml::table& root, const std::string& where, const
 
 Sweep parse_sweep(const fs::path& file) {
   return parse_sweep_table(detail::read_toml_file(file.string(), "sweep file"), file.string(),
-                           file.parent_path(),
-                           file.stem().string(), slurp(file));
+                           file.parent_path(), file.stem().string(), slurp(file));
 }
 
 // ---------------------------------------------------------------------------------------

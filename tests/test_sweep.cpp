@@ -312,6 +312,23 @@ simulation.t_end_s = 0.2
   }
 }
 
+TEST(SweepOrder, ARangeNearTheLargestDoublesHasFiniteValues) {
+  // to - from overflows to infinity; the values are still -1e308, 0 and 1e308.
+  const fs::path f = write("huge.toml", R"([scenario]
+simulation.t_end_s = 0.05
+[grid]
+"driver.steer.angle_rad" = { from = -1e308, to = 1e308, count = 3 }
+)");
+  const fs::path out = scratch() / "huge";
+  const Cli r = run_cli("sweep " + f.string() + " --out " + out.string());
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto rows = lines(slurp(out / "results.csv"));
+  ASSERT_EQ(rows.size(), 4u);
+  EXPECT_EQ(rows[1].rfind("0,-1e+308,", 0), 0u) << rows[1];
+  EXPECT_EQ(rows[2].rfind("1,0,", 0), 0u) << rows[2];
+  EXPECT_EQ(rows[3].rfind("2,1e+308,", 0), 0u) << rows[3];
+}
+
 TEST(SweepRoundTrip, StringCellsWithNewlinesSurviveResumeAndMerge) {
   const fs::path f = write("strings.toml", R"([scenario]
 simulation.t_end_s = 0.2
