@@ -779,12 +779,12 @@ std::size_t non_ascii_outside_strings(std::string_view t, bool* after_backslash)
       case In::MultiBasic:
         if (c == '\\') {
           // After a backslash toml++ classifies the next character, and after a
-          // line-ending backslash the first one that is not a space or a line break.
+          // backslash and white space (a line-ending backslash, or an invalid escape it
+          // takes for one) the first one that is not a space or a line break.
           std::size_t k = i + 1;
           while (k < t.size() && std::string_view(" \t\r\n").find(t[k]) != std::string_view::npos)
             ++k;
-          if (k < t.size() && beyond_ascii(k) &&
-              (k == i + 1 || t.substr(i + 1, k - i - 1).find('\n') != std::string_view::npos)) {
+          if (k < t.size() && beyond_ascii(k)) {
             *after_backslash = true;
             return k;
           }
