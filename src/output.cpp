@@ -53,7 +53,7 @@ void visit_columns(const Sample& s, F&& f) {
   f(ColumnName{"vx_mps"}, x[st::Vx]);
   f(ColumnName{"vy_mps"}, x[st::Vy]);
   f(ColumnName{"r_radps"}, x[st::R]);
-  f(ColumnName{"beta_rad"}, std::atan2(x[st::Vy], x[st::Vx]));
+  f(ColumnName{"beta_rad"}, s.beta_rad);
   f(ColumnName{"ax_mps2"}, d.ax);
   f(ColumnName{"ay_mps2"}, d.ay);
   f(ColumnName{"delta_rad"}, d.delta);
@@ -114,14 +114,21 @@ std::string timeseries_csv(const std::vector<Sample>& samples) {
   return out;
 }
 
-std::vector<double> timeseries_table(const std::vector<Sample>& samples) {
+std::size_t timeseries_column_count() {
+  static const std::size_t n = [] {
+    std::size_t c = 0;
+    visit_columns(Sample{}, [&c](const ColumnName&, double) { ++c; });
+    return c;
+  }();
+  return n;
+}
+
+void timeseries_table(const std::vector<Sample>& samples, double* out) {
   const std::size_t rows = samples.size();
-  std::vector<double> v(rows * timeseries_columns().size());
   for (std::size_t i = 0; i < rows; ++i) {
     std::size_t c = 0;
-    visit_columns(samples[i], [&](const ColumnName&, double x) { v[c++ * rows + i] = x; });
+    visit_columns(samples[i], [&](const ColumnName&, double x) { out[c++ * rows + i] = x; });
   }
-  return v;
 }
 
 nlohmann::ordered_json metrics_json(const Metrics& m) {

@@ -51,7 +51,8 @@ void visit_fields(S& s, V& v) {
 // Collects the schema's sections and leaf keys.
 struct KeyCollector {
   std::string sec;
-  std::vector<std::string> leaves;
+  std::vector<std::string> leaves;           // in file order, for messages
+  std::set<std::string, std::less<>> known;  // the same, for look-ups
   std::set<std::string, std::less<>> tables;
   std::set<std::string, std::less<>> strings;  // the leaves whose values are strings
   std::string full(std::string_view k) const {
@@ -108,6 +109,7 @@ const KeyCollector& schema() {
     KeyCollector k;
     Scenario s;
     visit_fields(s, k);
+    k.known.insert(k.leaves.begin(), k.leaves.end());
     return k;
   }();
   return keys;
@@ -251,7 +253,7 @@ class Loader {
   // The document's node of a key (null when it does not give it); refuses a key that
   // does not apply.
   const toml::node* find(const std::string& key) const {
-    const toml::node* n = doc_.root.at_path(key).node();
+    const toml::node* n = detail::node_at(doc_.root, key);
     if (n && !applies_) fail(key, *n, why_not_);
     return n;
   }
@@ -488,25 +490,28 @@ void check_known_keys(const detail::TomlDoc& doc, const toml::table& tbl, const 
   const KeyCollector& sch = schema();
   for (const auto& [k, node] : tbl) {
     const std::string key = path.empty() ? std::string(k.str()) : path + "." + std::string(k.str());
-    const std::string* origin = detail::origin_of(doc, key);
-    const std::string where = origin ? *origin : detail::location_of(k.source());
+    // Where the key was given: built only for a message.
+    const auto where_of = [&] {
+      const std::string* origin = detail::origin_of(doc, key);
+      return origin ? *origin : detail::location_of(k.source());
+    };
     // "vehicle.mass_kg" = 1 is the key 'vehicle.mass_kg' of the top-level table in TOML,
     // not mass_kg in [vehicle]: refused rather than ignored.
     if (k.str().find('.') != std::string_view::npos) {
       const std::string dotted = detail::shown(key);
       const std::string table = node.is_table() ? dotted : dotted.substr(0, dotted.rfind('.'));
-      throw InputError(where + ": \"" + detail::shown(k.str()) +
+      throw InputError(where_of() + ": \"" + detail::shown(k.str()) +
                        "\": a quoted key with a dot names no scenario key; write it unquoted (" +
                        dotted + " = ...) or as a table ([" + table + "])");
     }
     if (sch.tables.count(key)) {
       if (!node.is_table())
-        throw InputError(where + ": " + key + ": expected a table [" + key + "], got " +
+        throw InputError(where_of() + ": " + key + ": expected a table [" + key + "], got " +
                          detail::type_name(node));
       check_known_keys(doc, *node.as_table(), key);
       continue;
     }
-    if (std::find(sch.leaves.begin(), sch.leaves.end(), key) != sch.leaves.end()) continue;
+    if (sch.known.count(key)) continue;
 
     // Unknown: suggest the closest valid key, first among the siblings, then anywhere.
     std::string best;
@@ -529,7 +534,7 @@ void check_known_keys(const detail::TomlDoc& doc, const toml::table& tbl, const 
       for (const auto& cand : sch.leaves)
         consider(cand, std::string_view(cand).substr(cand.rfind('.') + 1), last);
     }
-    std::string msg = where + ": unknown key '" + detail::shown(key) + "'";
+    std::string msg = where_of() + ": unknown key '" + detail::shown(key) + "'";
     if (best_d <= limit) {
       msg += "; did you mean '" + best + "'?";
     } else {
@@ -586,6 +591,18 @@ std::string location_of(const toml::source_region& src) {
   if (src.begin.line > 0)
     s += ":" + std::to_string(src.begin.line) + ":" + std::to_string(src.begin.column);
   return s;
+}
+
+const toml::node* node_at(const toml::table& root, std::string_view key) {
+  // A walk by the dots (toml++'s at_path also parses [index] and is several times slower).
+  const toml::table* t = &root;
+  for (;;) {
+    const std::size_t dot = key.find('.');
+    const toml::node* n = t->get(key.substr(0, dot));
+    if (!n || dot == std::string_view::npos) return n;
+    if (!(t = n->as_table())) return nullptr;
+    key.remove_prefix(dot + 1);
+  }
 }
 
 const std::string* origin_of(const TomlDoc& doc, std::string_view key) {
@@ -925,6 +942,13 @@ void apply_set(TomlDoc& doc, const std::string& expr) {
     throw InputError(origin + ": '" + shown(key) +
                      "' is not a key; expected section.key=value, e.g. blowout.wheel=RL");
   if (value.empty()) throw InputError(origin + ": no value after '='");
+  // A word that starts with a letter is a TOML value only as true, false, inf or nan:
+  // any other is a bare word, without asking toml++ (whose refusal is an exception).
+  if (std::isalpha(static_cast<unsigned char>(value.front())) && value != "true" &&
+      value != "false" && value != "inf" && value != "nan" && is_bare_word(value)) {
+    set_value(doc, key, toml::value<std::string>(value), origin);
+    return;
+  }
   try {
     const std::string text = "v = " + value;
     // Not ASCII outside quotes: a bare word (name=café); toml++ must not see it

@@ -45,6 +45,8 @@ Scenario scenario_from(const TomlDoc& doc);
 
 // Where a node sits ("file:line:col"), or its recorded origin (that of the key, of the
 // table it is in, or of a key inside it).
+// The node of a dotted key (tables only, no [index]); null when the document lacks it.
+const toml::node* node_at(const toml::table& root, std::string_view key);
 const std::string* origin_of(const TomlDoc& doc, std::string_view key);
 std::string location(const TomlDoc& doc, std::string_view key, const toml::node& node);
 std::string location_of(const toml::source_region& src);

@@ -132,8 +132,7 @@ void accumulate(Metrics& m, const Sample& s, double lane) {
   if (!m.lane_exit_time_s && y > lane) m.lane_exit_time_s = s.t;
   m.peak_yaw_rate_radps = std::max(m.peak_yaw_rate_radps, std::abs(s.x[st::R]));
   if (speed(s.x) >= kSideslipMinSpeed_mps)
-    m.peak_sideslip_rad =
-        std::max(m.peak_sideslip_rad, std::abs(std::atan2(s.x[st::Vy], s.x[st::Vx])));
+    m.peak_sideslip_rad = std::max(m.peak_sideslip_rad, std::abs(s.beta_rad));
   if (std::abs(s.road.e_psi) > 0.5 * std::numbers::pi) m.spun = true;
   for (double tc : s.hold.Tcontrol)
     m.peak_brake_torque_control_Nm = std::max(m.peak_brake_torque_control_Nm, tc);
@@ -224,6 +223,7 @@ RunResult simulate(const Scenario& sc, const RunOptions& opt) {
     s.t = t;
     s.x = x;
     s.path_m = path_since_onset();
+    s.beta_rad = std::atan2(x[st::Vy], x[st::Vx]);
     s.road = road.project(x[st::X], x[st::Y], x[st::Psi], s_cg);
     s_cg = s.road.s;
     last_road = s.road;

@@ -14,9 +14,11 @@ namespace blowout {
 // The CSV header (one name a column, unit in the name) and one row a sample.
 std::vector<std::string> timeseries_columns();
 std::string timeseries_csv(const std::vector<Sample>& samples);
-// The same table as numbers in full precision, column after column: value of column c at
-// sample i is [c * samples.size() + i] (the Python module's arrays).
-std::vector<double> timeseries_table(const std::vector<Sample>& samples);
+// The same table as numbers in full precision, column after column, into out, which
+// holds samples.size() * timeseries_column_count() values: the value of column c at
+// sample i is out[c * samples.size() + i] (the Python module's arrays).
+void timeseries_table(const std::vector<Sample>& samples, double* out);
+std::size_t timeseries_column_count();
 
 // The metrics of docs/model.md section 13 as JSON, under their names (lane_exit_time_s is
 // null when the car stays in its lane).

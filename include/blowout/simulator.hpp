@@ -18,9 +18,10 @@ namespace blowout {
 // One recorded instant (every output interval, and the final instant).
 struct Sample {
   double t = 0.0;
-  StateVec x{};         // the state
-  double path_m = 0.0;  // m, the path since the blow-out onset (since t = 0 without one)
-  PathCoords road;      // the CG's path coordinates on the road (s, e_y, e_psi)
+  StateVec x{};           // the state
+  double path_m = 0.0;    // m, the path since the blow-out onset (since t = 0 without one)
+  PathCoords road;        // the CG's path coordinates on the road (s, e_y, e_psi)
+  double beta_rad = 0.0;  // rad, the sideslip atan2(vy, vx)
   Diagnostics d;
   Hold hold;  // the commanded control torques held at t
   ControlSignals ctrl;

@@ -8,6 +8,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <memory>
 #include <optional>
 #include <string>
 #include <type_traits>
@@ -184,7 +185,7 @@ py::dict metrics_dict(const Metrics& m) {
 py::tuple run(const py::object& scenario, const std::vector<std::string>& sets, bool record) {
   Scenario s = load(scenario, sets);  // the document freed before the run
   Metrics metrics;
-  std::vector<double> table;
+  std::unique_ptr<double[]> table;  // columns x samples, not zeroed first
   std::size_t n_samples = 0;
   {
     py::gil_scoped_release release;
@@ -197,17 +198,17 @@ py::tuple run(const py::object& scenario, const std::vector<std::string>& sets, 
     metrics = r.metrics;
     if (record) {
       n_samples = r.samples.size();
-      table = timeseries_table(r.samples);
+      table.reset(new double[n_samples * timeseries_column_count()]);
+      timeseries_table(r.samples, table.get());
     }
   }
   py::object ts = py::none();
   if (record) {
-    const std::size_t n_cols = n_samples ? table.size() / n_samples : 0;
+    const std::size_t n_cols = timeseries_column_count();
     // The array owns the table (no copy).
-    auto* owned = new std::vector<double>(std::move(table));
-    const py::capsule free_table(owned,
-                                 [](void* p) { delete static_cast<std::vector<double>*>(p); });
-    ts = py::array_t<double>({n_cols, n_samples}, owned->data(), free_table);
+    double* owned = table.release();
+    const py::capsule free_table(owned, [](void* p) { delete[] static_cast<double*>(p); });
+    ts = py::array_t<double>({n_cols, n_samples}, owned, free_table);
   }
   return py::make_tuple(metrics_dict(metrics), ts,
                         py::cast(std::move(s), py::return_value_policy::move));
