@@ -234,6 +234,8 @@ INSTANTIATE_TEST_SUITE_P(
                  "controller.abs_slip_high (0.15)"},
         BadInput{"abs_release", "[controller]\nabs_release_factor = 1\n", "run FILE",
                  "FILE:2:22: controller.abs_release_factor: must be in (0, 1) (-), got 1"},
+        BadInput{"abs_reapply_speed", "[controller]\nabs_reapply_speed_mps = -1\n", "run FILE",
+                 "FILE:2:25: controller.abs_reapply_speed_mps: must be >= 0 (m/s), got -1"},
         BadInput{"abs_bool", "[controller]\nabs = \"yes\"\n", "run FILE",
                  "FILE:2:7: controller.abs: expected true or false, got a string"},
         BadInput{"abs_and_slip_limit", "[controller]\nabs = true\nslip_limit = 0.1\n", "run FILE",

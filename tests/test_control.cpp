@@ -252,11 +252,10 @@ TEST(Abs, HoldsEveryWheelsSlipBelowPointThreeAfterItsFirstCycle) {
         if (smp.hold.brake_factor[i] < 1.0 && !released) ++releases;
         released = released || smp.hold.brake_factor[i] < 1.0;
         if (released && smp.d.sx[i] < 0.05) cycled = true;
-        // Near standstill a sample's change of wheel speed is a large slip (the slip is
-        // over the speed): there the peaks grow (Magic Formula front wheels: 0.36 between
-        // 2 and 3 m/s, 0.42 below; docs/controller.md). Real ABS stop regulating at
-        // walking speed.
-        if (cycled && smp.x[st::Vx] > 3.0) peak = std::max(peak, std::abs(smp.d.sx[i]));
+        // Down to the stop: below controller.abs_reapply_speed_mps the reapply steps
+        // shrink with the speed; without that, the Magic Formula fronts reach 0.36 between
+        // 2 and 3 m/s and 0.42 below (docs/controller.md).
+        if (cycled) peak = std::max(peak, std::abs(smp.d.sx[i]));
       }
       EXPECT_TRUE(cycled) << mf << " wheel " << i;
       EXPECT_LT(peak, 0.3) << (mf ? "Magic Formula" : "brush") << " wheel " << kWheelNames[i];

@@ -245,10 +245,11 @@ struct ControllerParams {
   double detect_samples = 3;       // for this many consecutive samples
   // ABS: a two-threshold law on the total brake torque of each wheel, sampled every Ts.
   bool abs = false;
-  double abs_slip_high = 0.15;      // release above this slip
-  double abs_slip_low = 0.05;       // reapply below this slip
-  double abs_release_factor = 0.3;  // released torque / commanded torque
-  double abs_reapply_step = 0.2;    // reapplied per sample, a fraction of the command
+  double abs_slip_high = 0.15;          // release above this slip
+  double abs_slip_low = 0.05;           // reapply below this slip
+  double abs_release_factor = 0.3;      // released torque / commanded torque
+  double abs_reapply_step = 0.2;        // reapplied per sample, a fraction of the command
+  double abs_reapply_speed_mps = 10.0;  // below this speed the step scales with the speed
 
   template <class S, class V>
   static void fields(S& s, V& v) {
@@ -292,6 +293,10 @@ struct ControllerParams {
     v.real("abs_reapply_step", s.abs_reapply_step, kReapplyStep, "-",
            "ABS: below abs_slip_low the torque comes back in steps of this fraction of the "
            "command per sample (1: at once)");
+    v.real("abs_reapply_speed_mps", s.abs_reapply_speed_mps, kNonNegative, "m/s",
+           "ABS: where a wheel's speed along its heading is below this, its reapply step "
+           "shrinks in proportion to that speed (a change of wheel speed is a larger slip "
+           "at a lower speed; 0: never)");
   }
 };
 

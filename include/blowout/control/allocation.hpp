@@ -36,17 +36,27 @@ inline void allocate(Allocation allocation, int burst, double dM, const Measurem
 // against the released torque still recovers). Below `low` the torque is reapplied in
 // steps of `reapply_step` of the command per sample, up to the full command; between the
 // thresholds it is held. The steps keep the reapplied torque near what the tyre can
-// carry, so the next release comes before the slip runs far past `high`.
+// carry, so the next release comes before the slip runs far past `high`. Where the
+// wheel's speed along its heading u is below `reapply_speed`, the step shrinks in
+// proportion to u: a step of torque changes the wheel's speed by about the same amount in
+// a sample at any speed, and the slip is that change over u.
 struct Abs {
   double high = 0.15, low = 0.05, release_factor = 0.3, reapply_step = 0.2;
+  double reapply_speed = 10.0;  // m/s
   PerWheel<double> factor{1.0, 1.0, 1.0, 1.0};
 
   void update(const Measurement& m, PerWheel<double>& brake_factor) {
     for (int i = 0; i < kWheels; ++i) {
-      if (m.sx[i] > high)
+      if (m.sx[i] > high) {
         factor[i] *= release_factor;
-      else if (m.sx[i] < low)
-        factor[i] = std::min(1.0, factor[i] + reapply_step);
+      } else if (m.sx[i] < low) {
+        // u from the wheel's speed and slip, sx = (u - omega R) / u (here 1 - sx > 0.95).
+        const double u = m.omega[i] * m.R[i] / (1.0 - m.sx[i]);
+        const double step = reapply_speed > 0.0 && u < reapply_speed
+                                ? reapply_step * std::max(u, 0.0) / reapply_speed
+                                : reapply_step;
+        factor[i] = std::min(1.0, factor[i] + step);
+      }
       brake_factor[i] = factor[i];
     }
   }
