@@ -9,6 +9,7 @@
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <vector>
 
 namespace blowout::testing {
 
@@ -81,5 +82,29 @@ inline Cli run_cli(const std::string& args) {
   const int st = std::system(cmd.c_str());
   return {WIFEXITED(st) ? WEXITSTATUS(st) : -1, slurp(o), slurp(e)};
 }
+
+// The lines of a text, without their line ends.
+inline std::vector<std::string> lines(const std::string& text) {
+  std::vector<std::string> v;
+  std::istringstream in(text);
+  for (std::string l; std::getline(in, l);) v.push_back(l);
+  return v;
+}
+
+// One bad input: its arguments, the text its one-line error must hold. The test
+// (exit 2, that one line, nothing written) is in test_cli.cpp; other files add cases
+// with INSTANTIATE_TEST_SUITE_P(Name, CliBadInput, ...).
+struct BadInput {
+  std::string name;
+  std::string file_text;  // written to <name>.toml and passed as the scenario ("" = none)
+  std::string args;
+  std::string message;  // expected in the error line; FILE stands for the file's path
+};
+
+inline void PrintTo(const BadInput& b, std::ostream* os) {
+  *os << b.name;
+}
+
+class CliBadInput : public ::testing::TestWithParam<BadInput> {};
 
 }  // namespace blowout::testing

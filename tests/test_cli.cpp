@@ -86,20 +86,7 @@ TEST(Cli, HelpAndVersion) {
     EXPECT_NE(top.out.find(cmd), std::string::npos);
 }
 
-// One bad input: its arguments, the text its one-line error must hold.
-struct BadInput {
-  std::string name;
-  std::string file_text;  // written to <name>.toml and passed as the scenario ("" = none)
-  std::string args;
-  std::string message;  // expected in the error line; FILE stands for the file's path
-};
-
-void PrintTo(const BadInput& b, std::ostream* os) {
-  *os << b.name;
-}
-
-class CliBadInput : public ::testing::TestWithParam<BadInput> {};
-
+// CliBadInput (cli_helpers.hpp): the test, here; cases here and beside their features.
 TEST_P(CliBadInput, OneLineErrorExitTwoNoOutputs) {
   const BadInput& b = GetParam();
   std::string file;

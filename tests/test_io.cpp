@@ -25,13 +25,6 @@ using namespace blowout::testing;
 
 namespace {
 
-std::vector<std::string> lines(const std::string& text) {
-  std::vector<std::string> v;
-  std::istringstream in(text);
-  for (std::string l; std::getline(in, l);) v.push_back(l);
-  return v;
-}
-
 // Every entry under dir, relative, sorted ("a", "a/b", ...).
 std::set<std::string> tree(const fs::path& dir) {
   std::set<std::string> s;

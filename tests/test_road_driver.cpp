@@ -16,9 +16,8 @@
 
 using namespace blowout;
 namespace fs = std::filesystem;
-using blowout::testing::run_cli;
-using blowout::testing::scratch;
-using blowout::testing::write;
+using blowout::testing::BadInput;
+using blowout::testing::CliBadInput;
 
 namespace {
 
@@ -288,66 +287,48 @@ TEST(Driver, BrakeStartFollowsTheOnset) {
 // ---------------------------------------------------------------------------------------
 // Bad input: one line, exit 2, nothing written.
 
-struct RoadBadInput {
-  std::string name, file_text, message;
-};
-
-class RoadDriverBadInput : public ::testing::TestWithParam<RoadBadInput> {};
-
-TEST_P(RoadDriverBadInput, OneLineErrorExitTwoNoOutputs) {
-  const RoadBadInput& b = GetParam();
-  const std::string file = write(b.name + ".toml", b.file_text).string();
-  const fs::path out = scratch() / "out";
-  const blowout::testing::Cli r = run_cli("run " + file + " --out " + out.string());
-  EXPECT_EQ(r.code, 2) << r.err;
-  std::string expected = "blowout: error: " + b.message + "\n";
-  for (std::size_t p; (p = expected.find("FILE")) != std::string::npos;)
-    expected.replace(p, 4, file);
-  EXPECT_EQ(r.err, expected);
-  EXPECT_FALSE(fs::exists(out));
-}
-
 INSTANTIATE_TEST_SUITE_P(
-    All, RoadDriverBadInput,
+    RoadDriver, CliBadInput,
     ::testing::Values(
-        RoadBadInput{
-            "points_order",
-            "[road]\ntype = \"points\"\npoints = [[0.0, 0.0], [50.0, 0.01], [40.0, 0.0]]\n",
-            "FILE:3:37: road.points: s_m must increase strictly, got 40 after 50"},
-        RoadBadInput{"radius_zero", "[road]\ntype = \"arc\"\nradius_m = 0.0\n",
-                     "FILE:3:12: road.radius_m: must not be 0 (a signed radius: positive turns "
-                     "left, negative right; a straight road: road.type = \"straight\")"},
-        RoadBadInput{"transition_too_long",
-                     "[road]\ntype = \"arc\"\nstart_m = 50.0\ntransition_m = 1000.0\n",
-                     "FILE:4:16: road.transition_m: the transition ends at 1050 m, beyond the "
-                     "416.667 m the car can cover in this run (initial.speed_mps x "
-                     "simulation.t_end_s); allowed: start_m + transition_m <= 416.667 m"},
-        RoadBadInput{"points_without_points", "[road]\ntype = \"points\"\n",
-                     "FILE:2:8: road.type: a points road needs road.points = [[s_m, "
-                     "curvature_1pm], ...] (at least one point)"},
-        RoadBadInput{"radius_on_straight", "[road]\nradius_m = 300.0\n",
-                     "FILE:2:12: road.radius_m: read only by an arc road (road.type = \"arc\")"},
-        RoadBadInput{"lane_narrower", "[road]\nlane_width_m = 1.5\n",
-                     "FILE:2:16: road.lane_width_m: the lane (1.5 m) must be wider than the car "
-                     "(vehicle.width_m = 1.8 m)"},
-        RoadBadInput{"preview_zero", "[driver]\nmodel = \"path_follower\"\npreview_min_m = 0.0\n",
-                     "FILE:3:17: driver.preview_min_m: must be > 0 (m), got 0"},
-        RoadBadInput{"reaction_negative",
-                     "[driver]\nmodel = \"path_follower\"\nreaction_time_s = -0.5\n",
-                     "FILE:3:19: driver.reaction_time_s: must be >= 0 (s), got -0.5"},
-        RoadBadInput{"two_drivers",
-                     "[driver]\nmodel = \"path_follower\"\n[driver.steer]\nangle_rad = 0.01\n",
-                     "FILE:4:13: driver.steer.angle_rad: an open-loop steer input, and "
-                     "driver.model = \"path_follower\" steers itself (one driver steers)"},
-        RoadBadInput{"two_drivers_profile",
-                     "[driver]\nmodel = \"path_follower\"\n[driver.steer]\npoints = [[0.0, "
-                     "0.0], [1.0, 0.1]]\n",
-                     "FILE:4:10: driver.steer.points: an open-loop steer input, and "
-                     "driver.model = \"path_follower\" steers itself (one driver steers)"},
-        RoadBadInput{"gain_for_open_loop", "[driver]\ngain = 2.0\n",
-                     "FILE:2:8: driver.gain: read only by the path follower (driver.model = "
-                     "\"path_follower\")"},
-        RoadBadInput{"driver_model", "[driver]\nmodel = \"robot\"\n",
-                     "FILE:2:9: driver.model: unknown value \"robot\"; allowed: \"open_loop\", "
-                     "\"path_follower\""}),
+        BadInput{"points_order",
+                 "[road]\ntype = \"points\"\npoints = [[0.0, 0.0], [50.0, 0.01], [40.0, 0.0]]\n",
+                 "run FILE", "FILE:3:37: road.points: s_m must increase strictly, got 40 after 50"},
+        BadInput{"radius_zero", "[road]\ntype = \"arc\"\nradius_m = 0.0\n", "run FILE",
+                 "FILE:3:12: road.radius_m: must not be 0 (a signed radius: positive turns "
+                 "left, negative right; a straight road: road.type = \"straight\")"},
+        BadInput{"transition_too_long",
+                 "[road]\ntype = \"arc\"\nstart_m = 50.0\ntransition_m = 1000.0\n", "run FILE",
+                 "FILE:4:16: road.transition_m: the transition ends at 1050 m, beyond the "
+                 "416.667 m the car can cover in this run (initial.speed_mps x "
+                 "simulation.t_end_s); allowed: start_m + transition_m <= 416.667 m"},
+        BadInput{"points_without_points", "[road]\ntype = \"points\"\n", "run FILE",
+                 "FILE:2:8: road.type: a points road needs road.points = [[s_m, "
+                 "curvature_1pm], ...] (at least one point)"},
+        BadInput{"radius_on_straight", "[road]\nradius_m = 300.0\n", "run FILE",
+                 "FILE:2:12: road.radius_m: read only by an arc road (road.type = \"arc\")"},
+        BadInput{"lane_narrower", "[road]\nlane_width_m = 1.5\n", "run FILE",
+                 "FILE:2:16: road.lane_width_m: the lane (1.5 m) must be wider than the car "
+                 "(vehicle.width_m = 1.8 m)"},
+        BadInput{"preview_zero", "[driver]\nmodel = \"path_follower\"\npreview_min_m = 0.0\n",
+                 "run FILE", "FILE:3:17: driver.preview_min_m: must be > 0 (m), got 0"},
+        BadInput{"reaction_negative",
+                 "[driver]\nmodel = \"path_follower\"\nreaction_time_s = -0.5\n", "run FILE",
+                 "FILE:3:19: driver.reaction_time_s: must be >= 0 (s), got -0.5"},
+        BadInput{"two_drivers",
+                 "[driver]\nmodel = \"path_follower\"\n[driver.steer]\nangle_rad = 0.01\n",
+                 "run FILE",
+                 "FILE:4:13: driver.steer.angle_rad: an open-loop steer input, and "
+                 "driver.model = \"path_follower\" steers itself (one driver steers)"},
+        BadInput{"two_drivers_profile",
+                 "[driver]\nmodel = \"path_follower\"\n[driver.steer]\npoints = [[0.0, "
+                 "0.0], [1.0, 0.1]]\n",
+                 "run FILE",
+                 "FILE:4:10: driver.steer.points: an open-loop steer input, and "
+                 "driver.model = \"path_follower\" steers itself (one driver steers)"},
+        BadInput{"gain_for_open_loop", "[driver]\ngain = 2.0\n", "run FILE",
+                 "FILE:2:8: driver.gain: read only by the path follower (driver.model = "
+                 "\"path_follower\")"},
+        BadInput{"driver_model", "[driver]\nmodel = \"robot\"\n", "run FILE",
+                 "FILE:2:9: driver.model: unknown value \"robot\"; allowed: \"open_loop\", "
+                 "\"path_follower\""}),
     [](const auto& info) { return info.param.name; });

@@ -17,13 +17,6 @@ using namespace blowout::testing;
 
 namespace {
 
-std::vector<std::string> lines(const std::string& text) {
-  std::vector<std::string> v;
-  std::istringstream in(text);
-  for (std::string l; std::getline(in, l);) v.push_back(l);
-  return v;
-}
-
 // A small sweep: 2 x 3 grid points, 4 random draws each (24 cases).
 const std::string kSmall =
     R"(base = ")" + (kSource / "scenarios/paper/rl-brake-none.toml").string() + R"("
