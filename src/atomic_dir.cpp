@@ -1,5 +1,6 @@
 #include "blowout/atomic_dir.hpp"
 
+#include <signal.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -29,6 +30,25 @@ bool is_dir(const fs::path& p) {
 bool path_exists(const fs::path& p) {
   struct stat st;
   return ::lstat(p.c_str(), &st) == 0;
+}
+
+// Removes the temporary directories beside tmp (same name up to its process id) that a
+// process which no longer runs left behind (killed before it could clean up).
+void remove_stale(const fs::path& tmp) {
+  const std::string name = tmp.filename().string();
+  const std::string prefix = name.substr(0, name.rfind('.') + 1);
+  std::error_code ec;
+  std::vector<fs::path> stale;
+  for (fs::directory_iterator it(tmp.parent_path(), ec), end; !ec && it != end; it.increment(ec)) {
+    const std::string n = it->path().filename().string();
+    if (n.size() <= prefix.size() || n.compare(0, prefix.size(), prefix) != 0) continue;
+    const std::string digits = n.substr(prefix.size());
+    if (digits.size() > 9 || digits.find_first_not_of("0123456789") != std::string::npos) continue;
+    const pid_t pid = static_cast<pid_t>(std::stol(digits));
+    if (pid > 0 && pid != ::getpid() && ::kill(pid, 0) != 0 && errno == ESRCH)
+      stale.push_back(it->path());
+  }
+  for (const fs::path& p : stale) fs::remove_all(p, ec);
 }
 
 }  // namespace
@@ -61,6 +81,7 @@ StagedDir::StagedDir(fs::path target) : target_(std::move(target)) {
     }
     tmp_ = target_.parent_path() / (target_.filename().string() + tag);
   }
+  remove_stale(tmp_);
   if (::mkdir(tmp_.c_str(), 0777) != 0) {
     const int e = errno;
     cleanup();

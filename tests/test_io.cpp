@@ -92,6 +92,33 @@ TEST(OutputFailure, RunReplacesThePreviousRunsFilesAndKeepsOthers) {
   EXPECT_EQ(slurp(out / "notes.txt"), "mine");
 }
 
+// A process id that no process has now: a child that has exited and been reaped.
+static pid_t dead_pid() {
+  const pid_t pid = ::fork();
+  if (pid == 0) ::_exit(0);
+  ::waitpid(pid, nullptr, 0);
+  return pid;
+}
+
+TEST(OutputFailure, ARunRemovesWhatAKilledRunOfTheSameTargetLeftBehind) {
+  const fs::path out = scratch() / "killed";
+  const std::string dead = std::to_string(dead_pid());
+  const std::string alive = std::to_string(::getpid());  // this test: still running
+  // A killed first run leaves its staging beside the new target...
+  fs::create_directories(scratch() / ("killed.blowout-tmp." + dead));
+  fs::create_directories(scratch() / ("killed.blowout-tmp." + alive));
+  fs::create_directories(scratch() / ("other.blowout-tmp." + dead));  // another target's
+  ASSERT_EQ(run_cli("run -q --out " + out.string()).code, 0);
+  EXPECT_FALSE(fs::exists(scratch() / ("killed.blowout-tmp." + dead)));
+  EXPECT_TRUE(fs::exists(scratch() / ("killed.blowout-tmp." + alive))) << "a running process's";
+  EXPECT_TRUE(fs::exists(scratch() / ("other.blowout-tmp." + dead)));
+  // ... and a killed later run, inside it.
+  fs::create_directories(out / (".blowout-tmp." + dead) / "partial");
+  ASSERT_EQ(run_cli("run -q --out " + out.string()).code, 0);
+  EXPECT_EQ(tree(out), (std::set<std::string>{"road.csv", "scenario.resolved.toml", "summary.json",
+                                              "timeseries.csv"}));
+}
+
 TEST(OutputFailure, RunOnAFullDiskLeavesNeitherFilesNorTheDirectoriesItMade) {
   SmallDisk disk("64k");
   if (!disk.mounted()) GTEST_SKIP() << "needs root to mount a small tmpfs";

@@ -19,6 +19,12 @@ namespace blowout {
 // temporary directory is made inside it and each file is renamed over its namesake
 // (each file atomically; all of them checked first, so that a name taken by a
 // directory stops the commit before anything is replaced).
+//
+// The temporary directory is named after the process (TARGET.blowout-tmp.PID beside a
+// new target, .blowout-tmp.PID inside an existing one). One that a killed process left
+// behind is removed by the next StagedDir of the same target, once no process of that
+// id runs (on this machine: a target on a file system shared with other machines may
+// see another machine's process id).
 class StagedDir {
  public:
   explicit StagedDir(std::filesystem::path target);
