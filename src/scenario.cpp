@@ -491,9 +491,10 @@ void check_known_keys(const detail::TomlDoc& doc, const toml::table& tbl, const 
   for (const auto& [k, node] : tbl) {
     const std::string key = path.empty() ? std::string(k.str()) : path + "." + std::string(k.str());
     // Where the key was given: built only for a message.
-    const auto where_of = [&] {
+    // (The source is captured by name: clang 14 does not capture structured bindings.)
+    const auto where_of = [&doc, &key, &src = k.source()] {
       const std::string* origin = detail::origin_of(doc, key);
-      return origin ? *origin : detail::location_of(k.source());
+      return origin ? *origin : detail::location_of(src);
     };
     // "vehicle.mass_kg" = 1 is the key 'vehicle.mass_kg' of the top-level table in TOML,
     // not mass_kg in [vehicle]: refused rather than ignored.
