@@ -52,8 +52,7 @@ Law make_law(const ControllerParams& p) {
 
 Controller::Controller(const Model& model, const ControllerParams& params,
                        const BlowoutParams& blowout)
-    : md_(&model),
-      car_(model),
+    : car_(model),
       p_(params),
       detector_(make_detector(params, blowout)),
       law_(make_law(params)),

@@ -7,6 +7,7 @@
 #include <cerrno>
 #include <charconv>
 #include <cmath>
+#include <cstdarg>
 #include <cstdio>
 #include <fstream>
 #include <iterator>
@@ -164,49 +165,56 @@ std::string case_label(const Scenario& s) {
   return label;
 }
 
-std::string summary_text(const Scenario& s, const Metrics& m) {
+// One line of the summary: the name in a column, then the value as printf formats it
+// (the attribute lets the compiler check each format against its arguments).
+[[gnu::format(printf, 3, 4)]] static void row(std::string& out, const char* name, const char* fmt,
+                                              ...) {
   char buf[160];
+  std::snprintf(buf, sizeof buf, "  %-30s ", name);
+  out += buf;
+  std::va_list args;
+  va_start(args, fmt);
+  std::vsnprintf(buf, sizeof buf, fmt, args);
+  va_end(args);
+  out += buf;
+  out += '\n';
+}
+
+std::string summary_text(const Scenario& s, const Metrics& m) {
   std::string out;
-  auto row = [&](const char* name, const char* fmt, auto... v) {
-    std::snprintf(buf, sizeof buf, "  %-30s ", name);
-    out += buf;
-    std::snprintf(buf, sizeof buf, fmt, v...);
-    out += buf;
-    out += '\n';
-  };
   out += "blowout " + std::string(kVersion) + " | " + terminal_safe(s.name) + ": " + case_label(s) +
          "\n";
-  row("initial speed", "%.1f km/h", s.initial.speed_mps * 3.6);
-  if (s.blowout.wheel != kNoWheel) row("blow-out onset", "%.3f s", s.blowout.onset_s);
-  row(m.stopped ? "stop time" : "end time (not stopped)", "%.3f s", m.stop_time_s);
-  row("speed at the end", "%.1f km/h", m.speed_end_mps * 3.6);
-  row("final position x, y", "%.2f m, %.3f m", m.x_end_m, m.y_end_m);
-  row("final heading", "%.2f deg", m.psi_end_rad * kDeg);
-  row("max lateral deviation", "%.3f m", m.max_lateral_deviation_m);
+  row(out, "initial speed", "%.1f km/h", s.initial.speed_mps * 3.6);
+  if (s.blowout.wheel != kNoWheel) row(out, "blow-out onset", "%.3f s", s.blowout.onset_s);
+  row(out, m.stopped ? "stop time" : "end time (not stopped)", "%.3f s", m.stop_time_s);
+  row(out, "speed at the end", "%.1f km/h", m.speed_end_mps * 3.6);
+  row(out, "final position x, y", "%.2f m, %.3f m", m.x_end_m, m.y_end_m);
+  row(out, "final heading", "%.2f deg", m.psi_end_rad * kDeg);
+  row(out, "max lateral deviation", "%.3f m", m.max_lateral_deviation_m);
   if (s.road.type != RoadType::Straight) {
-    row("final offset from centre line", "%.3f m", m.lateral_offset_end_m);
-    row("final heading error", "%.2f deg", m.heading_error_end_rad * kDeg);
+    row(out, "final offset from centre line", "%.3f m", m.lateral_offset_end_m);
+    row(out, "final heading error", "%.2f deg", m.heading_error_end_rad * kDeg);
   }
   char lane_buf[48];
   std::snprintf(lane_buf, sizeof lane_buf, "lane exit (|e_y| > %g m)", lane_exit_offset(s));
   const std::string lane_label = lane_buf;
   if (m.lane_exit_time_s)
-    row(lane_label.c_str(), "at %.2f s", *m.lane_exit_time_s);
+    row(out, lane_label.c_str(), "at %.2f s", *m.lane_exit_time_s);
   else
-    row(lane_label.c_str(), "none");
-  row("peak yaw rate", "%.2f deg/s", m.peak_yaw_rate_radps * kDeg);
-  row("peak sideslip (above 5 m/s)", "%.2f deg", m.peak_sideslip_rad * kDeg);
-  row("spun (|e_psi| > 90 deg)", "%s", m.spun ? "yes" : "no");
-  row(s.blowout.wheel == kNoWheel ? "path" : "path after blow-out", "%.2f m",
+    row(out, lane_label.c_str(), "none");
+  row(out, "peak yaw rate", "%.2f deg/s", m.peak_yaw_rate_radps * kDeg);
+  row(out, "peak sideslip (above 5 m/s)", "%.2f deg", m.peak_sideslip_rad * kDeg);
+  row(out, "spun (|e_psi| > 90 deg)", "%s", m.spun ? "yes" : "no");
+  row(out, s.blowout.wheel == kNoWheel ? "path" : "path after blow-out", "%.2f m",
       m.path_after_blowout_m);
-  row("peak control brake torque", "%.0f N m", m.peak_brake_torque_control_Nm);
-  row("control effort, chatter", "%.0f N m s, %.0f N m/s", m.control_effort_Nms,
+  row(out, "peak control brake torque", "%.0f N m", m.peak_brake_torque_control_Nm);
+  row(out, "control effort, chatter", "%.0f N m s, %.0f N m/s", m.control_effort_Nms,
       m.control_chatter_Nmps);
   if (m.detection_time_s)
-    row("blow-out detected", "%s at %.2f s", std::string(m.detected_wheel).c_str(),
+    row(out, "blow-out detected", "%s at %.2f s", std::string(m.detected_wheel).c_str(),
         *m.detection_time_s);
   else if (s.blowout.wheel != kNoWheel)
-    row("blow-out detected", "never");
+    row(out, "blow-out detected", "never");
   return out;
 }
 

@@ -54,7 +54,6 @@ class Controller {
   const Law& law() const { return law_; }
 
  private:
-  const Model* md_;
   NominalCar car_;
   ControllerParams p_;
   Detector detector_;
