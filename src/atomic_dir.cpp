@@ -53,7 +53,7 @@ void remove_stale(const fs::path& tmp) {
 
 }  // namespace
 
-StagedDir::StagedDir(fs::path target) : target_(std::move(target)) {
+StagedDir::StagedDir(fs::path target, bool stale) : target_(std::move(target)) {
   if (target_.empty()) throw InputError("output directory: empty path");
   target_ = target_.lexically_normal();
   if (!target_.has_filename()) target_ = target_.parent_path();  // "a/b/" is "a/b"
@@ -81,7 +81,7 @@ StagedDir::StagedDir(fs::path target) : target_(std::move(target)) {
     }
     tmp_ = target_.parent_path() / (target_.filename().string() + tag);
   }
-  remove_stale(tmp_);
+  if (stale) remove_stale(tmp_);
   if (::mkdir(tmp_.c_str(), 0777) != 0) {
     const int e = errno;
     cleanup();

@@ -594,7 +594,9 @@ CaseRow run_case(const Sweep& sw, long k, const fs::path* cases_dir) {
     metrics = std::string(metric_count(), ',');
   }
   if (row.ok && cases_dir) {
-    StagedDir dir(*cases_dir / std::to_string(k));
+    // No scan for stale staging per case (quadratic in a large sweep): --resume removes
+    // them all.
+    StagedDir dir(*cases_dir / std::to_string(k), false);
     dir.write([&](const fs::path& d) { write_run_outputs(d, *s, r); });
     dir.commit();
   }

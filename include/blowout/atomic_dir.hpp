@@ -24,10 +24,12 @@ namespace blowout {
 // new target, .blowout-tmp.PID inside an existing one). One that a killed process left
 // behind is removed by the next StagedDir of the same target, once no process of that
 // id runs (on this machine: a target on a file system shared with other machines may
-// see another machine's process id).
+// see another machine's process id). That look costs a scan of the target's folder:
+// remove_stale = false skips it (a sweep's cases, whose --resume removes the leftovers
+// of the whole folder at once).
 class StagedDir {
  public:
-  explicit StagedDir(std::filesystem::path target);
+  explicit StagedDir(std::filesystem::path target, bool remove_stale = true);
   ~StagedDir();
   StagedDir(const StagedDir&) = delete;
   StagedDir& operator=(const StagedDir&) = delete;
