@@ -5,6 +5,8 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
+#include <filesystem>
 #include <map>
 #include <mutex>
 #include <nlohmann/json.hpp>
@@ -698,6 +700,22 @@ std::vector<ReproCase> reproduction_cases() {
   return cs;
 }
 
+// The figures' prerequisites, checked before anything runs or is written: the plotting
+// script is a file, and the interpreter runs and imports numpy and matplotlib.
+void check_plotting(const ReproOptions& opt) {
+  const std::string hint =
+      " (run tools/install-deps.sh for python3-matplotlib, or pass --no-plots)";
+  std::error_code ec;
+  if (!fs::is_regular_file(opt.plot_script, ec))
+    throw InputError("--plot-script: " + opt.plot_script + ": " +
+                     (fs::exists(opt.plot_script, ec) ? "not a file" : "no such file") +
+                     "; it draws the figures (tools/plot_reproduction.py), or pass --no-plots");
+  const std::string cmd = "'" + opt.python + "' -c 'import numpy, matplotlib' > /dev/null 2>&1";
+  if (std::system(cmd.c_str()) != 0)
+    throw InputError("--python: '" + opt.python +
+                     "' does not run, or cannot import numpy and matplotlib" + hint);
+}
+
 int reproduce(const ReproOptions& opt, std::ostream& progress) {
   // Select and validate every case before anything runs or is written.
   const std::vector<ReproCase> all = reproduction_cases();
@@ -719,6 +737,7 @@ int reproduce(const ReproOptions& opt, std::ostream& progress) {
     outcomes[k].s = load_scenario(chosen[k]->base, chosen[k]->overrides);
     outcomes[k].s.name = chosen[k]->id;
   }
+  if (opt.plots) check_plotting(opt);
   prepare_output_dir(opt.out);
 
   // Run the cases on a pool of threads; each writes its own directory.

@@ -361,6 +361,24 @@ INSTANTIATE_TEST_SUITE_P(
                  "--jobs: must be between 1 and 256 (0: all cores), got -1"}),
     [](const auto& info) { return info.param.name; });
 
+TEST(CliPaths, ReproduceChecksThePlottingBeforeItRunsAndWritesNothing) {
+  const fs::path out = scratch() / "repro-no-plots";
+  const std::string base = "reproduce --only fl-brake-smc --out " + out.string();
+  const Cli py = run_cli(base + " --python /nonexistent/python3");
+  EXPECT_EQ(py.code, 2);
+  EXPECT_EQ(py.err,
+            "blowout: error: --python: '/nonexistent/python3' does not run, or cannot import "
+            "numpy and matplotlib (run tools/install-deps.sh for python3-matplotlib, or pass "
+            "--no-plots)\n");
+  EXPECT_EQ(py.out, "");
+  const Cli script = run_cli(base + " --plot-script " + (scratch() / "nope.py").string());
+  EXPECT_EQ(script.code, 2);
+  EXPECT_EQ(script.err, "blowout: error: --plot-script: " + (scratch() / "nope.py").string() +
+                            ": no such file; it draws the figures (tools/plot_reproduction.py), "
+                            "or pass --no-plots\n");
+  EXPECT_FALSE(fs::exists(out)) << "nothing written";
+}
+
 TEST(CliPaths, AnEmptyOutputPathIsRefused) {
   const Cli r = run_cli("run -q --out ''");
   EXPECT_EQ(r.code, 2);
