@@ -702,9 +702,10 @@ std::vector<ReproCase> reproduction_cases() {
 
 // The figures' prerequisites, checked before anything runs or is written: the plotting
 // script is a file, and the interpreter runs and imports numpy and matplotlib.
+constexpr const char* kPlotHint =
+    "run tools/install-deps.sh for python3-matplotlib, or pass --no-plots";
+
 void check_plotting(const ReproOptions& opt) {
-  const std::string hint =
-      " (run tools/install-deps.sh for python3-matplotlib, or pass --no-plots)";
   std::error_code ec;
   if (!fs::is_regular_file(opt.plot_script, ec))
     throw InputError("--plot-script: " + opt.plot_script + ": " +
@@ -713,7 +714,7 @@ void check_plotting(const ReproOptions& opt) {
   const std::string cmd = "'" + opt.python + "' -c 'import numpy, matplotlib' > /dev/null 2>&1";
   if (std::system(cmd.c_str()) != 0)
     throw InputError("--python: '" + opt.python +
-                     "' does not run, or cannot import numpy and matplotlib" + hint);
+                     "' does not run, or cannot import numpy and matplotlib (" + kPlotHint + ")");
 }
 
 int reproduce(const ReproOptions& opt, std::ostream& progress) {
@@ -905,9 +906,8 @@ int reproduce(const ReproOptions& opt, std::ostream& progress) {
         "'" + opt.python + "' '" + opt.plot_script + "' '" + opt.out.string() + "'";
     const int rc = std::system(cmd.c_str());
     if (rc != 0)
-      throw std::runtime_error(
-          "the figures could not be drawn (" + cmd +
-          " failed; run tools/install-deps.sh for python3-matplotlib, or pass --no-plots)");
+      throw std::runtime_error("the figures could not be drawn (" + cmd + " failed; " + kPlotHint +
+                               ")");
   }
   return failed;
 }

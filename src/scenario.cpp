@@ -877,7 +877,7 @@ void collect_entries(const toml::table& t, const std::string& prefix,
   for (const auto& [k, node] : t) {
     const std::string key =
         prefix.empty() ? std::string(k.str()) : prefix + "." + std::string(k.str());
-    const bool leaf = std::find(sch.leaves.begin(), sch.leaves.end(), key) != sch.leaves.end();
+    const bool leaf = sch.known.count(key) > 0;
     if (!leaf && node.is_table())
       collect_entries(*node.as_table(), key, out);
     else
