@@ -125,16 +125,18 @@ class Integrator {
   double v_stop_;
 };
 
-// Running maxima and the final values of docs/model.md; lane: the lane-exit offset.
-void accumulate(Metrics& m, const Sample& s, double lane) {
-  const double y = std::abs(s.road.e_y);
+// Running maxima and the final values of docs/model.md at an output sample (t, x) with
+// its road coordinates, sideslip and held torques; lane: the lane-exit offset.
+void accumulate(Metrics& m, double t, const StateVec& x, const PathCoords& road, double beta,
+                const Hold& hold, double lane) {
+  const double y = std::abs(road.e_y);
   m.max_lateral_deviation_m = std::max(m.max_lateral_deviation_m, y);
-  if (!m.lane_exit_time_s && y > lane) m.lane_exit_time_s = s.t;
-  m.peak_yaw_rate_radps = std::max(m.peak_yaw_rate_radps, std::abs(s.x[st::R]));
-  if (speed(s.x) >= kSideslipMinSpeed_mps)
-    m.peak_sideslip_rad = std::max(m.peak_sideslip_rad, std::abs(s.beta_rad));
-  if (std::abs(s.road.e_psi) > 0.5 * std::numbers::pi) m.spun = true;
-  for (double tc : s.hold.Tcontrol)
+  if (!m.lane_exit_time_s && y > lane) m.lane_exit_time_s = t;
+  m.peak_yaw_rate_radps = std::max(m.peak_yaw_rate_radps, std::abs(x[st::R]));
+  if (speed(x) >= kSideslipMinSpeed_mps)
+    m.peak_sideslip_rad = std::max(m.peak_sideslip_rad, std::abs(beta));
+  if (std::abs(road.e_psi) > 0.5 * std::numbers::pi) m.spun = true;
+  for (double tc : hold.Tcontrol)
     m.peak_brake_torque_control_Nm = std::max(m.peak_brake_torque_control_Nm, tc);
 }
 
@@ -194,9 +196,10 @@ RunResult simulate(const Scenario& sc, const RunOptions& opt) {
   // The tyre solution at (x, t): the one the integrator's last evaluation left when it
   // is there (the hold does not change it), else solved now, its load loop started from
   // the last evaluation (from rest, Newton may not converge in a spin).
-  auto tyres_here = [&]() -> const TyreSolution& {
+  // in: the inputs at (x, t).
+  auto tyres_here = [&](const Inputs& in) -> const TyreSolution& {
     if (!(kept.t == t && kept.x == x)) {
-      solve_tyres(md, rhs.at(x, t), x, guess, kept.tyres, true);
+      solve_tyres(md, in, x, guess, kept.tyres, true);
       kept.x = x;
       kept.t = t;
     }
@@ -204,8 +207,9 @@ RunResult simulate(const Scenario& sc, const RunOptions& opt) {
   };
   // Evaluates dxdt at (x, t) under the current hold; with diagnostics when asked.
   auto evaluate = [&](bool with_diag) {
-    const TyreSolution& ts = tyres_here();
-    finish_derivative(md, rhs.at(x, t), x, ts, dxdt, with_diag ? &diag : nullptr, &jac);
+    const Inputs in = rhs.at(x, t);
+    const TyreSolution& ts = tyres_here(in);
+    finish_derivative(md, in, x, ts, dxdt, with_diag ? &diag : nullptr, &jac);
     rhs.steer_rate(x, dxdt);
     fresh = with_diag;
   };
@@ -218,29 +222,30 @@ RunResult simulate(const Scenario& sc, const RunOptions& opt) {
       path_at_onset = x[st::Path];
   };
   auto path_since_onset = [&]() { return path_at_onset ? x[st::Path] - *path_at_onset : 0.0; };
+  // An output sample: the metrics need only the state; a Sample is built when recording.
   auto record = [&]() {
-    Sample s;
+    const double beta = std::atan2(x[st::Vy], x[st::Vx]);
+    const PathCoords pc = road.project(x[st::X], x[st::Y], x[st::Psi], s_cg);
+    s_cg = pc.s;
+    last_road = pc;
+    accumulate(res.metrics, t, x, pc, beta, hold, lane);
+    last_recorded = t;
+    if (!opt.record) return;
+    // Outputs need the derivative's diagnostics.
+    if (!fresh) {
+      StateVec scratch;
+      const Inputs in = rhs.at(x, t);
+      finish_derivative(md, in, x, tyres_here(in), scratch, &diag);
+    }
+    Sample& s = res.samples.emplace_back();
     s.t = t;
     s.x = x;
     s.path_m = path_since_onset();
-    s.beta_rad = std::atan2(x[st::Vy], x[st::Vx]);
-    s.road = road.project(x[st::X], x[st::Y], x[st::Psi], s_cg);
-    s_cg = s.road.s;
-    last_road = s.road;
-    if (opt.record) {
-      // Outputs need the derivative's diagnostics; the metrics need only the state.
-      if (!fresh) {
-        StateVec scratch;
-        const TyreSolution& ts = tyres_here();
-        finish_derivative(md, rhs.at(x, t), x, ts, scratch, &diag);
-      }
-      s.d = diag;
-    }
+    s.beta_rad = beta;
+    s.road = pc;
+    s.d = diag;
     s.hold = hold;
     s.ctrl = signals;
-    accumulate(res.metrics, s, lane);
-    if (opt.record) res.samples.push_back(s);
-    last_recorded = t;
   };
 
   evaluate(opt.record);
@@ -255,7 +260,9 @@ RunResult simulate(const Scenario& sc, const RunOptions& opt) {
     }
     // Controller sample: measure, update, hold; the derivative changes with the hold.
     if (controlled && same_time(t, k * Ts)) {
-      if (!fresh) evaluate(true);
+      // The measurement reads only the tyre part of the diagnostics (Controller::measure):
+      // the derivative is completed once, under the new hold, below.
+      if (!fresh) tyre_diagnostics(tyres_here(rhs.at(x, t)), diag);
       signals = controller.update(t, x, diag, hold);
       tally.sample(t, hold.Tcontrol, signals.active);
       evaluate(opt.record);

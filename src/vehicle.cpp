@@ -474,14 +474,20 @@ void solve_impl(const Model& md, const Front& front, const Rear& rear, const Inp
 
 void solve_tyres(const Model& md, const Inputs& in, const StateVec& x, LoadGuess& guess,
                  TyreSolution& ts, bool slopes) {
-  std::visit(
-      [&](const auto& f, const auto& r) {
-        if (in.delta == 0.0)
-          solve_impl<false>(md, f, r, in, x, guess, ts, slopes);
-        else
-          solve_impl<true>(md, f, r, in, x, guess, ts, slopes);
-      },
-      md.front, md.rear);
+  const auto solve = [&](const auto& f, const auto& r) {
+    if (in.delta == 0.0)
+      solve_impl<false>(md, f, r, in, x, guess, ts, slopes);
+    else
+      solve_impl<true>(md, f, r, in, x, guess, ts, slopes);
+  };
+  // Brush on both axles (the paper car) called directly: std::visit's table of function
+  // pointers is an indirect call at every evaluation.
+  const auto* bf = std::get_if<BrushTyre>(&md.front);
+  const auto* br = std::get_if<BrushTyre>(&md.rear);
+  if (bf && br)
+    solve(*bf, *br);
+  else
+    std::visit(solve, md.front, md.rear);
 }
 
 void finish_derivative(const Model& md, const Inputs& in, const StateVec& x, const TyreSolution& ts,
@@ -512,20 +518,24 @@ void finish_derivative(const Model& md, const Inputs& in, const StateVec& x, con
   if (jac) spin_jacobian(md, in, x, ts, *jac);
 
   if (diag) {
-    diag->delta = ts.delta;
-    diag->ax = ts.ax;
-    diag->ay = ts.ay;
-    diag->Fz = ts.Fz;
-    diag->Fx = ts.Fx;
-    diag->Fy = ts.Fy;
-    diag->sx = ts.sx;
-    diag->sy = ts.sy;
+    tyre_diagnostics(ts, *diag);
     diag->Tb = tb;
     diag->Tdriver = in.Tdriver;
     diag->Tcontrol = tctl;
-    diag->R = ts.R;
-    diag->load_iterations = ts.load_iterations;
   }
+}
+
+void tyre_diagnostics(const TyreSolution& ts, Diagnostics& diag) {
+  diag.delta = ts.delta;
+  diag.ax = ts.ax;
+  diag.ay = ts.ay;
+  diag.Fz = ts.Fz;
+  diag.Fx = ts.Fx;
+  diag.Fy = ts.Fy;
+  diag.sx = ts.sx;
+  diag.sy = ts.sy;
+  diag.R = ts.R;
+  diag.load_iterations = ts.load_iterations;
 }
 
 void derivative(const Model& md, const Inputs& in, const StateVec& x, Data& data, StateVec& dxdt,

@@ -43,6 +43,7 @@ class Controller {
 
   // Called at each sample time t with the state and the diagnostics of the derivative at
   // (t, x); writes the control torques (and the ABS's factors) to hold until the next one.
+  // Only the tyre part of d is read (tyre_diagnostics() in vehicle.hpp fills it).
   ControlSignals update(double t, const StateVec& x, const Diagnostics& d, Hold& hold);
 
   // What a controller sees at (t, x): the measurement built from the state and diagnostics.

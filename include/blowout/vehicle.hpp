@@ -157,6 +157,11 @@ void finish_derivative(const Model& model, const Inputs& in, const StateVec& x,
                        const TyreSolution& ts, StateVec& dxdt, Diagnostics* diag = nullptr,
                        SpinJacobian* jac = nullptr);
 
+// The tyre part of the diagnostics (steer, accelerations, loads, forces, slips, radii,
+// load iterations) from a tyre solution; the torques are left as they are. All a
+// controller's measurement reads, without completing the derivative.
+void tyre_diagnostics(const TyreSolution& ts, Diagnostics& diag);
+
 // dx/dt at (x, inputs), through data; fills diag and jac (the stiff part of the
 // Jacobian) when they are not null.
 void derivative(const Model& model, const Inputs& in, const StateVec& x, Data& data, StateVec& dxdt,
