@@ -346,6 +346,22 @@ TEST(MagicFormula, SlipDerivativesMatchFiniteDifferences) {
           }
 }
 
+// The Jacobian's slopes come from the longitudinal part alone: the same numbers, to the
+// bit, as the full derivatives (files with load-dependent weights and without).
+TEST(MagicFormula, LongitudinalSlipDerivativesAloneEqualTheFullOnes) {
+  for (const MagicFormulaCoeffs& c : {everything(), commonroad_ones(true)})
+    for (bool mirrored : {false, true})
+      for (double Fz : {-10.0, 0.0, 1200.0, 4850.0, 8000.0})
+        for (double sx : {-0.25, -0.03, 0.0, 0.04, 0.3})
+          for (double sy : {-0.15, -0.02, 0.0, 0.03, 0.2}) {
+            const MfSlipDerivatives d = mf_slip_derivatives(c, sx, sy, Fz, mirrored);
+            double Fx_sx = -1.0, Fx_sy = -1.0;
+            mf_fx_slip_derivatives(c, sx, sy, Fz, mirrored, Fx_sx, Fx_sy);
+            EXPECT_EQ(Fx_sx, d.Fx_sx) << sx << " " << sy << " " << Fz << " " << mirrored;
+            EXPECT_EQ(Fx_sy, d.Fx_sy) << sx << " " << sy << " " << Fz << " " << mirrored;
+          }
+}
+
 TEST(MagicFormula, NoLoadNoForce) {
   const MagicFormulaCoeffs c = everything();
   for (double Fz : {0.0, -1.0, -5000.0}) {

@@ -270,7 +270,9 @@ struct SlipStage {
   bool any_vyk = false;  // whether SVyk can be non-zero
 };
 
-template <class S>
+// Lateral = false: the longitudinal part only (the lateral fields stay zero), for the
+// derivatives of Fx alone.
+template <class S, bool Lateral = true>
 SlipStage<S> slip_stage(const MagicFormulaCoeffs& c, const S& kappa, const S& alpha_in,
                         bool mirrored) {
   using std::atan;
@@ -283,9 +285,11 @@ SlipStage<S> slip_stage(const MagicFormulaCoeffs& c, const S& kappa, const S& al
   // cos(atan(x)) = 1 / sqrt(1 + x^2)
   const S u = c.RBX2 * kappa;
   s.bxa = (c.RBX1 * c.LXAL) / sqrt(1.0 + u * u);
-  const S w = c.RBY2 * (s.alpha - c.RBY3);
-  s.byk = (c.RBY1 * c.LYKA) / sqrt(1.0 + w * w);
-  s.any_vyk = (c.RVY1 != 0.0 || c.RVY2 != 0.0) && c.RVY5 != 0.0 && c.RVY6 != 0.0 && c.LVYKA != 0;
+  if constexpr (Lateral) {
+    const S w = c.RBY2 * (s.alpha - c.RBY3);
+    s.byk = (c.RBY1 * c.LYKA) / sqrt(1.0 + w * w);
+    s.any_vyk = (c.RVY1 != 0.0 || c.RVY2 != 0.0) && c.RVY5 != 0.0 && c.RVY6 != 0.0 && c.LVYKA != 0;
+  }
   if (s.any_vyk) {
     const S r = c.RVY4 * s.alpha;
     s.cos_rvy4 = 1.0 / sqrt(1.0 + r * r);
@@ -317,7 +321,7 @@ SlipStage<S> slip_stage(const MagicFormulaCoeffs& c, const S& kappa, const S& al
     }
     s.fx_per_load = s.gxa * unit;
   }
-  if (c.REY2 == 0.0 && c.RHY2 == 0.0) {
+  if (Lateral && c.REY2 == 0.0 && c.RHY2 == 0.0) {
     s.gyk_fixed = true;
     const S Eyk(c.REY1);
     s.gyk = weight_shape<S>(Cyk, s.byk * (kappa + c.RHY1), Eyk) /
@@ -326,10 +330,57 @@ SlipStage<S> slip_stage(const MagicFormulaCoeffs& c, const S& kappa, const S& al
   return s;
 }
 
+// Fy at load Fz > 0, already mirrored: the pure lateral slip, its weight and SVyk.
+template <class R, class S, class F>
+void lateral_stage(const MagicFormulaCoeffs& c, const SlipStage<S>& s, const F& Fz, const F& dfz,
+                   R& Fy) {
+  using std::atan;
+  using std::sin;
+  const double Fz0 = c.FNOMIN * c.LFZO;
+  // Pure lateral slip (gamma = 0).
+  const F SHy = (c.PHY1 + c.PHY2 * dfz) * c.LHY;
+  const R ay = s.alpha + SHy;
+  const double Cy = c.PCY1 * c.LCY;
+  const F muy = (c.PDY1 + c.PDY2 * dfz) * c.LMUY;
+  const F Dy = muy * Fz;
+  F Ey = (c.PEY1 + c.PEY2 * dfz) * ((1.0 - c.PEY3 * sgn(value_of(ay))) * c.LEY);
+  if (value_of(Ey) > 1.0) Ey = F(1.0);
+  // Ky = PKY1 Fz0' sin(2 atan(Fz / b)) LKY with b = PKY2 Fz0', and
+  // sin(2 atan(x)) = 2 x / (1 + x^2), so sin(2 atan(Fz / b)) = 2 b Fz / (b^2 + Fz^2).
+  const double b = c.PKY2 * Fz0;
+  const F Ky = (2.0 * c.PKY1 * Fz0 * c.LKY * b) * Fz / (b * b + Fz * Fz);
+  const F SVy = Fz * (c.PVY1 + c.PVY2 * dfz) * (c.LVY * c.LMUY);
+  const F CyDy = Cy * Dy;
+  R Fy0 = R(SVy);
+  if (value_of(CyDy) != 0.0) {
+    const F By = Ky / CyDy;
+    const R ba = By * ay;
+    Fy0 = Dy * sin(Cy * atan(ba - Ey * (ba - atan(ba)))) + SVy;
+  }
+
+  // Combined slip.
+  if (s.gyk_fixed) {
+    Fy = s.gyk * Fy0;
+  } else {
+    const R Cyk(c.RCY1);
+    const R SHyk = c.RHY1 + c.RHY2 * dfz;
+    const R Eyk = c.REY1 + c.REY2 * dfz;
+    const R byk(s.byk);
+    Fy = weight_shape<R>(Cyk, byk * (s.kappa + SHyk), Eyk) / weight_shape<R>(Cyk, byk * SHyk, Eyk) *
+         Fy0;
+  }
+  if (s.any_vyk) {
+    // SVyk = muy Fz (RVY1 + RVY2 dfz) cos(atan(RVY4 alpha)) sin(RVY5 atan(RVY6 kappa)) LVYKA
+    Fy = Fy + Dy * (c.RVY1 + c.RVY2 * dfz) * (s.cos_rvy4 * s.sin_rvy56);
+  }
+  Fy = s.fy_sign * Fy;
+}
+
 // The forces at load Fz > 0 (ISO-W Fx, and Fy already mirrored). F: the type of Fz
 // (double, or a dual number for the load derivative); R: the type of the results (the
 // common type of S and F).
-template <class R, class S, class F>
+// Lateral = false: Fx only (Fy is left as it is; s from slip_stage<S, false>).
+template <class R, class S, class F, bool Lateral = true>
 void load_stage(const MagicFormulaCoeffs& c, const SlipStage<S>& s, const F& Fz, R& Fx, R& Fy) {
   using std::atan;
   using std::exp;
@@ -362,27 +413,7 @@ void load_stage(const MagicFormulaCoeffs& c, const SlipStage<S>& s, const F& Fz,
     }
   }
 
-  // Pure lateral slip (gamma = 0).
-  const F SHy = (c.PHY1 + c.PHY2 * dfz) * c.LHY;
-  const R ay = s.alpha + SHy;
-  const double Cy = c.PCY1 * c.LCY;
-  const F muy = (c.PDY1 + c.PDY2 * dfz) * c.LMUY;
-  const F Dy = muy * Fz;
-  F Ey = (c.PEY1 + c.PEY2 * dfz) * ((1.0 - c.PEY3 * sgn(value_of(ay))) * c.LEY);
-  if (value_of(Ey) > 1.0) Ey = F(1.0);
-  // Ky = PKY1 Fz0' sin(2 atan(Fz / b)) LKY with b = PKY2 Fz0', and
-  // sin(2 atan(x)) = 2 x / (1 + x^2), so sin(2 atan(Fz / b)) = 2 b Fz / (b^2 + Fz^2).
-  const double b = c.PKY2 * Fz0;
-  const F Ky = (2.0 * c.PKY1 * Fz0 * c.LKY * b) * Fz / (b * b + Fz * Fz);
-  const F SVy = Fz * (c.PVY1 + c.PVY2 * dfz) * (c.LVY * c.LMUY);
-  const F CyDy = Cy * Dy;
-  R Fy0 = R(SVy);
-  if (value_of(CyDy) != 0.0) {
-    const F By = Ky / CyDy;
-    const R ba = By * ay;
-    Fy0 = Dy * sin(Cy * atan(ba - Ey * (ba - atan(ba)))) + SVy;
-  }
-
+  if constexpr (Lateral) lateral_stage<R>(c, s, Fz, dfz, Fy);
   // Combined slip.
   if (s.fx_linear) {
     // Fx is done: s.fx_per_load includes the weight.
@@ -395,21 +426,6 @@ void load_stage(const MagicFormulaCoeffs& c, const SlipStage<S>& s, const F& Fz,
     Fx = weight_shape<R>(Cxa, bxa * (s.alpha + c.RHX1), Exa) /
          weight_shape<R>(Cxa, bxa * c.RHX1, Exa) * Fx0;
   }
-  if (s.gyk_fixed) {
-    Fy = s.gyk * Fy0;
-  } else {
-    const R Cyk(c.RCY1);
-    const R SHyk = c.RHY1 + c.RHY2 * dfz;
-    const R Eyk = c.REY1 + c.REY2 * dfz;
-    const R byk(s.byk);
-    Fy = weight_shape<R>(Cyk, byk * (s.kappa + SHyk), Eyk) / weight_shape<R>(Cyk, byk * SHyk, Eyk) *
-         Fy0;
-  }
-  if (s.any_vyk) {
-    // SVyk = muy Fz (RVY1 + RVY2 dfz) cos(atan(RVY4 alpha)) sin(RVY5 atan(RVY6 kappa)) LVYKA
-    Fy = Fy + Dy * (c.RVY1 + c.RVY2 * dfz) * (s.cos_rvy4 * s.sin_rvy56);
-  }
-  Fy = s.fy_sign * Fy;
 }
 
 // Fx, Fy and their derivatives with respect to Fz, with the scalar type AD (one
@@ -441,6 +457,23 @@ void slip_derivatives(const MagicFormulaCoeffs& c, double sx, double sy, double 
   Fx_sy = AdTraits<AD>::derivative(Fx, 1);
   Fy_sx = AdTraits<AD>::derivative(Fy, 0);
   Fy_sy = AdTraits<AD>::derivative(Fy, 1);
+}
+
+// The partial derivatives of our Fx alone with respect to our sx, sy (what the
+// Jacobian needs): the lateral force is not computed.
+template <class AD>
+void fx_slip_derivatives(const MagicFormulaCoeffs& c, double sx, double sy, double Fz,
+                         bool mirrored, double& Fx_sx, double& Fx_sy) {
+  using std::atan;
+  Fx_sx = Fx_sy = 0.0;
+  if (!(Fz > 0.0)) return;
+  const AD kappa = -AdTraits<AD>::variable(sx, 0);
+  const AD alpha = atan(AdTraits<AD>::variable(sy, 1));
+  const SlipStage<AD> s = slip_stage<AD, false>(c, kappa, alpha, mirrored);
+  AD Fx, Fy;
+  load_stage<AD, AD, double, false>(c, s, Fz, Fx, Fy);
+  Fx_sx = AdTraits<AD>::derivative(Fx, 0);
+  Fx_sy = AdTraits<AD>::derivative(Fx, 1);
 }
 
 }  // namespace mf_detail
@@ -475,6 +508,12 @@ inline MfSlipDerivatives mf_slip_derivatives(const MagicFormulaCoeffs& c, double
   MfSlipDerivatives d;
   mf_detail::slip_derivatives<Dual<2>>(c, sx, sy, Fz, mirrored, d.Fx_sx, d.Fx_sy, d.Fy_sx, d.Fy_sy);
   return d;
+}
+
+// dFx/dsx and dFx/dsy alone (the same values as mf_slip_derivatives' Fx_sx, Fx_sy).
+inline void mf_fx_slip_derivatives(const MagicFormulaCoeffs& c, double sx, double sy, double Fz,
+                                   bool mirrored, double& Fx_sx, double& Fx_sy) {
+  mf_detail::fx_slip_derivatives<Dual<2>>(c, sx, sy, Fz, mirrored, Fx_sx, Fx_sy);
 }
 
 // |Ky| at load Fz (N/rad): the cornering stiffness of the linear range. 0 for Fz <= 0.

@@ -73,8 +73,9 @@ struct MagicFormulaTyre {
   }
   static bool load_free(const Wheel&, const Slip&, double) { return false; }
   static SlipSlopes slopes(const Wheel& w, const Slip&, double sx, double sy, double Fz) {
-    const MfSlipDerivatives d = mf_slip_derivatives(*w.c, sx, sy, Fz, w.mirrored);
-    return {d.Fx_sx, d.Fx_sy};
+    SlipSlopes d;
+    mf_fx_slip_derivatives(*w.c, sx, sy, Fz, w.mirrored, d.Fx_sx, d.Fx_sy);
+    return d;
   }
   double cornering_stiffness(double Fz) const { return mf_cornering_stiffness(*nominal, Fz); }
   double friction() const { return own_friction; }
