@@ -103,15 +103,19 @@ void StagedDir::cleanup() {
   tmp_.clear();
 }
 
+std::string StagedDir::named(std::string message) const {
+  const std::string from = tmp_.string(), to = target_.string();
+  if (from.empty()) return message;
+  for (std::size_t p = 0; (p = message.find(from, p)) != std::string::npos; p += to.size())
+    message.replace(p, from.size(), to);
+  return message;
+}
+
 void StagedDir::write(const std::function<void(const fs::path&)>& write) {
   try {
     write(tmp_);
   } catch (const InputError& e) {
-    std::string m = e.what();
-    const std::string from = tmp_.string(), to = target_.string();
-    for (std::size_t p = 0; (p = m.find(from, p)) != std::string::npos; p += to.size())
-      m.replace(p, from.size(), to);
-    throw InputError(m);
+    throw InputError(named(e.what()));
   }
 }
 
@@ -124,24 +128,42 @@ void StagedDir::commit() {
     committed_ = true;
     return;
   }
-  std::vector<fs::path> names;
-  for (const auto& entry : fs::directory_iterator(tmp_)) names.push_back(entry.path().filename());
-  for (const fs::path& n : names) {
-    struct stat st;
-    const fs::path dest = target_ / n;
-    if (::lstat(dest.c_str(), &st) == 0 && !S_ISREG(st.st_mode))
-      throw InputError(dest.string() + ": cannot write output file: " +
-                       (S_ISDIR(st.st_mode) ? "a directory" : "something other than a file") +
-                       " has its name");
-  }
-  for (const fs::path& n : names) {
-    const fs::path dest = target_ / n;
-    if (::rename((tmp_ / n).c_str(), dest.c_str()) != 0) {
+  // What to move, relative to both roots, every name checked before anything moves: a
+  // file over a file (or over nothing), a directory the target lacks as a whole, and
+  // into a directory the target has, its entries one by one.
+  std::vector<fs::path> moves;
+  std::function<void(const fs::path&)> plan = [&](const fs::path& rel) {
+    for (const auto& entry : fs::directory_iterator(tmp_ / rel)) {
+      const fs::path r = rel / entry.path().filename();
+      const fs::path dest = target_ / r;
+      struct stat st;
+      const bool taken = ::lstat(dest.c_str(), &st) == 0;
+      if (entry.is_directory()) {
+        if (!taken)
+          moves.push_back(r);
+        else if (S_ISDIR(st.st_mode))
+          plan(r);
+        else
+          throw InputError(dest.string() + ": cannot write output directory: a file has its name");
+      } else {
+        if (taken && !S_ISREG(st.st_mode))
+          throw InputError(dest.string() + ": cannot write output file: " +
+                           (S_ISDIR(st.st_mode) ? "a directory" : "something other than a file") +
+                           " has its name");
+        moves.push_back(r);
+      }
+    }
+  };
+  plan({});
+  for (const fs::path& r : moves) {
+    const fs::path dest = target_ / r;
+    if (::rename((tmp_ / r).c_str(), dest.c_str()) != 0) {
       const int e = errno;
       throw InputError(dest.string() + ": cannot write output file: " + errno_text(e));
     }
   }
-  ::rmdir(tmp_.c_str());
+  std::error_code ec;
+  fs::remove_all(tmp_, ec);  // the directories whose entries were moved
   committed_ = true;
 }
 

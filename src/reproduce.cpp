@@ -15,6 +15,7 @@
 #include <system_error>
 #include <thread>
 
+#include "blowout/atomic_dir.hpp"
 #include "blowout/output.hpp"
 #include "blowout/scenario.hpp"
 #include "blowout/version.hpp"
@@ -739,7 +740,10 @@ int reproduce(const ReproOptions& opt, std::ostream& progress) {
     outcomes[k].s.name = chosen[k]->id;
   }
   if (opt.plots) check_plotting(opt);
-  prepare_output_dir(opt.out);
+  // Everything (cases, tables, figures) is written into a staging directory and moved
+  // into opt.out at the end: a failure on the way leaves opt.out as it was.
+  StagedDir stage(opt.out);
+  const fs::path& out = stage.path();
 
   // Run the cases on a pool of threads; each writes its own directory.
   int jobs =
@@ -754,13 +758,13 @@ int reproduce(const ReproOptions& opt, std::ostream& progress) {
       Outcome& o = outcomes[k];
       try {
         const RunResult r = simulate(o.s);
-        const fs::path dir = opt.out / "cases" / o.c->id;
+        const fs::path dir = out / "cases" / o.c->id;
         fs::create_directories(dir);
         write_run_outputs(dir, o.s, r);
         o.m = r.metrics;
         o.ok = true;
       } catch (const std::exception& e) {
-        o.error = e.what();
+        o.error = stage.named(e.what());
       }
       const std::lock_guard lock(io);
       const int n = ++done;
@@ -889,9 +893,11 @@ int reproduce(const ReproOptions& opt, std::ostream& progress) {
   index +=
       "\nEach case's `timeseries.csv`, `summary.json` and `scenario.resolved.toml` are in "
       "`cases/<case>/`.\n";
-  write_file_atomic(opt.out / "summary.md", md);
-  write_file_atomic(opt.out / "summary.json", summary.dump(2) + "\n");
-  write_file_atomic(opt.out / "index.md", index);
+  stage.write([&](const fs::path& dir) {
+    write_file_atomic(dir / "summary.md", md);
+    write_file_atomic(dir / "summary.json", summary.dump(2) + "\n");
+    write_file_atomic(dir / "index.md", index);
+  });
 
   int failed = 0;
   for (const auto& o : outcomes) failed += !o.ok;
@@ -902,13 +908,13 @@ int reproduce(const ReproOptions& opt, std::ostream& progress) {
   if (opt.plots) {
     progress << "drawing figures with " << opt.python << " " << opt.plot_script << "\n"
              << std::flush;
-    const std::string cmd =
-        "'" + opt.python + "' '" + opt.plot_script + "' '" + opt.out.string() + "'";
-    const int rc = std::system(cmd.c_str());
+    const std::string cmd = "'" + opt.python + "' '" + opt.plot_script + "' '";
+    const int rc = std::system((cmd + out.string() + "'").c_str());
     if (rc != 0)
-      throw std::runtime_error("the figures could not be drawn (" + cmd + " failed; " + kPlotHint +
-                               ")");
+      throw std::runtime_error("the figures could not be drawn (" + cmd + opt.out.string() +
+                               "' failed; nothing was written: " + kPlotHint + ")");
   }
+  stage.commit();
   return failed;
 }
 

@@ -11,6 +11,7 @@
 #include <cmath>
 #include <fstream>
 #include <functional>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <set>
 #include <thread>
@@ -90,6 +91,61 @@ TEST(OutputFailure, RunReplacesThePreviousRunsFilesAndKeepsOthers) {
                                               "summary.json", "timeseries.csv"}));
   EXPECT_NE(slurp(out / "summary.json"), before);
   EXPECT_EQ(slurp(out / "notes.txt"), "mine");
+}
+
+// Every file under dir with its contents.
+std::map<std::string, std::string> contents(const fs::path& dir) {
+  std::map<std::string, std::string> m;
+  for (const auto& e : fs::recursive_directory_iterator(dir))
+    if (e.is_regular_file()) m[fs::relative(e.path(), dir).string()] = slurp(e.path());
+  return m;
+}
+
+TEST(OutputFailure, AReproductionWhoseFiguresFailLeavesTheDirectoryAsItWas) {
+  const fs::path out = scratch() / "repro-staged";
+  const std::string only = "reproduce --only fl-brake-smc --out " + out.string();
+  ASSERT_EQ(run_cli(only + " --no-plots").code, 0);
+  std::ofstream(out / "notes.txt") << "mine";
+  const auto before = contents(out);
+  // A plotting script that writes a file, then fails.
+  const fs::path script = scratch() / "failing_plot.py";
+  std::ofstream(script) << "import sys\nopen(sys.argv[1] + '/partial.txt', 'w').write('x')\n"
+                           "sys.exit(3)\n";
+  const Cli r = run_cli("reproduce --only fl-brake-none --out " + out.string() +
+                        " --python /usr/bin/python3 --plot-script " + script.string());
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.err.find("blowout: error: the figures could not be drawn ('/usr/bin/python3' '" +
+                       script.string() + "' '" + out.string() + "' failed; nothing was written"),
+            std::string::npos)
+      << r.err;
+  EXPECT_EQ(r.out, "");
+  EXPECT_EQ(contents(out), before);  // no case, table or partial figure added or replaced
+  for (const auto& e : fs::directory_iterator(out.parent_path()))
+    EXPECT_EQ(e.path().filename().string().find("repro-staged.blowout-tmp"), std::string::npos);
+  for (const auto& e : fs::directory_iterator(out))
+    EXPECT_EQ(e.path().filename().string().find(".blowout-tmp"), std::string::npos);
+
+  // A second reproduction into the same directory adds its case beside the first and
+  // replaces the tables; other files stay.
+  ASSERT_EQ(run_cli("reproduce --only fl-brake-none --out " + out.string() + " --no-plots").code,
+            0);
+  EXPECT_TRUE(fs::exists(out / "cases" / "fl-brake-smc" / "timeseries.csv"));
+  EXPECT_TRUE(fs::exists(out / "cases" / "fl-brake-none" / "timeseries.csv"));
+  EXPECT_EQ(slurp(out / "notes.txt"), "mine");
+  EXPECT_NE(slurp(out / "summary.md"), before.at("summary.md"));
+  EXPECT_NE(slurp(out / "summary.md").find("fl-brake-none"), std::string::npos);
+}
+
+TEST(OutputFailure, ADirectoryNameTakenByAFileStopsTheCommitBeforeAnythingMoves) {
+  const fs::path out = scratch() / "repro-taken";
+  fs::create_directories(out);
+  std::ofstream(out / "cases") << "a file";
+  const Cli r = run_cli("reproduce --only fl-brake-smc --no-plots --out " + out.string());
+  EXPECT_EQ(r.code, 2);
+  EXPECT_EQ(lines(r.err).back(), "blowout: error: " + (out / "cases").string() +
+                                     ": cannot write output directory: a file has its name");
+  EXPECT_EQ(tree(out), std::set<std::string>{"cases"});  // no table moved in either
+  EXPECT_EQ(slurp(out / "cases"), "a file");
 }
 
 // A process id that no process has now: a child that has exited and been reaped.

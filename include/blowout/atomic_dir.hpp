@@ -16,9 +16,10 @@ namespace blowout {
 //
 // A new target is the temporary directory renamed (one atomic step). A target that
 // exists already (a previous run, or any directory) keeps its other files: the
-// temporary directory is made inside it and each file is renamed over its namesake
-// (each file atomically; all of them checked first, so that a name taken by a
-// directory stops the commit before anything is replaced).
+// temporary directory is made inside it and each file is renamed over its namesake, at
+// any depth (each file atomically; a subdirectory the target lacks is moved whole). All
+// names are checked first, so that a file name taken by a directory, or a directory
+// name taken by a file, stops the commit before anything is replaced.
 //
 // The temporary directory is named after the process (TARGET.blowout-tmp.PID beside a
 // new target, .blowout-tmp.PID inside an existing one). One that a killed process left
@@ -38,6 +39,8 @@ class StagedDir {
   // Calls write(path()); an InputError it throws names the target instead of path().
   void write(const std::function<void(const std::filesystem::path&)>& write);
   const std::filesystem::path& target() const { return target_; }
+  // message with the temporary directory's path replaced by the target's.
+  std::string named(std::string message) const;
   void commit();
 
  private:
