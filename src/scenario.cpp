@@ -514,26 +514,34 @@ void check_known_keys(const detail::TomlDoc& doc, const toml::table& tbl, const 
     }
     if (sch.known.count(key)) continue;
 
-    // Unknown: suggest the closest valid key, first among the siblings, then anywhere.
+    // Unknown: suggest the closest valid key, first among the siblings, then anywhere. A
+    // name is compared with and without its unit (mass and mass_kg are 0 apart).
     std::string best;
     std::size_t best_d = std::string::npos;
-    auto consider = [&](const std::string& cand, std::string_view a, std::string_view b) {
-      const std::size_t d = detail::edit_distance(a, b);
+    const std::string_view word = k.str();
+    auto consider = [&](const std::string& cand) {
+      const std::string_view name = std::string_view(cand).substr(cand.rfind('.') + 1);
+      std::size_t d = detail::edit_distance(name, word);
+      if (const std::size_t u = name.rfind('_'); u != std::string_view::npos && u > 0)
+        d = std::min(d, detail::edit_distance(name.substr(0, u), word));
       if (d < best_d) best_d = d, best = cand;
     };
     const std::string prefix = path.empty() ? "" : path + ".";
     for (const auto& cand : sch.leaves)
       if (cand.rfind(prefix, 0) == 0 && cand.find('.', prefix.size()) == std::string::npos)
-        consider(cand, cand, key);
+        consider(cand);
     for (const auto& cand : sch.tables)
       if (cand.rfind(prefix, 0) == 0 && cand.find('.', prefix.size()) == std::string::npos)
-        consider(cand, cand, key);
-    const std::size_t limit = std::max<std::size_t>(2, k.str().size() / 3);
-    if (best_d > limit) {
+        consider(cand);
+    // Then anywhere: when no sibling is close, or when a key elsewhere has the name
+    // exactly (vehicle.abs: controller.abs).
+    const std::size_t limit = std::max<std::size_t>(2, word.size() / 3);
+    if (best_d > 0) {
+      const std::string sibling = best;
+      const std::size_t sibling_d = best_d;
       best_d = std::string::npos;
-      const std::string_view last = k.str();
-      for (const auto& cand : sch.leaves)
-        consider(cand, std::string_view(cand).substr(cand.rfind('.') + 1), last);
+      for (const auto& cand : sch.leaves) consider(cand);
+      if (best_d > 0 && sibling_d <= limit) best = sibling, best_d = sibling_d;
     }
     std::string msg = where_of() + ": unknown key '" + detail::shown(key) + "'";
     if (best_d <= limit) {

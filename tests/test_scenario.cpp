@@ -137,6 +137,26 @@ TEST(ScenarioErrors, MessagesNameFileLineKeyAndWhatIsAllowed) {
             "--set 'vehicle=3': vehicle: expected a table [vehicle], got an integer");
 }
 
+// The hint of an unknown key: the sibling with the name (with or without its unit) or a
+// likely typo of it, else a key elsewhere with exactly that name, else the list.
+TEST(ScenarioErrors, AnUnknownKeySuggestsTheKeyMeant) {
+  const std::pair<const char*, const char*> cases[] = {
+      {"vehicle.mass", "did you mean 'vehicle.mass_kg'?"},        // the unit left off
+      {"vehicle.mas", "did you mean 'vehicle.mass_kg'?"},         // and a typo
+      {"vehicle.masskg", "did you mean 'vehicle.mass_kg'?"},      // the underscore left off
+      {"initial.speed", "did you mean 'initial.speed_mps'?"},     //
+      {"controller.lamda", "did you mean 'controller.lambda'?"},  // a typo, no unit
+      {"tyre.fron.model", "did you mean 'tyre.front'?"},          // a table
+      {"vehicle.abs", "did you mean 'controller.abs'?"},          // in another section
+      {"initial.foo", "valid keys in [initial]: speed_mps"},      // nothing close
+  };
+  for (const auto& [key, hint] : cases) {
+    const std::string set = std::string(key) + "=1";
+    const std::string shown = std::string(key).substr(0, std::string(key).rfind(".model"));
+    EXPECT_EQ(error_of("", {set}), "--set '" + set + "': unknown key '" + shown + "'; " + hint);
+  }
+}
+
 TEST(ScenarioWarnings, OnlyRunsSurelyNotMeant) {
   EXPECT_TRUE(scenario_warnings(Scenario{}).empty());
   for (const auto& e : fs::directory_iterator(kSource / "scenarios/paper"))

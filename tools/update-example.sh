@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# Regenerates scenarios/example.toml from the schema (src/scenario.cpp) and its defaults.
+# Regenerates scenarios/example.toml from the schema (the fields() of each struct in
+# include/blowout/params.hpp) and its defaults.
 # A test fails when the file and the schema disagree.
 set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")/.."

@@ -240,12 +240,14 @@ int main(int argc, char** argv) {
   CLI::Option* run_file = run->add_option(
       "scenario", file, "scenario file (TOML); every key optional, see scenarios/example.toml");
   CLI::Option* run_out = run->add_option(
-      "--out,-o", out, "write timeseries.csv, summary.json and scenario.resolved.toml here");
+      "--out,-o", out,
+      "write timeseries.csv, summary.json, road.csv and scenario.resolved.toml here");
   run->add_option("--set", sets, set_help)->allow_extra_args(false);
   run->add_flag("--quiet,-q", quiet, "print nothing on success");
 
   CLI::App* check = app.add_subcommand("check", "validate a scenario file without running it");
-  CLI::Option* check_file = check->add_option("scenario", file, "scenario file (TOML)");
+  CLI::Option* check_file =
+      check->add_option("scenario", file, "scenario file (TOML); required");
   check->add_option("--set", sets, set_help)->allow_extra_args(false);
 
   CLI::App* defaults = app.add_subcommand(
@@ -258,9 +260,9 @@ int main(int argc, char** argv) {
   bool no_plots = false;
   CLI::App* reproduce_cmd = app.add_subcommand(
       "reproduce",
-      "run the paper's study and three sets beyond it (wet road, burst-tyre friction, tyre "
-      "models): every "
-      "case's outputs, summary.md/json, figures and index.md in DIR");
+      "run the paper's study and five sets beyond it (wet road, burst-tyre friction, tyre "
+      "models, a driver in the loop, what a controller must know): every case's outputs, "
+      "summary.md/json, figures and index.md in DIR");
   CLI::Option* repro_out = reproduce_cmd->add_option("--out,-o", repro.out, "output directory");
   reproduce_cmd
       ->add_option("--only", repro.only, "run only these cases (ids as in summary.md; repeatable)")

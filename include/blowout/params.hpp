@@ -23,14 +23,14 @@ struct MagicFormulaCoeffs;  // magic_formula.hpp
 
 struct SimulationParams {
   double t_end_s = 15.0;            // s, > 0: end of the run if the car has not stopped
-  double v_stop_mps = 0.5;          // m/s, >= 0: the run ends when vx first falls to this
+  double v_stop_mps = 0.5;          // m/s, >= 0: the run ends when the speed falls to this
   double output_interval_s = 0.01;  // s, > 0: time between rows of timeseries.csv
 
   template <class S, class V>
   static void fields(S& s, V& v) {
     v.real("t_end_s", s.t_end_s, kPositive, "s", "end of the run if the car has not stopped");
     v.real("v_stop_mps", s.v_stop_mps, kNonNegative, "m/s",
-           "the run ends when vx first falls to this speed");
+           "the run ends when the CG's speed sqrt(vx^2 + vy^2) first falls to this");
     v.real("output_interval_s", s.output_interval_s, kEventInterval, "s",
            "time between rows of timeseries.csv (and the samples of the metrics)");
   }

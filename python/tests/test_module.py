@@ -328,3 +328,14 @@ def test_to_pandas():
     df = r.to_pandas()
     assert list(df.columns) == blowout.COLUMNS
     assert np.array_equal(df["y_m"].to_numpy(), r.timeseries["y_m"])
+
+
+def test_the_first_example_of_python_md_gives_the_number_it_quotes():
+    # docs/python.md quotes the metric of its first example to the last digit.
+    text = open(os.path.join(SOURCE_DIR, "docs", "python.md"), encoding="utf-8").read()
+    line = next(l for l in text.splitlines() if l.startswith('r.metrics["max_lateral_deviation_m"]'))
+    quoted = float(line.split("#")[1].split(",")[0])
+    s = blowout.defaults()
+    s["blowout"]["wheel"] = "RL"
+    r = blowout.run(s, {"controller.type": "smc"})
+    assert r.metrics["max_lateral_deviation_m"] == quoted
