@@ -6,6 +6,7 @@
 #include <cerrno>
 #include <charconv>
 #include <cmath>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -289,7 +290,15 @@ class Parser {
     std::string_view t = v;
     if (!t.empty() && t.front() == '+') t.remove_prefix(1);
     double x = 0.0;
-    const auto [end, ec] = std::from_chars(t.data(), t.data() + t.size(), x);
+    auto [end, ec] = std::from_chars(t.data(), t.data() + t.size(), x);
+    if (ec == std::errc::result_out_of_range && end == t.data() + t.size()) {
+      // Too large, or too small: the latter reads as the nearest double (0 or subnormal).
+      x = std::strtod(std::string(t).c_str(), nullptr);
+      if (!std::isfinite(x))
+        fail(key + " = " + detail::shown(v) +
+             " is out of the range of a double (at most about 1.8e308 in magnitude)");
+      ec = std::errc();
+    }
     if (t.empty() || (v.front() == '+' && t.front() == '-') || ec != std::errc() ||
         end != t.data() + t.size() || !std::isfinite(x)) {
       fail(key + " = " + (v.empty() ? std::string("(nothing)") : detail::shown(v)) +

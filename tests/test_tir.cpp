@@ -116,6 +116,9 @@ TEST(Tir, SmallFileAndDefaults) {
   // files carry LKG, LCZ and PTX4).
   EXPECT_EQ(parse_tir(with_line(20, "LKG = 1\nLCZ = 0.44\nLGAX = 1"), "ok.tir").PDX1, 1.1739);
   EXPECT_EQ(parse_tir(with_line(25, "PTX4 = 0.1\nPTX1 = 2.3"), "ok.tir").PDX1, 1.1739);
+  // Below the smallest double: the nearest one (a subnormal, or 0), as strtod reads it.
+  EXPECT_EQ(parse_tir(with_line(23, "PDX1 = 4e-320"), "ok.tir").PDX1, 4e-320);
+  EXPECT_EQ(parse_tir(with_line(23, "PDX1 = 1e-400"), "ok.tir").PDX1, 0.0);
 }
 
 TEST(Tir, CrlfAndComments) {
@@ -198,6 +201,13 @@ TEST(Tir, Errors) {
   EXPECT_EQ(error_of(with_line(16, "FNOMIN = 4850 N")),
             "bad.tir:16: FNOMIN = 4850 N is not a number; a number is expected (e.g. 1.1739, "
             "-8.8098e-06)");
+  // Beyond a double's range, as the scenario reader says it.
+  EXPECT_EQ(error_of(with_line(23, "PDX1 = 1e400")),
+            "bad.tir:23: PDX1 = 1e400 is out of the range of a double (at most about 1.8e308 in "
+            "magnitude)");
+  EXPECT_EQ(error_of(with_line(23, "PDX1 = -2e308")),
+            "bad.tir:23: PDX1 = -2e308 is out of the range of a double (at most about 1.8e308 in "
+            "magnitude)");
   EXPECT_EQ(error_of(with_line(33, "QSY1 =")),
             "bad.tir:33: QSY1 = (nothing) is not a number; a number is expected (e.g. 1.1739, "
             "-8.8098e-06)");
