@@ -13,6 +13,7 @@
 #include <span>
 #include <sstream>
 
+#include "blowout/limits.hpp"
 #include "blowout/presets.hpp"
 #include "blowout/tyre_files.hpp"
 #include "blowout/version.hpp"
@@ -1038,6 +1039,18 @@ Scenario load_scenario(const std::string& path, const std::vector<std::string>& 
   }
   for (const auto& e : sets) detail::apply_set(doc, e);
   Scenario s = detail::scenario_from(doc);
+  // The run's bounds (simulate() checks them too), named where the document gave the
+  // interval, else the end time: "FILE:LINE:COL: ..." or "--set '...': ...".
+  try {
+    check_run_bounds(s);
+  } catch (const InputError& e) {
+    const std::string m = e.what();
+    const std::string key = m.substr(0, m.find(" = "));
+    for (const std::string& k : {key, std::string("simulation.t_end_s")})
+      if (const toml::node* n = detail::node_at(doc.root, k))
+        throw InputError(detail::location(doc, k, *n) + ": " + m);
+    throw;
+  }
   for (const auto& w : scenario_warnings(s)) std::cerr << "blowout: warning: " << w << "\n";
   return s;
 }

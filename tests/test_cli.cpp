@@ -315,23 +315,37 @@ INSTANTIATE_TEST_SUITE_P(
     ::testing::Values(
         BadInput{"rk4_steps", "",
                  "run -q --set numerics.method=rk4 --set numerics.fixed_step_s=1e-12",
-                 "numerics.fixed_step_s = 1e-12 with simulation.t_end_s = 15: 1.5e13 rk4 steps; "
+                 "--set 'numerics.fixed_step_s=1e-12': numerics.fixed_step_s = 1e-12 with "
+                 "simulation.t_end_s = 15: 1.5e13 rk4 steps; "
                  "at most 1e8 a run (raise numerics.fixed_step_s or lower simulation.t_end_s)"},
         BadInput{"output_rows", "",
                  "run -q --set simulation.output_interval_s=1e-6 --set simulation.t_end_s=60",
-                 "simulation.output_interval_s = 1e-06 with simulation.t_end_s = 60: 6e7 output "
+                 "--set 'simulation.output_interval_s=1e-6': simulation.output_interval_s = 1e-06 "
+                 "with simulation.t_end_s = 60: 6e7 output "
                  "rows; at most 1e7 a run (raise simulation.output_interval_s or lower "
                  "simulation.t_end_s)"},
         BadInput{"long_run", "", "run -q --set simulation.t_end_s=1e6",
-                 "simulation.output_interval_s = 0.01 with simulation.t_end_s = 1e+06: 1e8 "
+                 "--set 'simulation.t_end_s=1e6': simulation.output_interval_s = 0.01 with "
+                 "simulation.t_end_s = 1e+06: 1e8 "
                  "output rows; at most 1e7 a run (raise simulation.output_interval_s or lower "
                  "simulation.t_end_s)"},
         BadInput{"controller_samples", "",
                  "run -q --set controller.type=smc --set controller.sample_time_s=1e-6 --set "
                  "simulation.output_interval_s=1 --set simulation.t_end_s=1000",
-                 "controller.sample_time_s = 1e-06 with simulation.t_end_s = 1000: 1e9 "
+                 "--set 'controller.sample_time_s=1e-6': controller.sample_time_s = 1e-06 with "
+                 "simulation.t_end_s = 1000: 1e9 "
                  "controller samples; at most 1e8 a run (raise controller.sample_time_s or lower "
                  "simulation.t_end_s)"},
+        // From a file: where the file sets the interval, else the end time.
+        BadInput{"output_rows_file", "[simulation]\nt_end_s = 1e9\noutput_interval_s = 1e-6\n",
+                 "run FILE",
+                 "FILE:3:21: simulation.output_interval_s = 1e-06 with simulation.t_end_s = 1e+09: "
+                 "1e15 output rows; at most 1e7 a run (raise simulation.output_interval_s or lower "
+                 "simulation.t_end_s)"},
+        BadInput{"long_run_file", "[simulation]\nt_end_s = 1e9\n", "run FILE",
+                 "FILE:2:11: simulation.output_interval_s = 0.01 with simulation.t_end_s = 1e+09: "
+                 "1e11 output rows; at most 1e7 a run (raise simulation.output_interval_s or "
+                 "lower simulation.t_end_s)"},
         BadInput{"output_unresolved", "",
                  "run -q --set simulation.t_end_s=1e-3 --set simulation.output_interval_s=5e-10",
                  "--set 'simulation.output_interval_s=5e-10': simulation.output_interval_s: must "
