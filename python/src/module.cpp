@@ -103,6 +103,18 @@ void add_dict(detail::TomlDoc& doc, toml::table& t, const py::dict& d, const std
     }
     const std::string key = k.cast<std::string>();
     const Where at{&where, key};
+    if (key.find('.') != std::string::npos) {
+      // {"vehicle.mass_kg": 1} is not mass_kg in vehicle: refused, with the dict's ways.
+      if (!located) throw Retry{};
+      const std::string path = dotted.empty() ? key : dotted + "." + key;
+      std::string nested = where.str();
+      for (std::size_t b = 0, e; b <= key.size(); b = e + 1) {
+        e = std::min(key.find('.', b), key.size());
+        nested.append("[\"").append(key, b, e - b).append("\"]");
+      }
+      throw InputError(at.str() + ": a key with a dot names no scenario key; nest the dicts (" +
+                       nested + " = ...) or give it as an override ({\"" + path + "\": ...})");
+    }
     std::string full;
     if (located) {
       full = dotted.empty() ? key : dotted + "." + key;

@@ -134,6 +134,19 @@ def test_a_dict_names_the_value_it_refuses():
     assert issubclass(blowout.ScenarioError, ValueError)
 
 
+def test_a_dotted_key_in_a_dict_is_refused_with_the_dicts_ways():
+    # Not TOML's advice: nested dicts or an override.
+    with pytest.raises(blowout.ScenarioError) as e:
+        blowout.run({"tyre": {"front.friction": 0.8}})
+    assert str(e.value) == (
+        'scenario["tyre"]["front.friction"]: a key with a dot names no scenario key; nest the '
+        'dicts (scenario["tyre"]["front"]["friction"] = ...) or give it as an override '
+        '({"tyre.front.friction": ...})')
+    # Both ways it suggests load.
+    assert blowout.load({"tyre": {"front": {"friction": 0.8}}})["tyre"]["front"]["friction"] == 0.8
+    assert blowout.load(None, {"tyre.front.friction": 0.8})["tyre"]["front"]["friction"] == 0.8
+
+
 def test_simulation_error_is_the_cli_message():
     # An accuracy no step can meet.
     sets = {"numerics.rel_tol": 1e-300, "numerics.abs_tol": 1e-300}
