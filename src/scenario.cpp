@@ -1010,7 +1010,10 @@ Scenario scenario_from(const TomlDoc& doc) {
 
 }  // namespace detail
 
-Scenario load_scenario(const std::string& path, const std::vector<std::string>& sets) {
+namespace {
+
+// The document of a scenario: the file (or built-in) with the overrides applied.
+detail::TomlDoc scenario_doc(const std::string& path, const std::vector<std::string>& sets) {
   detail::TomlDoc doc;
   if (path.rfind("builtin:", 0) == 0) {
     // A shipped scenario (scenarios/manoeuvres/), compiled in.
@@ -1038,20 +1041,40 @@ Scenario load_scenario(const std::string& path, const std::vector<std::string>& 
     doc.default_name = std::filesystem::path(path).stem().string();
   }
   for (const auto& e : sets) detail::apply_set(doc, e);
+  return doc;
+}
+
+void print_warnings(const Scenario& s) {
+  for (const auto& w : scenario_warnings(s)) std::cerr << "blowout: warning: " << w << "\n";
+}
+
+}  // namespace
+
+Scenario load_scenario(const std::string& path, const std::vector<std::string>& sets) {
+  Scenario s = detail::scenario_from(scenario_doc(path, sets));
+  print_warnings(s);
+  return s;
+}
+
+Scenario load_run_scenario(const std::string& path, const std::vector<std::string>& sets) {
+  const detail::TomlDoc doc = scenario_doc(path, sets);
   Scenario s = detail::scenario_from(doc);
-  // The run's bounds (simulate() checks them too), named where the document gave the
-  // interval, else the end time: "FILE:LINE:COL: ..." or "--set '...': ...".
   try {
     check_run_bounds(s);
   } catch (const InputError& e) {
+    // Named where the user gave one of the two keys: a --set first (the interval's, then
+    // the end time's), else the file's line (the same order).
     const std::string m = e.what();
-    const std::string key = m.substr(0, m.find(" = "));
-    for (const std::string& k : {key, std::string("simulation.t_end_s")})
+    const std::string keys[] = {m.substr(0, m.find(" = ")), "simulation.t_end_s"};
+    for (const std::string& k : keys)
+      if (const std::string* origin = detail::origin_of(doc, k))
+        throw InputError(*origin + ": " + m);
+    for (const std::string& k : keys)
       if (const toml::node* n = detail::node_at(doc.root, k))
         throw InputError(detail::location(doc, k, *n) + ": " + m);
     throw;
   }
-  for (const auto& w : scenario_warnings(s)) std::cerr << "blowout: warning: " << w << "\n";
+  print_warnings(s);
   return s;
 }
 

@@ -342,6 +342,16 @@ INSTANTIATE_TEST_SUITE_P(
                  "FILE:3:21: simulation.output_interval_s = 1e-06 with simulation.t_end_s = 1e+09: "
                  "1e15 output rows; at most 1e7 a run (raise simulation.output_interval_s or lower "
                  "simulation.t_end_s)"},
+        // The --set that made it too long, not the file's interval.
+        BadInput{"long_run_set", "[simulation]\noutput_interval_s = 0.01\n",
+                 "run FILE --set simulation.t_end_s=1e6",
+                 "--set 'simulation.t_end_s=1e6': simulation.output_interval_s = 0.01 with "
+                 "simulation.t_end_s = 1e+06: 1e8 output rows; at most 1e7 a run (raise "
+                 "simulation.output_interval_s or lower simulation.t_end_s)"},
+        BadInput{"check_long_run", "[simulation]\nt_end_s = 1e9\n", "check FILE",
+                 "FILE:2:11: simulation.output_interval_s = 0.01 with simulation.t_end_s = 1e+09: "
+                 "1e11 output rows; at most 1e7 a run (raise simulation.output_interval_s or "
+                 "lower simulation.t_end_s)"},
         BadInput{"long_run_file", "[simulation]\nt_end_s = 1e9\n", "run FILE",
                  "FILE:2:11: simulation.output_interval_s = 0.01 with simulation.t_end_s = 1e+09: "
                  "1e11 output rows; at most 1e7 a run (raise simulation.output_interval_s or "

@@ -218,6 +218,16 @@ INSTANTIATE_TEST_SUITE_P(
                 "--wheel is required (see blowout --help)"}),
     [](const auto& info) { return info.param.name; });
 
+// The run's bounds concern runs: a scenario too long to run still gives its tyres.
+TEST(TyreCli, TheRunsBoundsDoNotConcernTheTyreCommand) {
+  const std::string points = "Fz_N,sx,sy\n4000,0.02,0.05\n";
+  const std::string longest =
+      " --set simulation.t_end_s=1e9 --set simulation.output_interval_s=1e-6";
+  EXPECT_EQ(run_cli("run -q" + longest).code, 2);
+  const Table t = tyre_points("FL", points, longest);
+  EXPECT_EQ(t.rows, tyre_points("FL", points, "").rows);
+}
+
 TEST(TyreCli, PlotWritesAPng) {
   if (std::system("/usr/bin/python3 -c 'import matplotlib, numpy' >/dev/null 2>&1") != 0)
     GTEST_SKIP() << "/usr/bin/python3 cannot import matplotlib";

@@ -74,7 +74,7 @@ void catch_stop_signals() {
 // the end: a run that fails leaves nothing (StagedDir).
 int cmd_run(const std::string& file, const std::vector<std::string>& sets, const std::string& out,
             bool quiet) {
-  const Scenario s = load_scenario(file, sets);
+  const Scenario s = load_run_scenario(file, sets);
   std::optional<StagedDir> staged;
   if (!out.empty()) staged.emplace(out);
   RunResult r;
@@ -246,8 +246,7 @@ int main(int argc, char** argv) {
   run->add_flag("--quiet,-q", quiet, "print nothing on success");
 
   CLI::App* check = app.add_subcommand("check", "validate a scenario file without running it");
-  CLI::Option* check_file =
-      check->add_option("scenario", file, "scenario file (TOML); required");
+  CLI::Option* check_file = check->add_option("scenario", file, "scenario file (TOML); required");
   check->add_option("--set", sets, set_help)->allow_extra_args(false);
 
   CLI::App* defaults = app.add_subcommand(
@@ -411,7 +410,7 @@ int main(int argc, char** argv) {
     if (*tyre_cmd) return cmd_tyre(file, sets, tyre);
     if (*plot_cmd) return cmd_plot(plot);
     if (*check) {
-      const Scenario s = load_scenario(file, sets);
+      const Scenario s = load_run_scenario(file, sets);
       std::cout << file << ": ok (" << terminal_safe(s.name) << ": " << case_label(s) << ")\n";
       return 0;
     }
