@@ -9,6 +9,7 @@
 #include <fstream>
 #include <iostream>
 #include <limits>
+#include <map>
 #include <set>
 #include <span>
 #include <sstream>
@@ -56,8 +57,16 @@ struct KeyCollector {
   std::set<std::string, std::less<>> known;  // the same, for look-ups
   std::set<std::string, std::less<>> tables;
   std::set<std::string, std::less<>> strings;  // the leaves whose values are strings
+  // The name without its unit (mass_kg: mass), for the leaves with a unit.
+  std::map<std::string, std::string, std::less<>> stems;
   std::string full(std::string_view k) const {
     return sec.empty() ? std::string(k) : sec + "." + std::string(k);
+  }
+  void leaf(std::string_view k, std::string_view unit) {
+    leaves.push_back(full(k));
+    const std::size_t u = k.rfind('_');
+    if (!unit.empty() && unit != "-" && u != std::string_view::npos && u > 0)
+      stems[full(k)] = std::string(k.substr(0, u));
   }
   void section(std::string_view name, std::string_view) {
     sec = name;
@@ -68,16 +77,17 @@ struct KeyCollector {
     }
   }
   template <class T>
-  void real(std::string_view k, T&, Range, std::string_view, std::string_view) {
-    leaves.push_back(full(k));
+  void real(std::string_view k, T&, Range, std::string_view unit, std::string_view) {
+    leaf(k, unit);
   }
   template <class T>
-  void optional_real(std::string_view k, T&, double, Range, std::string_view, std::string_view) {
-    leaves.push_back(full(k));
+  void optional_real(std::string_view k, T&, double, Range, std::string_view unit,
+                     std::string_view) {
+    leaf(k, unit);
   }
   template <class T>
-  void brush_real(bool, std::string_view k, T&, Range, std::string_view, std::string_view) {
-    leaves.push_back(full(k));
+  void brush_real(bool, std::string_view k, T&, Range, std::string_view unit, std::string_view) {
+    leaf(k, unit);
   }
   template <class T>
   void text(std::string_view k, T&, std::string_view) {
@@ -515,33 +525,34 @@ void check_known_keys(const detail::TomlDoc& doc, const toml::table& tbl, const 
     }
     if (sch.known.count(key)) continue;
 
-    // Unknown: suggest the closest valid key, first among the siblings, then anywhere. A
-    // name is compared with and without its unit (mass and mass_kg are 0 apart).
+    // Unknown: suggest the closest valid key, first among the siblings (a name with a
+    // unit also without it: mass is 0 from mass_kg), then anywhere (by the name, or a
+    // stem that is the word exactly), where a key with the very name wins over a merely
+    // close sibling (vehicle.abs: controller.abs).
     std::string best;
     std::size_t best_d = std::string::npos;
     const std::string_view word = k.str();
-    auto consider = [&](const std::string& cand) {
+    auto consider = [&](const std::string& cand, bool sibling) {
       const std::string_view name = std::string_view(cand).substr(cand.rfind('.') + 1);
       std::size_t d = detail::edit_distance(name, word);
-      if (const std::size_t u = name.rfind('_'); u != std::string_view::npos && u > 0)
-        d = std::min(d, detail::edit_distance(name.substr(0, u), word));
+      if (auto st = sch.stems.find(cand); st != sch.stems.end())
+        d = std::min(
+            d, sibling ? detail::edit_distance(st->second, word) : (st->second == word ? 0 : d));
       if (d < best_d) best_d = d, best = cand;
     };
     const std::string prefix = path.empty() ? "" : path + ".";
     for (const auto& cand : sch.leaves)
       if (cand.rfind(prefix, 0) == 0 && cand.find('.', prefix.size()) == std::string::npos)
-        consider(cand);
+        consider(cand, true);
     for (const auto& cand : sch.tables)
       if (cand.rfind(prefix, 0) == 0 && cand.find('.', prefix.size()) == std::string::npos)
-        consider(cand);
-    // Then anywhere: when no sibling is close, or when a key elsewhere has the name
-    // exactly (vehicle.abs: controller.abs).
+        consider(cand, true);
     const std::size_t limit = std::max<std::size_t>(2, word.size() / 3);
     if (best_d > 0) {
       const std::string sibling = best;
       const std::size_t sibling_d = best_d;
       best_d = std::string::npos;
-      for (const auto& cand : sch.leaves) consider(cand);
+      for (const auto& cand : sch.leaves) consider(cand, false);
       if (best_d > 0 && sibling_d <= limit) best = sibling, best_d = sibling_d;
     }
     std::string msg = where_of() + ": unknown key '" + detail::shown(key) + "'";

@@ -149,11 +149,16 @@ TEST(ScenarioErrors, AnUnknownKeySuggestsTheKeyMeant) {
       {"tyre.fron.model", "did you mean 'tyre.front'?"},          // a table
       {"vehicle.abs", "did you mean 'controller.abs'?"},          // in another section
       {"initial.foo", "valid keys in [initial]: speed_mps"},      // nothing close
+      // Only units are cut, and only from siblings: no short stem matches far keys.
+      {"controller.ki", "valid keys in [controller]: type "},   // not tyre.front.tir_file
+      {"numerics.step", "valid keys in [numerics]: "},          // not controller.slip_limit
+      {"tyre.rear.slip", "valid keys in [tyre.rear]: model "},  // the same
   };
   for (const auto& [key, hint] : cases) {
     const std::string set = std::string(key) + "=1";
     const std::string shown = std::string(key).substr(0, std::string(key).rfind(".model"));
-    EXPECT_EQ(error_of("", {set}), "--set '" + set + "': unknown key '" + shown + "'; " + hint);
+    const std::string head = "--set '" + set + "': unknown key '" + shown + "'; " + hint;
+    EXPECT_EQ(error_of("", {set}).substr(0, head.size()), head);
   }
 }
 
