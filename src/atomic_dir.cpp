@@ -4,6 +4,7 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
@@ -119,6 +120,22 @@ void StagedDir::write(const std::function<void(const fs::path&)>& write) {
   }
 }
 
+bool StagedDir::takes(const fs::path& rel, bool directory) const {
+  const fs::path dest = target_ / rel;
+  struct stat st;
+  if (::lstat(dest.c_str(), &st) != 0) return false;
+  if (directory) {
+    if (S_ISDIR(st.st_mode) || is_dir(dest)) return true;  // is_dir follows a link
+    throw InputError(dest.string() + ": cannot write output directory: " +
+                     (S_ISREG(st.st_mode) ? "a file" : "something other than a directory") +
+                     " has its name");
+  }
+  if (S_ISREG(st.st_mode)) return true;
+  throw InputError(dest.string() + ": cannot write output file: " +
+                   (S_ISDIR(st.st_mode) ? "a directory" : "something other than a file") +
+                   " has its name");
+}
+
 void StagedDir::commit() {
   if (!existed_) {
     if (::rename(tmp_.c_str(), target_.c_str()) != 0) {
@@ -130,40 +147,65 @@ void StagedDir::commit() {
   }
   // What to move, relative to both roots, every name checked before anything moves: a
   // file over a file (or over nothing), a directory the target lacks as a whole, and
-  // into a directory the target has, its entries one by one.
+  // into a directory the target has (or a link to one), its entries one by one.
   std::vector<fs::path> moves;
   std::function<void(const fs::path&)> plan = [&](const fs::path& rel) {
     for (const auto& entry : fs::directory_iterator(tmp_ / rel)) {
       const fs::path r = rel / entry.path().filename();
-      const fs::path dest = target_ / r;
-      struct stat st;
-      const bool taken = ::lstat(dest.c_str(), &st) == 0;
-      if (entry.is_directory()) {
-        if (!taken)
-          moves.push_back(r);
-        else if (S_ISDIR(st.st_mode))
-          plan(r);
-        else
-          throw InputError(dest.string() + ": cannot write output directory: a file has its name");
-      } else {
-        if (taken && !S_ISREG(st.st_mode))
-          throw InputError(dest.string() + ": cannot write output file: " +
-                           (S_ISDIR(st.st_mode) ? "a directory" : "something other than a file") +
-                           " has its name");
-        moves.push_back(r);
-      }
+      const bool directory = entry.is_directory();
+      if (directory && takes(r, true))
+        plan(r);
+      else
+        takes(r, directory), moves.push_back(r);
     }
   };
-  plan({});
+  try {
+    plan({});
+  } catch (const fs::filesystem_error& e) {
+    throw InputError(named(target_.string() + ": cannot write output: " + e.code().message()));
+  }
+  std::sort(moves.begin(), moves.end());  // in a fixed order, whatever the file system's
+
+  // Each file replaces its namesake atomically (rename). The file replaced is kept first
+  // (a hard link, else a copy), so that a move that fails takes back the ones before it:
+  // the commit is whole or leaves the target as it was (as far as the undoing can).
+  const fs::path kept = tmp_ / ".blowout-replaced";
+  struct Done {
+    fs::path rel;
+    bool replaced;
+  };
+  std::vector<Done> done;
+  auto undo = [&] {
+    for (auto d = done.rbegin(); d != done.rend(); ++d) {
+      const fs::path dest = target_ / d->rel;
+      if (d->replaced)
+        ::rename((kept / d->rel).c_str(), dest.c_str());
+      else
+        ::rename(dest.c_str(), (tmp_ / d->rel).c_str());
+    }
+  };
   for (const fs::path& r : moves) {
     const fs::path dest = target_ / r;
-    if (::rename((tmp_ / r).c_str(), dest.c_str()) != 0) {
-      const int e = errno;
-      throw InputError(dest.string() + ": cannot write output file: " + errno_text(e));
+    struct stat st;
+    const bool replaced = ::lstat(dest.c_str(), &st) == 0;
+    int e = 0;
+    if (replaced) {
+      std::error_code ec;
+      fs::create_directories((kept / r).parent_path(), ec);
+      if (::link(dest.c_str(), (kept / r).c_str()) != 0 &&
+          !fs::copy_file(dest, kept / r, fs::copy_options::overwrite_existing, ec))
+        e = ec ? ec.value() : errno;
     }
+    if (e == 0 && ::rename((tmp_ / r).c_str(), dest.c_str()) != 0) e = errno;
+    if (e != 0) {
+      undo();
+      throw InputError(dest.string() + ": cannot write output file: " + errno_text(e) +
+                       "; the files replaced before it were put back");
+    }
+    done.push_back({r, replaced});
   }
   std::error_code ec;
-  fs::remove_all(tmp_, ec);  // the directories whose entries were moved
+  fs::remove_all(tmp_, ec);  // the directories whose entries were moved, the replaced files
   committed_ = true;
 }
 

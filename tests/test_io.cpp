@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "blowout/limits.hpp"
+#include "blowout/output.hpp"
 #include "blowout/simulator.hpp"
 #include "blowout/version.hpp"
 #include "cli_helpers.hpp"
@@ -89,6 +90,9 @@ TEST(OutputFailure, RunReplacesThePreviousRunsFilesAndKeepsOthers) {
   ASSERT_EQ(run_cli("run -q --set initial.speed_mps=20 --out " + out.string()).code, 0);
   EXPECT_EQ(tree(out), (std::set<std::string>{"notes.txt", "road.csv", "scenario.resolved.toml",
                                               "summary.json", "timeseries.csv"}));
+  std::set<std::string> listed{"notes.txt"};  // the list the reproduction checks up front
+  for (const char* f : blowout::kRunOutputFiles) listed.insert(f);
+  EXPECT_EQ(tree(out), listed);
   EXPECT_NE(slurp(out / "summary.json"), before);
   EXPECT_EQ(slurp(out / "notes.txt"), "mine");
 }
@@ -136,14 +140,49 @@ TEST(OutputFailure, AReproductionWhoseFiguresFailLeavesTheDirectoryAsItWas) {
   EXPECT_NE(slurp(out / "summary.md").find("fl-brake-none"), std::string::npos);
 }
 
+// A move that fails partway through the commit (here: over a file that another file is
+// mounted on, EBUSY) takes back the files moved before it.
+TEST(OutputFailure, ACommitThatFailsMidwayPutsBackWhatItReplaced) {
+  if (::geteuid() != 0) GTEST_SKIP() << "needs root (mount --bind)";
+  const fs::path out = scratch() / "midway";
+  ASSERT_EQ(run_cli("run -q --out " + out.string()).code, 0);
+  const auto before = contents(out);
+  // timeseries.csv is the last of the four files moved (they move in name order).
+  const fs::path cover = scratch() / "cover.csv";
+  std::ofstream(cover) << "x";
+  const std::string ts = (out / "timeseries.csv").string();
+  if (std::system(("mount --bind " + cover.string() + " " + ts + " 2>/dev/null").c_str()) != 0)
+    GTEST_SKIP() << "mount --bind not allowed here";
+  const Cli r = run_cli("run -q --set initial.speed_mps=20 --out " + out.string());
+  ASSERT_EQ(std::system(("umount " + ts).c_str()), 0);
+  EXPECT_EQ(r.code, 2);
+  EXPECT_EQ(r.err, "blowout: error: " + ts +
+                       ": cannot write output file: Device or resource busy; the files replaced "
+                       "before it were put back\n");
+  EXPECT_EQ(contents(out), before);  // road.csv, scenario.resolved.toml, summary.json too
+}
+
+// A subdirectory of the target that is a link to a directory is written through.
+TEST(OutputFailure, ALinkToADirectoryInTheTargetIsWrittenThrough) {
+  const fs::path out = scratch() / "linked", elsewhere = scratch() / "elsewhere" / "cases";
+  fs::create_directories(out);
+  fs::create_directories(elsewhere);
+  fs::create_directory_symlink(elsewhere, out / "cases");
+  const Cli r = run_cli("reproduce --only fl-brake-smc --no-plots --out " + out.string());
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_TRUE(fs::is_symlink(out / "cases"));
+  EXPECT_TRUE(fs::exists(elsewhere / "fl-brake-smc" / "timeseries.csv"));
+}
+
 TEST(OutputFailure, ADirectoryNameTakenByAFileStopsTheCommitBeforeAnythingMoves) {
   const fs::path out = scratch() / "repro-taken";
   fs::create_directories(out);
   std::ofstream(out / "cases") << "a file";
   const Cli r = run_cli("reproduce --only fl-brake-smc --no-plots --out " + out.string());
   EXPECT_EQ(r.code, 2);
-  EXPECT_EQ(lines(r.err).back(), "blowout: error: " + (out / "cases").string() +
-                                     ": cannot write output directory: a file has its name");
+  // Before any case runs (the commit would say the same after all of them).
+  EXPECT_EQ(r.err, "blowout: error: " + (out / "cases").string() +
+                       ": cannot write output directory: a file has its name\n");
   EXPECT_EQ(tree(out), std::set<std::string>{"cases"});  // no table moved in either
   EXPECT_EQ(slurp(out / "cases"), "a file");
 }

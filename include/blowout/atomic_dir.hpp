@@ -41,6 +41,10 @@ class StagedDir {
   const std::filesystem::path& target() const { return target_; }
   // message with the temporary directory's path replaced by the target's.
   std::string named(std::string message) const;
+  // Whether the target has rel (relative to it) already, as a directory (or a link to
+  // one) or as a regular file; an InputError, the one commit() would give, when rel is
+  // taken by something else. Lets a writer check its names before its work.
+  bool takes(const std::filesystem::path& rel, bool directory) const;
   void commit();
 
  private:

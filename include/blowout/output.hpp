@@ -48,5 +48,8 @@ std::string road_csv(const Scenario& s, double s_max);
 // Writes the outputs of a run into dir (scenario.resolved.toml, timeseries.csv, road.csv,
 // summary.json).
 void write_run_outputs(const std::filesystem::path& dir, const Scenario& s, const RunResult& r);
+// The files write_run_outputs() writes.
+inline constexpr const char* kRunOutputFiles[] = {"scenario.resolved.toml", "timeseries.csv",
+                                                  "road.csv", "summary.json"};
 
 }  // namespace blowout
