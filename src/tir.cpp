@@ -1,6 +1,8 @@
 // The .tir reader (include/blowout/tir.hpp).
 #include "blowout/tir.hpp"
 
+#include <locale.h>
+
 #include <algorithm>
 #include <cctype>
 #include <cerrno>
@@ -293,7 +295,8 @@ class Parser {
     auto [end, ec] = std::from_chars(t.data(), t.data() + t.size(), x);
     if (ec == std::errc::result_out_of_range && end == t.data() + t.size()) {
       // Too large, or too small: the latter reads as the nearest double (0 or subnormal).
-      x = std::strtod(std::string(t).c_str(), nullptr);
+      static const locale_t c_locale = ::newlocale(LC_ALL_MASK, "C", locale_t{});
+      x = ::strtod_l(std::string(t).c_str(), nullptr, c_locale);  // '.' whatever the locale
       if (!std::isfinite(x))
         fail(key + " = " + detail::shown(v) +
              " is out of the range of a double (at most about 1.8e308 in magnitude)");

@@ -349,7 +349,12 @@ TEST(MagicFormula, SlipDerivativesMatchFiniteDifferences) {
 // The Jacobian's slopes come from the longitudinal part alone: the same numbers, to the
 // bit, as the full derivatives (files with load-dependent weights and without).
 TEST(MagicFormula, LongitudinalSlipDerivativesAloneEqualTheFullOnes) {
-  for (const MagicFormulaCoeffs& c : {everything(), commonroad_ones(true)})
+  // Each way the longitudinal force is formed: load-dependent weight; fixed weight with
+  // load-dependent Fx0; Fx proportional to the load; pure slip.
+  MagicFormulaCoeffs fixed_weight = everything();
+  fixed_weight.REX2 = 0.0;
+  for (const MagicFormulaCoeffs& c :
+       {everything(), fixed_weight, commonroad_ones(true), commonroad_ones(false)})
     for (bool mirrored : {false, true})
       for (double Fz : {-10.0, 0.0, 1200.0, 4850.0, 8000.0})
         for (double sx : {-0.25, -0.03, 0.0, 0.04, 0.3})
