@@ -153,10 +153,11 @@ void StagedDir::commit() {
     for (const auto& entry : fs::directory_iterator(tmp_ / rel)) {
       const fs::path r = rel / entry.path().filename();
       const bool directory = entry.is_directory();
-      if (directory && takes(r, true))
-        plan(r);
-      else
-        takes(r, directory), moves.push_back(r);
+      if (takes(r, directory) && directory) {
+        plan(r);  // into the target's directory
+        continue;
+      }
+      moves.push_back(r);  // a file, or a directory the target lacks
     }
   };
   try {
