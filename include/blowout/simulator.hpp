@@ -98,5 +98,10 @@ struct RunOptions {
 // Runs one scenario from its initial state to t_end or the stop. Throws
 // SimulationError on a numerical failure.
 RunResult simulate(const Scenario& scenario, const RunOptions& options = {});
+// The same into out, whose previous contents are replaced; the samples' storage is kept:
+// a caller that runs many recorded scenarios (the Python module, per thread) allocates it
+// once, instead of a few hundred kilobytes that glibc hands back to the kernel and faults
+// in again at every run.
+void simulate(const Scenario& scenario, const RunOptions& options, RunResult& out);
 
 }  // namespace blowout

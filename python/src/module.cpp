@@ -9,6 +9,7 @@
 #include <chrono>
 #include <cmath>
 #include <memory>
+#include <mutex>
 #include <optional>
 #include <string>
 #include <type_traits>
@@ -192,37 +193,76 @@ py::dict metrics_dict(const Metrics& m) {
   return d;
 }
 
+// The timeseries tables handed to numpy come back here when their arrays are freed, and
+// are reused: a paper run's table is 220 kB, which glibc gives back to the kernel at each
+// free and faults in again at the next run (docs/performance.md, the Python module).
+// A table's capacity (in values) is stored in the double before its data.
+class TablePool {
+ public:
+  static double* take(std::size_t n) {
+    Pool& p = pool();
+    {
+      const std::lock_guard lock(p.m);
+      for (std::size_t k = 0; k < p.free.size(); ++k)
+        if (p.free[k][-1] >= static_cast<double>(n)) {
+          double* d = p.free[k];
+          p.free.erase(p.free.begin() + static_cast<std::ptrdiff_t>(k));
+          return d;
+        }
+    }
+    double* d = new double[n + 1] + 1;
+    d[-1] = static_cast<double>(n);
+    return d;
+  }
+  static void give_back(void* data) {
+    double* d = static_cast<double*>(data);
+    Pool& p = pool();
+    {
+      const std::lock_guard lock(p.m);
+      if (p.free.size() < kKept) return p.free.push_back(d);
+    }
+    delete[](d - 1);
+  }
+
+ private:
+  static constexpr std::size_t kKept = 4;
+  struct Pool {
+    std::mutex m;
+    std::vector<double*> free;
+  };
+  static Pool& pool() {
+    static Pool* p = new Pool;  // never destroyed: arrays may outlive the module's statics
+    return *p;
+  }
+};
+
 // What a run gives Python: the metrics, the timeseries (columns x samples, or None),
-// and the scenario as run (its resolved text is written only when asked for).
+// and the scenario as run (its resolved text is written only when asked for). The
+// samples are recorded into this thread's result of the previous run (their storage
+// kept: docs/performance.md, the Python module).
 py::tuple run(const py::object& scenario, const std::vector<std::string>& sets, bool record) {
   Scenario s = load(scenario, sets);  // the document freed before the run
-  Metrics metrics;
-  std::unique_ptr<double[]> table;  // columns x samples, not zeroed first
-  std::size_t n_samples = 0;
+  thread_local RunResult r;
+  double* table = nullptr;  // columns x samples, not zeroed first
   {
     py::gil_scoped_release release;
-    RunResult r;
     try {
-      r = simulate(s, {.record = record});
+      simulate(s, {.record = record}, r);
     } catch (const SimulationError& e) {
       throw SimulationError(s.name + ": " + e.what());  // as the command line says it
     }
-    metrics = r.metrics;
     if (record) {
-      n_samples = r.samples.size();
-      table.reset(new double[n_samples * timeseries_column_count()]);
-      timeseries_table(r.samples, table.get());
+      table = TablePool::take(r.samples.size() * timeseries_column_count());
+      timeseries_table(r.samples, table);
     }
   }
   py::object ts = py::none();
   if (record) {
-    const std::size_t n_cols = timeseries_column_count();
-    // The array owns the table (no copy).
-    double* owned = table.release();
-    const py::capsule free_table(owned, [](void* p) { delete[] static_cast<double*>(p); });
-    ts = py::array_t<double>({n_cols, n_samples}, owned, free_table);
+    // The array owns the table (no copy) and gives it back to the pool when freed.
+    const py::capsule owner(table, &TablePool::give_back);
+    ts = py::array_t<double>({timeseries_column_count(), r.samples.size()}, table, owner);
   }
-  return py::make_tuple(metrics_dict(metrics), ts,
+  return py::make_tuple(metrics_dict(r.metrics), ts,
                         py::cast(std::move(s), py::return_value_policy::move));
 }
 
@@ -266,7 +306,8 @@ PYBIND11_MODULE(_core, m) {
         const Scenario s = load(scenario, sets);
         py::gil_scoped_release release;
         const auto t0 = std::chrono::steady_clock::now();
-        for (int i = 0; i < n; ++i) (void)simulate(s, {.record = record});
+        RunResult r;  // reused, as run() reuses its own
+        for (int i = 0; i < n; ++i) simulate(s, {.record = record}, r);
         return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       },
       py::arg("scenario"), py::arg("sets"), py::arg("record"), py::arg("n"),

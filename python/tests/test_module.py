@@ -352,3 +352,18 @@ def test_the_first_example_of_python_md_gives_the_number_it_quotes():
     s["blowout"]["wheel"] = "RL"
     r = blowout.run(s, {"controller.type": "smc"})
     assert r.metrics["max_lateral_deviation_m"] == quoted
+
+
+def test_a_results_timeseries_is_its_own_after_later_runs():
+    # The tables are reused once their arrays are freed, never while an array holds one.
+    a = blowout.run(None, {"blowout.wheel": "RL"})
+    y_a = a.timeseries["y_m"].copy()
+    for wheel in ("FR", "RR", "FL", "RL"):
+        blowout.run(None, {"blowout.wheel": wheel})  # freed at once: its table reused
+    b = blowout.run(None, {"blowout.wheel": "FR"})
+    assert np.array_equal(a.timeseries["y_m"], y_a)
+    assert not np.array_equal(b.timeseries["y_m"], y_a)
+    # A reused table holds the new run's values: the same as a run that reused nothing.
+    again = blowout.run(None, {"blowout.wheel": "RL"})
+    assert np.array_equal(again.timeseries["y_m"], y_a)
+    assert again.timeseries["t_s"].shape == a.timeseries["t_s"].shape
