@@ -143,16 +143,7 @@ void accumulate(Metrics& m, double t, const StateVec& x, const PathCoords& road,
 }  // namespace
 
 RunResult simulate(const Scenario& sc, const RunOptions& opt) {
-  RunResult res;
-  simulate(sc, opt, res);
-  return res;
-}
-
-void simulate(const Scenario& sc, const RunOptions& opt, RunResult& res) {
   check_run_bounds(sc);  // bounded work, before anything runs
-  res.metrics = {};
-  res.samples.clear();
-  res.steps = res.rejected = 0;
   const Model md(sc);
   const OpenLoopInputs inputs(sc);
   const Road road = road_of(sc);
@@ -165,6 +156,8 @@ void simulate(const Scenario& sc, const RunOptions& opt, RunResult& res) {
   LoadGuess guess;
   Rhs::Kept kept;
   const Rhs rhs{&md, &inputs, driver ? &*driver : nullptr, &hold, &guess, &kept};
+  RunResult res;
+  if (opt.storage) res.samples = std::move(*opt.storage), res.samples.clear();
   const double lane = lane_exit_offset(sc);
   // The samples, allocated once for up to t_end (at most 65536 rows: a long run grows
   // past that). Grown by doubling instead, a run's few hundred kilobytes go back to the
@@ -321,6 +314,7 @@ void simulate(const Scenario& sc, const RunOptions& opt, RunResult& res) {
     m.detection_time_s = sc.blowout.onset_s;  // told, even when nothing samples
     m.detected_wheel = kWheelNames[sc.blowout.wheel];
   }
+  return res;
 }
 
 }  // namespace blowout

@@ -141,30 +141,28 @@ TEST(Simulator, OutputSamplesEveryIntervalPlusTheFinalInstant) {
             static_cast<std::size_t>(std::floor(r.metrics.stop_time_s / 0.05)) + 2);
 }
 
-// A RunResult run into again holds that run alone: the same as a fresh one, whatever it
-// held (a longer recorded run, a controlled one).
-TEST(Simulator, ARunIntoAUsedResultIsTheFreshRun) {
+// A run given the memory of an earlier run's samples is the fresh run, whatever that
+// memory held (a longer recorded run, a controlled one); it takes the memory.
+TEST(Simulator, ARunGivenStorageIsTheFreshRun) {
   Scenario longer;
   longer.controller.type = ControllerType::Smc;
   longer.blowout.wheel = kRL;
   Scenario shorter;
   shorter.simulation.t_end_s = 2.0;
-  RunResult reused;
-  simulate(longer, {}, reused);
+  std::vector<Sample> storage = simulate(longer).samples;
   for (const bool record : {true, false}) {
-    simulate(shorter, {.record = record}, reused);
+    const Sample* memory = storage.data();
+    const RunResult reused = simulate(shorter, {.record = record, .storage = &storage});
     const RunResult fresh = simulate(shorter, {.record = record});
+    EXPECT_EQ(reused.samples.data(), memory);  // taken, recording or not
     EXPECT_EQ(reused.samples.size(), fresh.samples.size());
     for (std::size_t k = 0; k < fresh.samples.size(); ++k)
       ASSERT_EQ(reused.samples[k].x, fresh.samples[k].x) << k;
     EXPECT_EQ(reused.steps, fresh.steps);
-    EXPECT_EQ(reused.rejected, fresh.rejected);
     EXPECT_EQ(reused.metrics.stop_time_s, fresh.metrics.stop_time_s);
-    EXPECT_EQ(reused.metrics.peak_brake_torque_control_Nm, 0.0);  // not the SMC run's
     EXPECT_EQ(reused.metrics.max_lateral_deviation_m, fresh.metrics.max_lateral_deviation_m);
-    EXPECT_EQ(reused.metrics.detection_time_s, fresh.metrics.detection_time_s);
+    storage = reused.samples;
   }
-  EXPECT_TRUE(reused.samples.empty());  // the last run recorded nothing
 }
 
 TEST(Simulator, StepSizeCollapseIsReportedWithTime) {

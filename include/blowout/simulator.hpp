@@ -93,15 +93,15 @@ struct RunResult {
 
 struct RunOptions {
   bool record = true;  // keep every sample (for timeseries.csv)
+  // Memory for the samples, not null: taken by the run (its contents dropped), to be given
+  // back by the caller (storage = std::move(result.samples)). A caller that records many
+  // runs (the Python module, per thread) so allocates it once, instead of a few hundred
+  // kilobytes that glibc hands back to the kernel and faults in again at every run.
+  std::vector<Sample>* storage = nullptr;
 };
 
 // Runs one scenario from its initial state to t_end or the stop. Throws
 // SimulationError on a numerical failure.
 RunResult simulate(const Scenario& scenario, const RunOptions& options = {});
-// The same into out, whose previous contents are replaced; the samples' storage is kept:
-// a caller that runs many recorded scenarios (the Python module, per thread) allocates it
-// once, instead of a few hundred kilobytes that glibc hands back to the kernel and faults
-// in again at every run.
-void simulate(const Scenario& scenario, const RunOptions& options, RunResult& out);
 
 }  // namespace blowout

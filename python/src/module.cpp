@@ -241,13 +241,14 @@ class TablePool {
 // samples are recorded into this thread's result of the previous run (their storage
 // kept: docs/performance.md, the Python module).
 py::tuple run(const py::object& scenario, const std::vector<std::string>& sets, bool record) {
-  Scenario s = load(scenario, sets);  // the document freed before the run
-  thread_local RunResult r;
+  Scenario s = load(scenario, sets);         // the document freed before the run
+  thread_local std::vector<Sample> storage;  // the samples' memory, kept between runs
+  RunResult r;
   double* table = nullptr;  // columns x samples, not zeroed first
   {
     py::gil_scoped_release release;
     try {
-      simulate(s, {.record = record}, r);
+      r = simulate(s, {.record = record, .storage = &storage});
     } catch (const SimulationError& e) {
       throw SimulationError(s.name + ": " + e.what());  // as the command line says it
     }
@@ -262,6 +263,7 @@ py::tuple run(const py::object& scenario, const std::vector<std::string>& sets, 
     const py::capsule owner(table, &TablePool::give_back);
     ts = py::array_t<double>({timeseries_column_count(), r.samples.size()}, table, owner);
   }
+  storage = std::move(r.samples);
   return py::make_tuple(metrics_dict(r.metrics), ts,
                         py::cast(std::move(s), py::return_value_policy::move));
 }
@@ -306,8 +308,9 @@ PYBIND11_MODULE(_core, m) {
         const Scenario s = load(scenario, sets);
         py::gil_scoped_release release;
         const auto t0 = std::chrono::steady_clock::now();
-        RunResult r;  // reused, as run() reuses its own
-        for (int i = 0; i < n; ++i) simulate(s, {.record = record}, r);
+        std::vector<Sample> storage;  // kept, as run() keeps its own
+        for (int i = 0; i < n; ++i)
+          storage = simulate(s, {.record = record, .storage = &storage}).samples;
         return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       },
       py::arg("scenario"), py::arg("sets"), py::arg("record"), py::arg("n"),
