@@ -746,9 +746,10 @@ int reproduce(const ReproOptions& opt, std::ostream& progress) {
   const fs::path& out = stage.path();
   // The names the commit needs, checked before the work (the figures' are not known yet).
   for (const char* f : {"summary.md", "summary.json", "index.md"}) stage.takes(f, false);
-  for (const auto& o : outcomes)
-    if (stage.takes("cases", true) && stage.takes(fs::path("cases") / o.c->id, true))
-      for (const char* f : kRunOutputFiles) stage.takes(fs::path("cases") / o.c->id / f, false);
+  if (stage.takes("cases", true))
+    for (const auto& o : outcomes)
+      if (stage.takes(fs::path("cases") / o.c->id, true))
+        for (const char* f : kRunOutputFiles) stage.takes(fs::path("cases") / o.c->id / f, false);
 
   // Run the cases on a pool of threads; each writes its own directory.
   int jobs =

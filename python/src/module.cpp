@@ -194,7 +194,7 @@ py::dict metrics_dict(const Metrics& m) {
 }
 
 // The timeseries tables handed to numpy come back here when their arrays are freed, and
-// are reused: a paper run's table is 220 kB, which glibc gives back to the kernel at each
+// are reused: a paper run's table is about 300 kB, which glibc gives back to the kernel at each
 // free and faults in again at the next run (docs/performance.md, the Python module).
 // A table's capacity (in values) is stored in the double before its data.
 class TablePool {
@@ -238,8 +238,8 @@ class TablePool {
 
 // What a run gives Python: the metrics, the timeseries (columns x samples, or None),
 // and the scenario as run (its resolved text is written only when asked for). The
-// samples are recorded into this thread's result of the previous run (their storage
-// kept: docs/performance.md, the Python module).
+// samples are recorded into the memory of this thread's previous run (RunOptions::
+// storage; docs/performance.md, the Python module).
 py::tuple run(const py::object& scenario, const std::vector<std::string>& sets, bool record) {
   Scenario s = load(scenario, sets);         // the document freed before the run
   thread_local std::vector<Sample> storage;  // the samples' memory, kept between runs
