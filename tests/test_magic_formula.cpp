@@ -408,3 +408,40 @@ TEST(MagicFormula, SignConventions) {
   EXPECT_LT(mf_force(c, 0.0, 0.05, 4000.0).Fy, 0.0);        // positive sy: negative Fy
   EXPECT_LT(mf_force(c, 0.0, 0.05, 4000.0, true).Fy, 0.0);  // so does a mirrored tyre
 }
+
+// The weighting function's shape near zero argument, where it is summed as Taylor series:
+// its value agrees with the composition in long double and its derivative with the
+// composition of dual numbers (the truncation is below 1e-24, so the difference is
+// rounding). The grid reaches beyond the series' bound, where a series would be wrong
+// (with the bound at 3e-2 the values are 2.5e-15 off and the slopes 1.2e-12).
+TEST(MagicFormula, WeightShapeSeriesIsTheFunction) {
+  using D = Dual<1>;
+  double worst_series = 0.0, worst_value = 0.0, worst_slope = 0.0;
+  int in_series = 0;
+  for (double C : {0.6, 1.0719, 1.2568, 2.0, 5.0})
+    for (double E : {-3.0, -0.27572, 0.0, 0.65225, 1.0})
+      for (int k = 0; k <= 300; ++k)
+        for (double sign : {1.0, -1.0}) {
+          // |x| from 1e-14 to 0.5, on both sides of the series' bound 1e-3
+          const double x = sign * 1e-14 * std::pow(5e13, k / 300.0);
+          const long double xl = x;
+          const long double ref = std::cos(C * std::atan(xl - E * (xl - std::atan(xl))));
+          const double v = mf_detail::weight_shape<double>(C, x, E);
+          const double error = static_cast<double>(std::abs(v - ref));  // the values are <= 1
+          worst_value = std::max(worst_value, error);
+          if (std::abs(x) < mf_detail::kAtanSeriesBound) {
+            ++in_series;
+            worst_series = std::max(worst_series, error);
+          }
+          const D xd = D::variable(x, 0);
+          const D series = mf_detail::weight_shape<D>(D(C), xd, D(E));
+          const D direct = cos(D(C) * atan(xd - D(E) * (xd - atan(xd))));
+          EXPECT_EQ(series.v, v);
+          const double scale = std::max(std::abs(direct.d[0]), 1e-300);
+          worst_slope = std::max(worst_slope, std::abs(series.d[0] - direct.d[0]) / scale);
+        }
+  EXPECT_GT(in_series, 5000);        // most of the grid is in the series' range
+  EXPECT_LT(worst_series, 1.2e-16);  // within 1 ulp of cos near 1
+  EXPECT_LT(worst_value, 6e-16);     // libm's composition beyond the bound: 4.3e-16
+  EXPECT_LT(worst_slope, 1e-14);     // the slope (about C^2 x) to the last digits
+}

@@ -243,12 +243,33 @@ inline double sgn(double x) {
   return x > 0.0 ? 1.0 : (x < 0.0 ? -1.0 : 0.0);
 }
 
-// cos(C atan(B x - E (B x - atan(B x)))), the weighting function's shape.
+// Below these bounds on their arguments, atan and cos are summed as their Taylor series
+// (weight_shape): the first term left out is below 1e-24 of the sum.
+inline constexpr double kAtanSeriesBound = 1e-3, kCosSeriesBound = 1e-2;
+
+// atan(x) - x = -x^3/3 + x^5/5 - x^7/7 + ..., for |x| < kAtanSeriesBound.
+template <class T>
+T atan_minus_x_series(const T& x) {
+  const T x2 = x * x;
+  return -(x * x2) * (1.0 / 3 - x2 * (1.0 / 5 - x2 * (1.0 / 7)));
+}
+
+// cos(C atan(B x - E (B x - atan(B x)))), the weighting function's shape. Where B x is
+// small (Gyk's denominator at the small shift RHY1 of most files: a fifth of the shapes
+// in the benchmark's Magic Formula run) by the series above: the same value to within an
+// ulp, for less than two atan and a cos (tests/test_magic_formula.cpp;
+// docs/performance.md).
 template <class T>
 T weight_shape(const T& C, const T& Bx, const T& E) {
   using std::atan;
   using std::cos;
-  return cos(C * atan(Bx - E * (Bx - atan(Bx))));
+  if (!(std::abs(value_of(Bx)) < kAtanSeriesBound)) return cos(C * atan(Bx - E * (Bx - atan(Bx))));
+  const T y = Bx + E * atan_minus_x_series(Bx);  // B x - E (B x - atan(B x))
+  const T phi = std::abs(value_of(y)) < kAtanSeriesBound ? T(y + atan_minus_x_series(y)) : atan(y);
+  const T u = C * phi;
+  if (!(std::abs(value_of(u)) < kCosSeriesBound)) return cos(u);
+  const T u2 = u * u;  // cos(u) = 1 - u^2/2 + u^4/24 - u^6/720 + u^8/40320 - ...
+  return 1.0 - u2 * (0.5 - u2 * (1.0 / 24 - u2 * (1.0 / 720 - u2 * (1.0 / 40320))));
 }
 
 // The work that depends on the slips only. S: double, or a dual number when the
