@@ -2,6 +2,10 @@
 // multi-threaded). Numbers and the machine they came from: docs/performance.md.
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
+#include <chrono>
+#include <limits>
+
 #include "blowout/inputs.hpp"
 #include "blowout/scenario.hpp"
 #include "blowout/simulator.hpp"
@@ -113,13 +117,40 @@ BENCHMARK(BM_PaperRunNoControl)->Unit(benchmark::kMillisecond);
 
 // The paper SMC run with Magic Formula tyres (the shipped PAC2002 file) on the paper's
 // car, and the BMW 320i preset with them: what the tyre model costs.
+Scenario paper_smc_magic_formula() {
+  return load_scenario(
+      "", {"controller.type=smc", "tyre.front.model=magic_formula",
+           "tyre.front.tir_file=builtin:pac2002_commonroad.tir", "tyre.rear.model=magic_formula",
+           "tyre.rear.tir_file=builtin:pac2002_commonroad.tir"});
+}
+
 void BM_PaperRunSmcMagicFormula(benchmark::State& state) {
-  run_case(state, load_scenario("", {"controller.type=smc", "tyre.front.model=magic_formula",
-                                     "tyre.front.tir_file=builtin:pac2002_commonroad.tir",
-                                     "tyre.rear.model=magic_formula",
-                                     "tyre.rear.tir_file=builtin:pac2002_commonroad.tir"}));
+  run_case(state, paper_smc_magic_formula());
 }
 BENCHMARK(BM_PaperRunSmcMagicFormula)->Unit(benchmark::kMillisecond);
+
+// The two runs above compared in one run of the program: each iteration times one Magic
+// Formula run and ten brush runs, one after the other, so that the machine's slow
+// periods touch both; the counters are the fastest of each and their ratio.
+void BM_MagicFormulaOverBrush(benchmark::State& state) {
+  using Clock = std::chrono::steady_clock;
+  const Scenario mf = paper_smc_magic_formula(), brush = paper_smc();
+  double best_mf = std::numeric_limits<double>::infinity(), best_brush = best_mf;
+  const auto timed = [](const Scenario& s) {
+    const auto t0 = Clock::now();
+    const RunResult r = simulate(s, {.record = false});
+    benchmark::DoNotOptimize(r.metrics);
+    return std::chrono::duration<double>(Clock::now() - t0).count();
+  };
+  for (auto _ : state) {
+    best_mf = std::min(best_mf, timed(mf));
+    for (int k = 0; k < 10; ++k) best_brush = std::min(best_brush, timed(brush));
+  }
+  state.counters["mf_ms"] = best_mf * 1e3;
+  state.counters["brush_ms"] = best_brush * 1e3;
+  state.counters["ratio"] = best_mf / best_brush;
+}
+BENCHMARK(BM_MagicFormulaOverBrush)->Unit(benchmark::kMillisecond);
 
 void BM_PresetRunSmc(benchmark::State& state) {
   run_case(state, load_scenario("", {"controller.type=smc", "vehicle.preset=bmw_320i"}));
