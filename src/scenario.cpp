@@ -743,6 +743,15 @@ std::size_t non_ascii_outside_strings(std::string_view t, bool* after_backslash)
   const auto ends_value = [](char c) {
     return std::string_view(" \t\r\n\v\f]},#").find(c) != std::string_view::npos;
   };
+  // A run of quotes q inside a multi-line string, read as toml++ reads it: one or two
+  // are text; three to five close the string (the first one or two of them are its last
+  // characters: ''''x'''' is the string 'x'); i is left on the run's last quote.
+  const auto close_multi = [&](std::size_t& i, char q) {
+    std::size_t run = 1;
+    while (run < 5 && i + run < t.size() && t[i + run] == q) ++run;
+    if (run >= 3) in = In::Code;
+    i += run - 1;
+  };
   std::string nest;     // open arrays ('a') and inline tables ('t')
   bool header = false;  // inside a [table] header
   char prev = '\n';     // the last character of code, a line break at a line's start
@@ -827,16 +836,12 @@ std::size_t non_ascii_outside_strings(std::string_view t, bool* after_backslash)
             return k;
           }
           ++i;
-        } else if (at(i, "\"\"\"")) {
-          in = In::Code;
-          i += 2;
+        } else if (c == '"') {
+          close_multi(i, c);
         }
         break;
       case In::MultiLiteral:
-        if (at(i, "'''")) {
-          in = In::Code;
-          i += 2;
-        }
+        if (c == '\'') close_multi(i, c);
         break;
     }
   }

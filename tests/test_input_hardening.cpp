@@ -308,6 +308,21 @@ TEST(TomlReader, Toml330DefectsAreBadInput) {
   expect_bad("run " + q(la), la.string() +
                                  ":1:11: malformed TOML: unexpected character 'é' outside a "
                                  "string or a comment (only ASCII is allowed there)");
+  // Up to five quotes close a multi-line string, the first ones its last characters:
+  // toml++ reads Щ outside the string, so must the check before it; in an array, where
+  // the quote after the closing ones would start a string (fuzzing found it).
+  const fs::path mq = write("mq.toml", "x = ['''a''''Щ']\n");
+  expect_bad("run " + q(mq), mq.string() +
+                                 ":1:14: malformed TOML: unexpected character 'Щ' outside a "
+                                 "string or a comment (only ASCII is allowed there)");
+  const fs::path mb = write("mb.toml", "x = [\"\"\"a\"\"\"\"\"Щ\"]\n");
+  expect_bad("run " + q(mb), mb.string() +
+                                 ":1:15: malformed TOML: unexpected character 'Щ' outside a "
+                                 "string or a comment (only ASCII is allowed there)");
+  const fs::path mq_ok = write("mq_ok.toml", "description = '''it''''\nname = \"\"\"a\"\"\"\"\"\n");
+  const blowout::Scenario quoted = blowout::load_scenario(mq_ok.string());
+  EXPECT_EQ(quoted.description, "it'");
+  EXPECT_EQ(quoted.name, "a\"\"");
   // Valid TOML that toml++ 3.3.0 cannot read: said so, with the way around it.
   const fs::path bs = write("bs.toml", "description = \"\"\"a \\\n   é\"\"\"\n");
   expect_bad("run " + q(bs), bs.string() +
