@@ -291,34 +291,24 @@ TEST(TomlReader, Toml330DefectsAreBadInput) {
   expect_bad("run " + q(a), a.string() +
                                 ":1:3: malformed TOML: a table name cannot start with '['; "
                                 "expected [table] or [[array-of-tables]]");
-  const fs::path b = write("b.toml", "x = [Щ]\n");
-  expect_bad("run " + q(b), b.string() +
-                                ":1:6: malformed TOML: unexpected character 'Щ' outside a string "
-                                "or a comment (only ASCII is allowed there)");
-  const fs::path c = write("c.toml", "y = 1\n  x = \"ok\" # Щ\n z = é\n");
-  expect_bad("run " + q(c), c.string() +
-                                ":3:6: malformed TOML: unexpected character 'é' outside a string "
-                                "or a comment (only ASCII is allowed there)");
+  // A character beyond ASCII outside a string: refused where it stands (FILE:LINE:COL).
+  const auto non_ascii_at = [](const char* name, const std::string& text, const char* where,
+                               const char* character) {
+    const fs::path p = write(name, text);
+    expect_bad("run " + q(p), p.string() + where + ": malformed TOML: unexpected character '" +
+                                  character +
+                                  "' outside a string or a comment (only ASCII is allowed there)");
+  };
+  non_ascii_at("b.toml", "x = [Щ]\n", ":1:6", "Щ");
+  non_ascii_at("c.toml", "y = 1\n  x = \"ok\" # Щ\n z = é\n", ":3:6", "é");
   // toml++ reads ahead through a quote that cannot start a string (fuzzing found it).
-  const fs::path j = write("j.toml", "x = 2\"Щ\"\n");
-  expect_bad("run " + q(j), j.string() +
-                                ":1:7: malformed TOML: unexpected character 'Щ' outside a string "
-                                "or a comment (only ASCII is allowed there)");
-  const fs::path la = write("la.toml", "x = [5.0[\"é\"]]\n");
-  expect_bad("run " + q(la), la.string() +
-                                 ":1:11: malformed TOML: unexpected character 'é' outside a "
-                                 "string or a comment (only ASCII is allowed there)");
+  non_ascii_at("j.toml", "x = 2\"Щ\"\n", ":1:7", "Щ");
+  non_ascii_at("la.toml", "x = [5.0[\"é\"]]\n", ":1:11", "é");
   // Up to five quotes close a multi-line string, the first ones its last characters:
   // toml++ reads Щ outside the string, so must the check before it; in an array, where
   // the quote after the closing ones would start a string (fuzzing found it).
-  const fs::path mq = write("mq.toml", "x = ['''a''''Щ']\n");
-  expect_bad("run " + q(mq), mq.string() +
-                                 ":1:14: malformed TOML: unexpected character 'Щ' outside a "
-                                 "string or a comment (only ASCII is allowed there)");
-  const fs::path mb = write("mb.toml", "x = [\"\"\"a\"\"\"\"\"Щ\"]\n");
-  expect_bad("run " + q(mb), mb.string() +
-                                 ":1:15: malformed TOML: unexpected character 'Щ' outside a "
-                                 "string or a comment (only ASCII is allowed there)");
+  non_ascii_at("mq.toml", "x = ['''a''''Щ']\n", ":1:14", "Щ");
+  non_ascii_at("mb.toml", "x = [\"\"\"a\"\"\"\"\"Щ\"]\n", ":1:15", "Щ");
   const fs::path mq_ok = write("mq_ok.toml", "description = '''it''''\nname = \"\"\"a\"\"\"\"\"\n");
   const blowout::Scenario quoted = blowout::load_scenario(mq_ok.string());
   EXPECT_EQ(quoted.description, "it'");
