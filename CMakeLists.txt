@@ -114,6 +114,7 @@ blowout_embed_files(builtin_scenarios.hpp BuiltinScenario kBuiltinScenarios
 # its public interface needs nothing but a C++20 compiler.
 add_library(blowout_model
   src/vehicle.cpp
+  src/mf_shapes.cpp
   src/inputs.cpp
   src/road.cpp
   src/path_follower.cpp

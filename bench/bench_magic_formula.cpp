@@ -29,6 +29,7 @@ struct AdTraits<Eigen::AutoDiffScalar<Eigen::Matrix<double, N, 1>>> {
   using AD = Eigen::AutoDiffScalar<Eigen::Matrix<double, N, 1>>;
   static AD variable(double v, int i) { return AD(v, N, i); }
   static double derivative(const AD& x, int i) { return x.derivatives()[i]; }
+  static AD chain(const AD& x, double f, double df) { return AD(f, x.derivatives() * df); }
 };
 }  // namespace blowout::mf_detail
 #endif
@@ -60,8 +61,19 @@ const MagicFormulaCoeffs& load_dependent() {
   return c;
 }
 
+// The shipped tyre with its shape tables, as the simulation evaluates it.
+const MagicFormulaCoeffs& tabulated() {
+  static const std::shared_ptr<const MfShapes> tables = mf_shapes_for(shipped());
+  static const MagicFormulaCoeffs c = [] {
+    MagicFormulaCoeffs k = shipped();
+    k.shapes = tables.get();
+    return k;
+  }();
+  return c;
+}
+
 const MagicFormulaCoeffs& coeffs(const benchmark::State& state) {
-  return state.range(0) == 0 ? shipped() : load_dependent();
+  return state.range(0) == 0 ? shipped() : state.range(0) == 1 ? load_dependent() : tabulated();
 }
 
 template <class AD1>
@@ -128,12 +140,13 @@ void BM_MfForcePublic(benchmark::State& state) {
 
 }  // namespace
 
-// Argument: 0 the shipped tyre, 1 with load-dependent combined-slip weights.
-BENCHMARK(BM_MfForcePublic)->Arg(0)->Arg(1);
-BENCHMARK(BM_MfSlip)->Arg(0)->Arg(1);
-BENCHMARK_TEMPLATE(BM_MfForce, Dual<1>)->Arg(0)->Arg(1);
-BENCHMARK_TEMPLATE(BM_MfAtLoad, Dual<1>)->Arg(0)->Arg(1);
-BENCHMARK_TEMPLATE(BM_MfSlipDerivatives, Dual<2>)->Arg(0)->Arg(1);
+// Argument: 0 the shipped tyre, 1 with load-dependent combined-slip weights, 2 the
+// shipped tyre with its shape tables (the simulation's evaluation).
+BENCHMARK(BM_MfForcePublic)->Arg(0)->Arg(1)->Arg(2);
+BENCHMARK(BM_MfSlip)->Arg(0)->Arg(1)->Arg(2);
+BENCHMARK_TEMPLATE(BM_MfForce, Dual<1>)->Arg(0)->Arg(1)->Arg(2);
+BENCHMARK_TEMPLATE(BM_MfAtLoad, Dual<1>)->Arg(0)->Arg(1)->Arg(2);
+BENCHMARK_TEMPLATE(BM_MfSlipDerivatives, Dual<2>)->Arg(0)->Arg(1)->Arg(2);
 #ifdef BLOWOUT_HAVE_EIGEN
 using Ad1 = Eigen::AutoDiffScalar<Eigen::Matrix<double, 1, 1>>;
 using Ad2 = Eigen::AutoDiffScalar<Eigen::Matrix<double, 2, 1>>;

@@ -83,8 +83,8 @@ void spin_jacobian(const Model& md, const Inputs& in, const StateVec& x, const T
 }  // namespace
 
 Model::Model(const Scenario& s)
-    : front(make_axle_tyre(s.tyre_front, s.blowout, s.road.friction_factor)),
-      rear(make_axle_tyre(s.tyre_rear, s.blowout, s.road.friction_factor)) {
+    : front(make_axle_tyre(s.tyre_front, s.blowout, s.road.friction_factor, s.numerics)),
+      rear(make_axle_tyre(s.tyre_rear, s.blowout, s.road.friction_factor, s.numerics)) {
   const auto& v = s.vehicle;
   m = v.mass_kg;
   Iz = v.yaw_inertia_kgm2;

@@ -295,3 +295,28 @@ TEST(MagicFormulaCar, BlowoutScalesTheTyresFactors) {
   EXPECT_EQ(wheel_tyre_force(md, kFR, 1.0, false, sx, 0.01, 4000).Fy,
             wheel_tyre_force(md, kFR, 0.0, false, sx, 0.01, 4000).Fy);
 }
+
+// The shape tables change a run by rounding only: the paper car with Magic Formula tyres
+// and the BMW 320i preset, each wheel bursting, without control and with the SMC, end
+// where the formula's runs end (to 1e-6 m and rad; the runs' step sequences differ in
+// their last digits).
+TEST(MagicFormulaCar, ShapeTablesChangeARunByRoundingOnly) {
+  int compared = 0;
+  for (const std::vector<std::string>& car : {kMagicFormula, {"vehicle.preset=bmw_320i"}})
+    for (const char* wheel : {"FL", "RR"})
+      for (const char* control : {"none", "smc"}) {
+        const std::vector<std::string> sets = with(
+            car,
+            {std::string("blowout.wheel=") + wheel, std::string("controller.type=") + control});
+        const RunResult a = simulate(load_scenario("", sets), {.record = false});
+        const RunResult b = simulate(
+            load_scenario("", with(sets, {"numerics.mf_shape_tables=false"})), {.record = false});
+        EXPECT_NEAR(a.metrics.y_end_m, b.metrics.y_end_m, 1e-6) << wheel << " " << control;
+        EXPECT_NEAR(a.metrics.x_end_m, b.metrics.x_end_m, 1e-6) << wheel << " " << control;
+        EXPECT_NEAR(a.metrics.psi_end_rad, b.metrics.psi_end_rad, 1e-6) << wheel << " " << control;
+        EXPECT_NEAR(a.metrics.stop_time_s, b.metrics.stop_time_s, 1e-6) << wheel << " " << control;
+        EXPECT_NEAR(a.metrics.peak_yaw_rate_radps, b.metrics.peak_yaw_rate_radps, 1e-6);
+        ++compared;
+      }
+  EXPECT_EQ(compared, 8);
+}

@@ -7,6 +7,7 @@
 #include <cmath>
 
 #include "blowout/magic_formula.hpp"
+#include "blowout/tyre_files.hpp"
 
 using namespace blowout;
 
@@ -97,6 +98,35 @@ MagicFormulaCoeffs no_shifts(MagicFormulaCoeffs c) {
   c.RHX1 = c.RHY1 = c.RHY2 = 0.0;
   c.RVY1 = c.RVY2 = 0.0;
   return c;
+}
+
+// everything() with curvatures that do not depend on the load (PEX2, PEX3, PEY2, REX2,
+// REY2 zero), its sign-dependent ones kept: every shape has a table, and the forces
+// still take the general load stage (PDY2, PKX2 ... are not zero).
+MagicFormulaCoeffs fixed_curvatures() {
+  MagicFormulaCoeffs c = everything();
+  c.PEX2 = c.PEX3 = c.PEY2 = c.REX2 = c.REY2 = 0.0;
+  c.PEX4 = 0.3;
+  return c;
+}
+
+// c with its shape tables attached, as the simulation evaluates it (mf_shapes.hpp). The
+// tables live as long as the test program.
+MagicFormulaCoeffs tabulated(MagicFormulaCoeffs c) {
+  static std::vector<std::shared_ptr<const MfShapes>> keep;
+  keep.push_back(mf_shapes_for(c));
+  c.shapes = keep.back().get();
+  return c;
+}
+
+// Each set evaluated both ways: by the formula and from its tables.
+std::vector<MagicFormulaCoeffs> both_ways(std::initializer_list<MagicFormulaCoeffs> sets) {
+  std::vector<MagicFormulaCoeffs> out;
+  for (const MagicFormulaCoeffs& c : sets) {
+    out.push_back(c);
+    out.push_back(tabulated(c));
+  }
+  return out;
 }
 
 double dfz_of(const MagicFormulaCoeffs& c, double Fz) {
@@ -276,39 +306,43 @@ TEST(MagicFormula, AgreesWithCommonRoad) {
   };
   check(commonroad_ones(false), kCommonRoadOnes);
   check(commonroad_ones(true), kCommonRoadCombined);
+  check(tabulated(commonroad_ones(false)), kCommonRoadOnes);
+  check(tabulated(commonroad_ones(true)), kCommonRoadCombined);
 }
 
 TEST(MagicFormula, MirroredTyre) {
-  const MagicFormulaCoeffs c = everything();
-  for (double Fz : {1500.0, 4000.0, 7000.0})
-    for (double sx : {-0.3, -0.02, 0.0, 0.05, 0.4})
-      for (double sy : {-0.2, -0.01, 0.0, 0.03, 0.25}) {
-        // Mirrored: Fx_m(kappa, alpha) = Fx(kappa, -alpha), Fy_m = -Fy(kappa, -alpha).
-        const TyreForce m = mf_force(c, sx, sy, Fz, true);
-        const TyreForce u = mf_force(c, sx, -sy, Fz, false);
-        EXPECT_EQ(m.Fx, u.Fx);
-        EXPECT_EQ(m.Fy, -u.Fy);
-        EXPECT_EQ(m.dFx_dFz, u.dFx_dFz);
-        EXPECT_EQ(m.dFy_dFz, -u.dFy_dFz);
-        const MfSlipDerivatives dm = mf_slip_derivatives(c, sx, sy, Fz, true);
-        const MfSlipDerivatives du = mf_slip_derivatives(c, sx, -sy, Fz, false);
-        EXPECT_EQ(dm.Fx_sx, du.Fx_sx);
-        EXPECT_EQ(dm.Fx_sy, -du.Fx_sy);
-        EXPECT_EQ(dm.Fy_sx, -du.Fy_sx);
-        EXPECT_EQ(dm.Fy_sy, du.Fy_sy);
-      }
+  for (const MagicFormulaCoeffs& c : both_ways({everything(), fixed_curvatures()}))
+    for (double Fz : {1500.0, 4000.0, 7000.0})
+      for (double sx : {-0.3, -0.02, 0.0, 0.05, 0.4})
+        for (double sy : {-0.2, -0.01, 0.0, 0.03, 0.25}) {
+          // Mirrored: Fx_m(kappa, alpha) = Fx(kappa, -alpha), Fy_m = -Fy(kappa, -alpha).
+          const TyreForce m = mf_force(c, sx, sy, Fz, true);
+          const TyreForce u = mf_force(c, sx, -sy, Fz, false);
+          EXPECT_EQ(m.Fx, u.Fx);
+          EXPECT_EQ(m.Fy, -u.Fy);
+          EXPECT_EQ(m.dFx_dFz, u.dFx_dFz);
+          EXPECT_EQ(m.dFy_dFz, -u.dFy_dFz);
+          const MfSlipDerivatives dm = mf_slip_derivatives(c, sx, sy, Fz, true);
+          const MfSlipDerivatives du = mf_slip_derivatives(c, sx, -sy, Fz, false);
+          EXPECT_EQ(dm.Fx_sx, du.Fx_sx);
+          EXPECT_EQ(dm.Fx_sy, -du.Fx_sy);
+          EXPECT_EQ(dm.Fy_sx, -du.Fy_sx);
+          EXPECT_EQ(dm.Fy_sy, du.Fy_sy);
+        }
   // Running straight, the shifts of a left and a (mirrored) right tyre cancel.
-  for (double sx : {-0.1, 0.0, 0.1}) {
-    const TyreForce left = mf_force(c, sx, 0.0, 4000.0, false);
-    const TyreForce right = mf_force(c, sx, 0.0, 4000.0, true);
-    EXPECT_NE(left.Fy, 0.0);
-    EXPECT_EQ(left.Fy + right.Fy, 0.0);
-    EXPECT_EQ(left.Fx, right.Fx);
-  }
+  for (const MagicFormulaCoeffs& c : both_ways({everything(), fixed_curvatures()}))
+    for (double sx : {-0.1, 0.0, 0.1}) {
+      const TyreForce left = mf_force(c, sx, 0.0, 4000.0, false);
+      const TyreForce right = mf_force(c, sx, 0.0, 4000.0, true);
+      EXPECT_NE(left.Fy, 0.0);
+      EXPECT_EQ(left.Fy + right.Fy, 0.0);
+      EXPECT_EQ(left.Fx, right.Fx);
+    }
 }
 
 TEST(MagicFormula, LoadDerivativesMatchFiniteDifferences) {
-  for (const MagicFormulaCoeffs& c : {everything(), commonroad_ones(true)})
+  for (const MagicFormulaCoeffs& c :
+       both_ways({everything(), fixed_curvatures(), commonroad_ones(true)}))
     for (bool mirrored : {false, true})
       for (double Fz : {1200.0, 3928.5, 4850.0, 8000.0})
         for (double sx : {-0.25, -0.03, 0.04, 0.3})
@@ -326,7 +360,8 @@ TEST(MagicFormula, LoadDerivativesMatchFiniteDifferences) {
 }
 
 TEST(MagicFormula, SlipDerivativesMatchFiniteDifferences) {
-  for (const MagicFormulaCoeffs& c : {everything(), commonroad_ones(true)})
+  for (const MagicFormulaCoeffs& c :
+       both_ways({everything(), fixed_curvatures(), commonroad_ones(true)}))
     for (bool mirrored : {false, true})
       for (double Fz : {1200.0, 4850.0, 8000.0})
         for (double sx : {-0.25, -0.03, 0.04, 0.3})
@@ -353,8 +388,8 @@ TEST(MagicFormula, LongitudinalSlipDerivativesAloneEqualTheFullOnes) {
   // load-dependent Fx0; Fx proportional to the load; pure slip.
   MagicFormulaCoeffs fixed_weight = everything();
   fixed_weight.REX2 = 0.0;
-  for (const MagicFormulaCoeffs& c :
-       {everything(), fixed_weight, commonroad_ones(true), commonroad_ones(false)})
+  for (const MagicFormulaCoeffs& c : both_ways({everything(), fixed_weight, fixed_curvatures(),
+                                                commonroad_ones(true), commonroad_ones(false)}))
     for (bool mirrored : {false, true})
       for (double Fz : {-10.0, 0.0, 1200.0, 4850.0, 8000.0})
         for (double sx : {-0.25, -0.03, 0.0, 0.04, 0.3})
@@ -368,24 +403,25 @@ TEST(MagicFormula, LongitudinalSlipDerivativesAloneEqualTheFullOnes) {
 }
 
 TEST(MagicFormula, NoLoadNoForce) {
-  const MagicFormulaCoeffs c = everything();
-  for (double Fz : {0.0, -1.0, -5000.0}) {
-    const TyreForce f = mf_force(c, 0.1, 0.05, Fz);
-    EXPECT_EQ(f.Fx, 0.0);
-    EXPECT_EQ(f.Fy, 0.0);
-    EXPECT_EQ(f.dFx_dFz, 0.0);
-    EXPECT_EQ(f.dFy_dFz, 0.0);
-    const MfSlipDerivatives d = mf_slip_derivatives(c, 0.1, 0.05, Fz, true);
-    EXPECT_EQ(d.Fx_sx, 0.0);
-    EXPECT_EQ(d.Fx_sy, 0.0);
-    EXPECT_EQ(d.Fy_sx, 0.0);
-    EXPECT_EQ(d.Fy_sy, 0.0);
-  }
-  EXPECT_TRUE(std::isfinite(mf_force(c, 0.1, 0.05, 1e-9).Fx));  // a tiny load is fine
+  for (const MagicFormulaCoeffs& c : both_ways({everything(), commonroad_ones(true)}))
+    for (double Fz : {0.0, -1.0, -5000.0}) {
+      const TyreForce f = mf_force(c, 0.1, 0.05, Fz);
+      EXPECT_EQ(f.Fx, 0.0);
+      EXPECT_EQ(f.Fy, 0.0);
+      EXPECT_EQ(f.dFx_dFz, 0.0);
+      EXPECT_EQ(f.dFy_dFz, 0.0);
+      const MfSlipDerivatives d = mf_slip_derivatives(c, 0.1, 0.05, Fz, true);
+      EXPECT_EQ(d.Fx_sx, 0.0);
+      EXPECT_EQ(d.Fx_sy, 0.0);
+      EXPECT_EQ(d.Fy_sx, 0.0);
+      EXPECT_EQ(d.Fy_sy, 0.0);
+    }
+  EXPECT_TRUE(std::isfinite(mf_force(everything(), 0.1, 0.05, 1e-9).Fx));  // a tiny load is fine
+  EXPECT_TRUE(std::isfinite(mf_force(tabulated(commonroad_ones(true)), 0.1, 0.05, 1e-9).Fx));
 }
 
 TEST(MagicFormula, TwoStagesEqualOneCall) {
-  for (const MagicFormulaCoeffs& c : {everything(), commonroad_ones(true)})
+  for (const MagicFormulaCoeffs& c : both_ways({everything(), commonroad_ones(true)}))
     for (bool mirrored : {false, true})
       for (double sx : {-0.2, 0.0, 0.07})
         for (double sy : {-0.1, 0.0, 0.04}) {
@@ -426,7 +462,7 @@ TEST(MagicFormula, WeightShapeSeriesIsTheFunction) {
           const double x = sign * 1e-14 * std::pow(5e13, k / 300.0);
           const long double xl = x;
           const long double ref = std::cos(C * std::atan(xl - E * (xl - std::atan(xl))));
-          const double v = mf_detail::weight_shape<double>(C, x, E);
+          const double v = mf_detail::weight_shape_formula<double>(C, x, E);
           const double error = static_cast<double>(std::abs(v - ref));  // the values are <= 1
           worst_value = std::max(worst_value, error);
           if (std::abs(x) < mf_detail::kAtanSeriesBound) {
@@ -434,7 +470,7 @@ TEST(MagicFormula, WeightShapeSeriesIsTheFunction) {
             worst_series = std::max(worst_series, error);
           }
           const D xd = D::variable(x, 0);
-          const D series = mf_detail::weight_shape<D>(D(C), xd, D(E));
+          const D series = mf_detail::weight_shape_formula<D>(D(C), xd, D(E));
           const D direct = cos(D(C) * atan(xd - D(E) * (xd - atan(xd))));
           EXPECT_EQ(series.v, v);
           const double scale = std::max(std::abs(direct.d[0]), 1e-300);
@@ -444,4 +480,183 @@ TEST(MagicFormula, WeightShapeSeriesIsTheFunction) {
   EXPECT_LT(worst_series, 1.2e-16);  // within 1 ulp of cos near 1
   EXPECT_LT(worst_value, 6e-16);     // libm's composition beyond the bound: 4.3e-16
   EXPECT_LT(worst_slope, 1e-14);     // the slope (about C^2 x) to the last digits
+}
+
+// The shape tables (mf_shapes.hpp) against the composition of atan, sin and cos in long
+// double, for shapes over the usual files' range and beyond: within the bound their
+// build checks (1.6e-14) plus the formula's own rounding, over the whole range, at every segment's
+// ends and beyond the table (where the formula answers, to the bit); their slopes against the
+// formula's dual numbers; odd and even exactly.
+TEST(MagicFormulaShapeTables, TheFormulaToWithinAFewUlp) {
+  using D = Dual<1>;
+  using Kind = MfShapeTable::Kind;
+  const auto reference = [](const MfShapeTable& t, long double x) {
+    if (t.kind == Kind::Atan) return std::atan(x);
+    const long double y = t.C * std::atan(x - t.E * (x - std::atan(x)));
+    return t.kind == Kind::Sine ? std::sin(y) : std::cos(y);
+  };
+  const auto formula_slope = [](const MfShapeTable& t, double x) {
+    const D xd = D::variable(x, 0);
+    if (t.kind == Kind::Atan) return atan(xd).d[0];
+    const D y = t.C * atan(xd - t.E * (xd - atan(xd)));
+    return (t.kind == Kind::Sine ? sin(y) : cos(y)).d[0];
+  };
+  std::vector<double> xs;
+  for (int k = 0; k <= 2000; ++k) xs.push_back(1e-12 * std::pow(2.6e14, k / 2000.0));  // to 260
+  for (int k = 0; k < MfShapeTable::kSegments; ++k) {  // each segment's lower end, and 1 ulp off
+    const double lo = MfShapeTable::segment_start(k);
+    EXPECT_EQ(MfShapeTable::index(lo), k);
+    EXPECT_EQ(MfShapeTable::index(lo + 0.5 * MfShapeTable::segment_width(k)), k);
+    xs.insert(xs.end(), {lo, std::nextafter(lo, 0.0), std::nextafter(lo, 1e9)});
+  }
+  xs.insert(xs.end(),
+            {0.0, MfShapeTable::kMax, std::nextafter(MfShapeTable::kMax, 0.0), 1e4, 1e300});
+  double worst_value = 0.0, worst_slope = 0.0;
+  int tables = 0;
+  for (double C : {0.6, 1.0719, 1.2568, 1.3507, 1.6411, 1.9, 2.5})
+    for (double E : {-2.0, -1.0, -0.27572, 0.0, 0.46403, 0.65225, 0.9}) {
+      MagicFormulaCoeffs c = commonroad_ones(true);
+      c.PCX1 = C;
+      c.PEX1 = E;
+      c.RCX1 = C;
+      c.REX1 = E;
+      const std::shared_ptr<const MfShapes> sh = mf_shapes_for(c);
+      for (const MfShapeTable* t : {sh->fx[0], sh->gxa, sh->atan}) {
+        ASSERT_NE(t, nullptr) << C << " " << E;
+        ++tables;
+        for (double x0 : xs)
+          for (double x : {x0, -x0}) {
+            const double v = mf_detail::tabulated(
+                t, x, [&](double y) { return MfShapeTable::exact(t->kind, t->C, t->E, y); });
+            const D vd = mf_detail::tabulated(t, D::variable(x, 0), [&](const D& y) {
+              return D(MfShapeTable::exact(t->kind, t->C, t->E, y.v))
+                  .chain(MfShapeTable::exact(t->kind, t->C, t->E, y.v), formula_slope(*t, y.v));
+            });
+            EXPECT_EQ(vd.v, v);
+            if (!(std::abs(x) < MfShapeTable::kMax)) {  // beyond the table: the formula
+              EXPECT_EQ(v, MfShapeTable::exact(t->kind, t->C, t->E, x)) << x;
+              continue;
+            }
+            worst_value =
+                std::max(worst_value, static_cast<double>(std::abs(v - reference(*t, x))));
+            const double slope = formula_slope(*t, x);
+            worst_slope =
+                std::max(worst_slope, std::abs(vd.d[0] - slope) / std::max(1.0, std::abs(slope)));
+            // Odd (sine shapes, atan) or even (cosine shapes), to the bit.
+            const double mirror = mf_detail::tabulated(t, -x, [](double) { return 0.0; });
+            EXPECT_EQ(mirror, t->odd ? -v : v) << x;
+          }
+        EXPECT_EQ(t->value(0.0), t->kind == Kind::Cosine ? 1.0 : 0.0);
+      }
+    }
+  EXPECT_EQ(tables, 7 * 7 * 3);
+  EXPECT_LT(worst_value, 2e-14);
+  EXPECT_LT(worst_slope, 5e-11);  // measured: values 1.3e-14, slopes 2.1e-11 (E = -2, C = 2.5)
+}
+
+// Where a table cannot be accurate (a shape factor C of 5 with a curvature of -10
+// oscillates too fast for its segments) or its curvature depends on the load, there is
+// none, and the forces are the formula's to the bit.
+TEST(MagicFormulaShapeTables, NoneWhereItWouldBeInaccurateOrTheLoadChangesTheShape) {
+  MagicFormulaCoeffs wild = commonroad_ones(true);
+  wild.PCX1 = 5.0;
+  wild.PEX1 = -10.0;
+  wild.PCY1 = 5.0;
+  wild.PEY1 = -10.0;
+  const MagicFormulaCoeffs wild_t = tabulated(wild);
+  EXPECT_EQ(wild_t.shapes->fx[0], nullptr);
+  EXPECT_EQ(wild_t.shapes->fy[0], nullptr);
+  EXPECT_NE(wild_t.shapes->gxa, nullptr);     // the weights' shapes are the usual ones
+  MagicFormulaCoeffs formula_alpha = wild_t;  // the same tables but the slip angle's
+  MfShapes no_atan = *wild_t.shapes;
+  no_atan.atan = nullptr;
+  formula_alpha.shapes = &no_atan;
+  for (double sx : {-0.3, 0.05})
+    for (double Fz : {2000.0, 6000.0}) {
+      const TyreForce a = mf_force(wild_t, sx, 0.0, Fz), b = mf_force(wild, sx, 0.0, Fz);
+      EXPECT_EQ(a.Fx, b.Fx);  // Fx0 by the formula; Gxa = 1 at alpha = 0 either way
+      EXPECT_EQ(mf_force(formula_alpha, 0.0, 0.1, Fz).Fy == mf_force(wild, 0.0, 0.1, Fz).Fy, true)
+          << "Fy0 by the formula, Gyk = 1 at kappa = 0";
+    }
+  const MagicFormulaCoeffs e = tabulated(everything());  // PEX2, PEY2, REX2, REY2 != 0
+  EXPECT_EQ(e.shapes->fx[0], nullptr);
+  EXPECT_EQ(e.shapes->fx[1], nullptr);
+  EXPECT_EQ(e.shapes->fy[0], nullptr);
+  EXPECT_EQ(e.shapes->fy[1], nullptr);
+  EXPECT_EQ(e.shapes->gxa, nullptr);
+  EXPECT_EQ(e.shapes->gyk, nullptr);
+  EXPECT_NE(e.shapes->atan, nullptr);
+  EXPECT_NE(e.shapes->vyk, nullptr);
+  const MagicFormulaCoeffs f = tabulated(fixed_curvatures());  // PEX4 != 0: one table a sign
+  EXPECT_NE(f.shapes->fx[0], f.shapes->fx[1]);
+  EXPECT_NE(f.shapes->fy[0], f.shapes->fy[1]);  // PEY3 != 0
+  for (const MfShapeTable* t : {f.shapes->fx[0], f.shapes->fx[1], f.shapes->fy[0], f.shapes->fy[1],
+                                f.shapes->gxa, f.shapes->gyk})
+    EXPECT_NE(t, nullptr);
+}
+
+// A tyre evaluated from its tables gives the formula's forces and derivatives to within
+// rounding: the shipped file (as the simulation runs it), the CommonRoad set and a set
+// with every load-independent curvature, both sides, slips from rolling to locked and
+// sliding sideways, loads from light to heavy.
+TEST(MagicFormulaShapeTables, TheTyreIsTheFormulasTyre) {
+  const MagicFormulaCoeffs shipped = *load_tyre_file("builtin:pac2002_commonroad.tir");
+  double worst_force = 0.0, worst_load = 0.0, worst_slip = 0.0;
+  for (const MagicFormulaCoeffs& c : {shipped, commonroad_ones(true), fixed_curvatures()}) {
+    const MagicFormulaCoeffs t = tabulated(c);
+    for (bool mirrored : {false, true})
+      for (double Fz : {300.0, 2500.0, 4850.0, 9000.0})
+        for (double sx : {-2.0, -0.4, -0.05, -0.001, 0.0, 0.002, 0.08, 0.3, 1.0})
+          for (double sy : {-5.0, -0.3, -0.04, -0.0005, 0.0, 0.001, 0.06, 0.5, 20.0}) {
+            const TyreForce a = mf_force(t, sx, sy, Fz, mirrored);
+            const TyreForce b = mf_force(c, sx, sy, Fz, mirrored);
+            worst_force =
+                std::max({worst_force, std::abs(a.Fx - b.Fx) / Fz, std::abs(a.Fy - b.Fy) / Fz});
+            worst_load = std::max(
+                {worst_load, std::abs(a.dFx_dFz - b.dFx_dFz), std::abs(a.dFy_dFz - b.dFy_dFz)});
+            const MfSlipDerivatives da = mf_slip_derivatives(t, sx, sy, Fz, mirrored);
+            const MfSlipDerivatives db = mf_slip_derivatives(c, sx, sy, Fz, mirrored);
+            for (double d : {da.Fx_sx - db.Fx_sx, da.Fx_sy - db.Fx_sy, da.Fy_sx - db.Fy_sx,
+                             da.Fy_sy - db.Fy_sy})
+              worst_slip = std::max(worst_slip, std::abs(d) / (Fz * 30.0));  // Kx ~ 20-30 Fz
+          }
+  }
+  // Measured: 2.4e-15 of the load (forces), 5.8e-13 (load derivatives, dimensionless),
+  // 3.1e-13 of 30 Fz (slip derivatives).
+  EXPECT_LT(worst_force, 1e-14);
+  EXPECT_LT(worst_load, 3e-12);
+  EXPECT_LT(worst_slip, 3e-12);
+}
+
+// The lean load stage (the forces of a file whose lateral force depends on the load only
+// through Dy, Ky and SVy, and whose Fx is proportional to it: the shipped file) is the
+// general one's function: the same values and load derivatives to within rounding.
+TEST(MagicFormulaShapeTables, TheLeanLoadStageIsTheGeneralOne) {
+  MagicFormulaCoeffs signs = commonroad_ones(true);  // shifts and sign-dependent curvatures
+  signs.PHY1 = 0.0026747;
+  signs.PVY1 = 0.037318;
+  signs.PEY3 = 0.2;
+  signs.PEX4 = 0.3;
+  signs.LMUY = 0.95;
+  signs.LKY = 1.1;
+  const MagicFormulaCoeffs shipped = *load_tyre_file("builtin:pac2002_commonroad.tir");
+  double worst = 0.0;
+  for (const MagicFormulaCoeffs& c : both_ways({shipped, signs, commonroad_ones(false)}))
+    for (bool mirrored : {false, true})
+      for (double sx : {-0.5, -0.03, 0.0, 0.04, 0.6})
+        for (double sy : {-0.4, -0.02, 0.0, 0.01, 0.3}) {
+          const MfSlip lean = mf_slip(c, sx, sy, mirrored);
+          ASSERT_TRUE(lean.lean);
+          MfSlip general = lean;
+          general.lean = false;
+          for (double Fz : {-5.0, 0.0, 200.0, 3000.0, 4850.0, 8000.0}) {
+            const TyreForce a = mf_at_load(c, lean, Fz), b = mf_at_load(c, general, Fz);
+            const double scale = std::max(Fz, 1.0);
+            worst = std::max({worst, std::abs(a.Fx - b.Fx) / scale, std::abs(a.Fy - b.Fy) / scale,
+                              std::abs(a.dFx_dFz - b.dFx_dFz), std::abs(a.dFy_dFz - b.dFy_dFz)});
+          }
+        }
+  EXPECT_LT(worst, 1e-14);  // measured: 2.3e-16
+  EXPECT_FALSE(mf_slip(everything(), 0.1, 0.1, false).lean);
+  EXPECT_FALSE(mf_slip(fixed_curvatures(), 0.1, 0.1, false).lean);
 }

@@ -18,12 +18,18 @@
 // small dual-number type below (measured against Eigen's AutoDiffScalar in
 // docs/performance.md). Nothing here allocates.
 //
+// Coefficients with shape tables attached (MagicFormulaCoeffs::shapes, mf_shapes.hpp: the
+// simulation's tyres) take the shapes sin(C atan(...)), cos(C atan(...)) and atan from
+// the tables, within 1.6e-14 of the formula, their derivatives those of the tables'
+// polynomials; without, everything is the formula.
+//
 // Blow-out and road friction act through the scaling factors LKX, LKY, LMUX, LMUY: copy
 // the coefficients and multiply those fields.
 
 #include <cmath>
 #include <type_traits>
 
+#include "blowout/mf_shapes.hpp"
 #include "blowout/tyre.hpp"
 
 namespace blowout {
@@ -75,6 +81,13 @@ struct MagicFormulaCoeffs {
   double RVY1 = 0, RVY2 = 0, RVY4 = 0, RVY5 = 0, RVY6 = 0;
   // [ROLLING_COEFFICIENTS]
   double QSY1 = 0;  // rolling resistance coefficient
+
+  // Not from the file: the tables of this set's shape functions (mf_shapes.hpp), which
+  // the simulation's tyre attaches; null: the formula is evaluated. Valid for any copy
+  // whose PCX1, PEX*, PCY1, PEY*, RCX1, REX*, RCY1, REY*, RVY5 and LCX, LEX, LCY, LEY are
+  // those of the set the tables were made for (the blow-out and the road change only
+  // LKX, LKY, LMUX, LMUY).
+  const MfShapes* shapes = nullptr;
 
   // The field table: v(section, "NAME", member, required) for every numeric field, the
   // one place that names them. `Self` is MagicFormulaCoeffs or const MagicFormulaCoeffs.
@@ -229,6 +242,8 @@ template <int N>
 struct AdTraits<Dual<N>> {
   static Dual<N> variable(double v, int i) { return Dual<N>::variable(v, i); }
   static double derivative(const Dual<N>& x, int i) { return x.d[i]; }
+  // f(x), given f and f' at x's value.
+  static Dual<N> chain(const Dual<N>& x, double f, double df) { return x.chain(f, df); }
 };
 
 template <class T>
@@ -241,6 +256,58 @@ double value_of(const T& x) {
 
 inline double sgn(double x) {
   return x > 0.0 ? 1.0 : (x < 0.0 ? -1.0 : 0.0);
+}
+
+// No tables: every shape from the formula.
+inline const MfShapes kNoShapes{};
+inline const MfShapes& shapes_of(const MagicFormulaCoeffs& c) {
+  return c.shapes ? *c.shapes : kNoShapes;
+}
+
+// f(x) from the table tb where it has x (and tb is not null), else exact(x). T: double or
+// an automatic-differentiation scalar.
+template <class T, class Exact>
+[[gnu::always_inline]] inline T tabulated(const MfShapeTable* tb, const T& x, Exact&& exact) {
+  if (tb) {
+    const double v = value_of(x), a = std::abs(v);
+    if (a < MfShapeTable::kMax) {
+      if constexpr (std::is_arithmetic_v<T>) {
+        const double f = tb->value(a);
+        return v < 0.0 && tb->odd ? -f : f;
+      } else {
+        double f, df;
+        tb->value_slope(a, f, df);
+        if (v < 0.0) {  // odd: f(x) = -p(|x|), f'(x) = p'(|x|); even: f = p, f' = -p'
+          if (tb->odd)
+            f = -f;
+          else
+            df = -df;
+        }
+        return AdTraits<T>::chain(x, f, df);
+      }
+    }
+  }
+  return exact(x);
+}
+
+// sin(C atan(x - E (x - atan x))), from tb if it has x.
+template <class T, class CT, class ET>
+[[gnu::always_inline]] inline T sine_shape(const MfShapeTable* tb, const CT& C, const T& x,
+                                           const ET& E) {
+  return tabulated(tb, x, [&](const T& bx) {
+    using std::atan;
+    using std::sin;
+    return T(sin(C * atan(bx - E * (bx - atan(bx)))));
+  });
+}
+
+// atan(x), from tb if it has x.
+template <class T>
+[[gnu::always_inline]] inline T atan_of(const MfShapeTable* tb, const T& x) {
+  return tabulated(tb, x, [](const T& y) {
+    using std::atan;
+    return T(atan(y));
+  });
 }
 
 // Below these bounds on their arguments, atan and cos are summed as their Taylor series
@@ -260,7 +327,7 @@ T atan_minus_x_series(const T& x) {
 // ulp, for less than two atan and a cos (tests/test_magic_formula.cpp;
 // docs/performance.md).
 template <class T>
-T weight_shape(const T& C, const T& Bx, const T& E) {
+T weight_shape_formula(const T& C, const T& Bx, const T& E) {
   using std::atan;
   using std::cos;
   if (!(std::abs(value_of(Bx)) < kAtanSeriesBound)) return cos(C * atan(Bx - E * (Bx - atan(Bx))));
@@ -270,6 +337,13 @@ T weight_shape(const T& C, const T& Bx, const T& E) {
   if (!(std::abs(value_of(u)) < kCosSeriesBound)) return cos(u);
   const T u2 = u * u;  // cos(u) = 1 - u^2/2 + u^4/24 - u^6/720 + u^8/40320 - ...
   return 1.0 - u2 * (0.5 - u2 * (1.0 / 24 - u2 * (1.0 / 720 - u2 * (1.0 / 40320))));
+}
+
+// The same shape from tb (a cosine-shape table for C and E) where it has Bx.
+template <class T>
+[[gnu::always_inline]] inline T weight_shape(const MfShapeTable* tb, const T& C, const T& Bx,
+                                             const T& E) {
+  return tabulated(tb, Bx, [&](const T& y) { return weight_shape_formula<T>(C, y, E); });
 }
 
 // The work that depends on the slips only. S: double, or a dual number when the
@@ -289,6 +363,9 @@ struct SlipStage {
   bool fx_linear = false;
   double fy_sign = 1.0;  // -1 when mirrored
   bool any_vyk = false;  // whether SVyk can be non-zero
+  // Whether Fy depends on the load through Dy = muy Fz, Ky and SVy = PVY1 Fz only (no
+  // dfz term, a fixed weight) and Fx is proportional to it: lean_at_load applies.
+  bool lean = false;
 };
 
 // Lateral = false: the longitudinal part only (the lateral fields stay zero), for the
@@ -299,6 +376,7 @@ SlipStage<S> slip_stage(const MagicFormulaCoeffs& c, const S& kappa, const S& al
   using std::atan;
   using std::sin;
   using std::sqrt;
+  const MfShapes& sh = shapes_of(c);
   SlipStage<S> s;
   s.kappa = kappa;
   s.alpha = mirrored ? S(-alpha_in) : alpha_in;
@@ -314,15 +392,15 @@ SlipStage<S> slip_stage(const MagicFormulaCoeffs& c, const S& kappa, const S& al
   if (s.any_vyk) {
     const S r = c.RVY4 * s.alpha;
     s.cos_rvy4 = 1.0 / sqrt(1.0 + r * r);
-    s.sin_rvy56 = c.LVYKA * sin(c.RVY5 * atan(c.RVY6 * kappa));
+    s.sin_rvy56 = c.LVYKA * sine_shape<S>(sh.vyk, c.RVY5, c.RVY6 * kappa, 0.0);
   }
   // Gxa depends on the load through Exa = REX1 + REX2 dfz only; Gyk through Eyk and SHyk.
   const S Cxa(c.RCX1), Cyk(c.RCY1);
   if (c.REX2 == 0.0) {
     s.gxa_fixed = true;
     const S Exa(c.REX1);
-    s.gxa = weight_shape<S>(Cxa, s.bxa * (s.alpha + c.RHX1), Exa) /
-            weight_shape<S>(Cxa, s.bxa * c.RHX1, Exa);
+    s.gxa = weight_shape<S>(sh.gxa, Cxa, s.bxa * (s.alpha + c.RHX1), Exa) /
+            weight_shape<S>(sh.gxa, Cxa, s.bxa * c.RHX1, Exa);
   }
   // With no load-dependent longitudinal coefficient, Fx0 = Fz (mux sin(Cx atan(Bx kx -
   // Ex (Bx kx - atan(Bx kx)))) + PVX1 LVX LMUX) with Bx = PKX1 LKX / (Cx mux): computed
@@ -338,17 +416,50 @@ SlipStage<S> slip_stage(const MagicFormulaCoeffs& c, const S& kappa, const S& al
     if (Cx * mux != 0.0) {
       const double Bx = c.PKX1 * c.LKX / (Cx * mux);
       const S bk = Bx * kx;
-      unit = mux * sin(Cx * atan(bk - Ex * (bk - atan(bk)))) + unit;
+      unit = mux * sine_shape<S>(sh.fx[value_of(kx) < 0.0], Cx, bk, Ex) + unit;
     }
     s.fx_per_load = s.gxa * unit;
   }
   if (Lateral && c.REY2 == 0.0 && c.RHY2 == 0.0) {
     s.gyk_fixed = true;
     const S Eyk(c.REY1);
-    s.gyk = weight_shape<S>(Cyk, s.byk * (kappa + c.RHY1), Eyk) /
-            weight_shape<S>(Cyk, s.byk * c.RHY1, Eyk);
+    s.gyk = weight_shape<S>(sh.gyk, Cyk, s.byk * (kappa + c.RHY1), Eyk) /
+            weight_shape<S>(sh.gyk, Cyk, s.byk * c.RHY1, Eyk);
   }
+  s.lean = s.fx_linear && s.gyk_fixed && c.PDY2 == 0.0 && c.PEY2 == 0.0 && c.PHY2 == 0.0 &&
+           c.PVY2 == 0.0 && c.RVY2 == 0.0;
   return s;
+}
+
+// at_load for a lean slip stage (s.lean), by hand: the same function as load_stage with
+// its dfz terms zero, without the dual numbers. Fz > 0.
+inline TyreForce lean_at_load(const MagicFormulaCoeffs& c, const SlipStage<double>& s, double Fz) {
+  const double Fz0 = c.FNOMIN * c.LFZO;
+  const double ay = s.alpha + c.PHY1 * c.LHY;
+  const double Cy = c.PCY1 * c.LCY, muy = c.PDY1 * c.LMUY;
+  const double Dy = muy * Fz;
+  double Ey = c.PEY1 * ((1.0 - c.PEY3 * sgn(ay)) * c.LEY);
+  if (Ey > 1.0) Ey = 1.0;
+  const double sv = c.PVY1 * (c.LVY * c.LMUY);  // SVy / Fz
+  double Fy0 = sv * Fz, dFy0 = sv;
+  if (Cy * Dy != 0.0) {
+    // By = Ky / (Cy Dy) = k / q with q = b^2 + Fz^2 (Ky's law above), so
+    // dBy/dFz = -By 2 Fz / q.
+    const double b = c.PKY2 * Fz0, q = b * b + Fz * Fz;
+    const double By = (2.0 * c.PKY1 * Fz0 * c.LKY * b) / (Cy * muy) / q;
+    const double x = By * ay;
+    const Dual<1> shape =
+        sine_shape<Dual<1>>(shapes_of(c).fy[ay < 0.0], Cy, Dual<1>::variable(x, 0), Dual<1>(Ey));
+    Fy0 += Dy * shape.v;
+    dFy0 += muy * shape.v - Dy * shape.d[0] * x * (2.0 * Fz / q);
+  }
+  double Fy = s.gyk * Fy0, dFy = s.gyk * dFy0;
+  if (s.any_vyk) {
+    const double vyk = c.RVY1 * (s.cos_rvy4 * s.sin_rvy56);  // SVyk / Dy
+    Fy += Dy * vyk;
+    dFy += muy * vyk;
+  }
+  return {s.fx_per_load * Fz, s.fy_sign * Fy, s.fx_per_load, s.fy_sign * dFy};
 }
 
 // Fy at load Fz > 0, already mirrored: the pure lateral slip, its weight and SVyk.
@@ -376,7 +487,7 @@ void lateral_stage(const MagicFormulaCoeffs& c, const SlipStage<S>& s, const F& 
   if (value_of(CyDy) != 0.0) {
     const F By = Ky / CyDy;
     const R ba = By * ay;
-    Fy0 = Dy * sin(Cy * atan(ba - Ey * (ba - atan(ba)))) + SVy;
+    Fy0 = Dy * sine_shape<R>(shapes_of(c).fy[value_of(ay) < 0.0], Cy, ba, Ey) + SVy;
   }
 
   // Combined slip.
@@ -387,8 +498,9 @@ void lateral_stage(const MagicFormulaCoeffs& c, const SlipStage<S>& s, const F& 
     const R SHyk = c.RHY1 + c.RHY2 * dfz;
     const R Eyk = c.REY1 + c.REY2 * dfz;
     const R byk(s.byk);
-    Fy = weight_shape<R>(Cyk, byk * (s.kappa + SHyk), Eyk) / weight_shape<R>(Cyk, byk * SHyk, Eyk) *
-         Fy0;
+    const MfShapeTable* tb = shapes_of(c).gyk;  // null when Eyk depends on the load
+    Fy = weight_shape<R>(tb, Cyk, byk * (s.kappa + SHyk), Eyk) /
+         weight_shape<R>(tb, Cyk, byk * SHyk, Eyk) * Fy0;
   }
   if (s.any_vyk) {
     // SVyk = muy Fz (RVY1 + RVY2 dfz) cos(atan(RVY4 alpha)) sin(RVY5 atan(RVY6 kappa)) LVYKA
@@ -430,7 +542,7 @@ void load_stage(const MagicFormulaCoeffs& c, const SlipStage<S>& s, const F& Fz,
     if (value_of(CxDx) != 0.0) {  // Dx sin(...) -> 0 as Dx -> 0
       const F Bx = Kx / CxDx;
       const R bk = Bx * kx;
-      Fx0 = Dx * sin(Cx * atan(bk - Ex * (bk - atan(bk)))) + SVx;
+      Fx0 = Dx * sine_shape<R>(shapes_of(c).fx[value_of(kx) < 0.0], Cx, bk, Ex) + SVx;
     }
   }
 
@@ -444,8 +556,9 @@ void load_stage(const MagicFormulaCoeffs& c, const SlipStage<S>& s, const F& Fz,
     const R Cxa(c.RCX1);
     const R Exa = c.REX1 + c.REX2 * dfz;
     const R bxa(s.bxa);
-    Fx = weight_shape<R>(Cxa, bxa * (s.alpha + c.RHX1), Exa) /
-         weight_shape<R>(Cxa, bxa * c.RHX1, Exa) * Fx0;
+    const MfShapeTable* tb = shapes_of(c).gxa;  // null when Exa depends on the load
+    Fx = weight_shape<R>(tb, Cxa, bxa * (s.alpha + c.RHX1), Exa) /
+         weight_shape<R>(tb, Cxa, bxa * c.RHX1, Exa) * Fx0;
   }
 }
 
@@ -454,6 +567,9 @@ void load_stage(const MagicFormulaCoeffs& c, const SlipStage<S>& s, const F& Fz,
 template <class AD, class S>
 TyreForce at_load(const MagicFormulaCoeffs& c, const SlipStage<S>& s, double Fz) {
   if (!(Fz > 0.0)) return {};
+  // The simulation's scalar only: the benchmark's other AD types measure the general stage.
+  if constexpr (std::is_same_v<S, double> && std::is_same_v<AD, Dual<1>>)
+    if (s.lean) return lean_at_load(c, s, Fz);
   const AD fz = AdTraits<AD>::variable(Fz, 0);
   AD Fx, Fy;
   load_stage<AD>(c, s, fz, Fx, Fy);
@@ -470,7 +586,7 @@ void slip_derivatives(const MagicFormulaCoeffs& c, double sx, double sy, double 
   Fx_sx = Fx_sy = Fy_sx = Fy_sy = 0.0;
   if (!(Fz > 0.0)) return;
   const AD kappa = -AdTraits<AD>::variable(sx, 0);
-  const AD alpha = atan(AdTraits<AD>::variable(sy, 1));
+  const AD alpha = atan_of(shapes_of(c).atan, AdTraits<AD>::variable(sy, 1));
   const SlipStage<AD> s = slip_stage<AD>(c, kappa, alpha, mirrored);
   AD Fx, Fy;
   load_stage<AD>(c, s, Fz, Fx, Fy);
@@ -489,7 +605,7 @@ void fx_slip_derivatives(const MagicFormulaCoeffs& c, double sx, double sy, doub
   Fx_sx = Fx_sy = 0.0;
   if (!(Fz > 0.0)) return;
   const AD kappa = -AdTraits<AD>::variable(sx, 0);
-  const AD alpha = atan(AdTraits<AD>::variable(sy, 1));
+  const AD alpha = atan_of(shapes_of(c).atan, AdTraits<AD>::variable(sy, 1));
   const SlipStage<AD> s = slip_stage<AD, false>(c, kappa, alpha, mirrored);
   AD Fx, Fy;
   load_stage<AD, AD, double, false>(c, s, Fz, Fx, Fy);
@@ -505,7 +621,8 @@ struct MfSlip : mf_detail::SlipStage<double> {};
 // sx > 0 is braking slip, sy = tan(slip angle); mirrored: the tyre sits on the side
 // opposite the file's TYRESIDE.
 inline MfSlip mf_slip(const MagicFormulaCoeffs& c, double sx, double sy, bool mirrored) {
-  return MfSlip{mf_detail::slip_stage<double>(c, -sx, std::atan(sy), mirrored)};
+  return MfSlip{mf_detail::slip_stage<double>(
+      c, -sx, mf_detail::atan_of(mf_detail::shapes_of(c).atan, sy), mirrored)};
 }
 
 // Forces on the vehicle in the wheel frame (N) at load Fz (N) and their exact

@@ -402,6 +402,7 @@ struct NumericsParams {
   double abs_tol = 1e-6;                // absolute tolerance of the adaptive methods
   double fixed_step_s = 1e-4;           // rk4 step
   double load_transfer_tol = 1e-10;     // relative tolerance of the load loop
+  bool mf_shape_tables = true;          // Magic Formula shapes from tables (mf_shapes.hpp)
 
   template <class S, class V>
   static void fields(S& s, V& v) {
@@ -420,6 +421,10 @@ struct NumericsParams {
     v.real("fixed_step_s", s.fixed_step_s, kPositive, "s", "rk4 step");
     v.real("load_transfer_tol", s.load_transfer_tol, kPositive, "-",
            "relative tolerance of the load-transfer loop");
+    v.boolean("mf_shape_tables", s.mf_shape_tables,
+              "Magic Formula tyres: their shape functions (sin(C atan(...)), cos(C atan(...)), "
+              "atan) from piecewise-polynomial tables, within 1.6e-14 of the formula and at "
+              "half its cost; false: from the formula (docs/model.md)");
   }
 };
 

@@ -8,7 +8,8 @@
 //                      // m) and f_r (rolling resistance coefficient)
 //     struct Slip;     // the load-independent work at a slip
 //     struct Scratch;  // room for the burst wheel's coefficients in the middle of its ramp
-//     T(const TyreParams&, const BlowoutParams&, double road_friction_factor);
+//     T(const TyreParams&, const BlowoutParams&, double road_friction_factor,
+//       const NumericsParams&);
 //     // The left or right wheel of the axle at blow-out progress p (0..1; only the
 //     // burst wheel follows the ramp): the tyre's own, or one made in the scratch.
 //     const Wheel& wheel(bool left, bool burst, double p, Scratch&) const;
@@ -41,14 +42,14 @@ using AxleTyre = std::variant<BrushTyre, MagicFormulaTyre>;
 // The axle's tyre model as the scenario names it. Throws InputError for a Magic Formula
 // tyre without coefficients.
 inline AxleTyre make_axle_tyre(const TyreParams& tyre, const BlowoutParams& blowout,
-                               double road_friction_factor) {
+                               double road_friction_factor, const NumericsParams& numerics) {
   switch (tyre.model) {
     case TyreModel::MagicFormula:
-      return MagicFormulaTyre(tyre, blowout, road_friction_factor);
+      return MagicFormulaTyre(tyre, blowout, road_friction_factor, numerics);
     case TyreModel::Brush:
       break;
   }
-  return BrushTyre(tyre, blowout, road_friction_factor);
+  return BrushTyre(tyre, blowout, road_friction_factor, numerics);
 }
 
 }  // namespace blowout

@@ -15,7 +15,8 @@ struct BrushTyre {
   using Slip = BrushSlip;
   using Scratch = Wheel;
 
-  BrushTyre(const TyreParams& p, const BlowoutParams& b, double road_friction_factor) {
+  BrushTyre(const TyreParams& p, const BlowoutParams& b, double road_friction_factor,
+            const NumericsParams& = {}) {
     const double mu = p.friction * road_friction_factor;
     nominal = {p.tread_stiffness_x_Npm2, p.tread_stiffness_y_Npm2, p.half_contact_length_m, mu, mu,
                p.rolling_radius_m};

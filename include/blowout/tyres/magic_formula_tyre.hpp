@@ -26,7 +26,8 @@ struct MagicFormulaTyre {
     Wheel wheel;
   };
 
-  MagicFormulaTyre(const TyreParams& p, const BlowoutParams& b, double road_friction_factor)
+  MagicFormulaTyre(const TyreParams& p, const BlowoutParams& b, double road_friction_factor,
+                   const NumericsParams& numerics = {})
       : ratio_kx(b.ratio_stiffness_x), ratio_ky(b.ratio_stiffness_y), ratio_mu(b.ratio_friction) {
     if (!p.mf)
       throw InputError(
@@ -34,6 +35,10 @@ struct MagicFormulaTyre {
     nominal = std::make_shared<MagicFormulaCoeffs>(*p.mf);
     nominal->LMUX *= road_friction_factor;
     nominal->LMUY *= road_friction_factor;
+    if (numerics.mf_shape_tables) {
+      shapes = mf_shapes_for(*nominal);
+      nominal->shapes = shapes.get();
+    }
     own_friction = mf_friction(*p.mf);
     R = p.rolling_radius_m;
     R_slope = R * (b.ratio_radius - 1);
@@ -82,6 +87,7 @@ struct MagicFormulaTyre {
 
   // Shared, so that copies of a model stay cheap; never modified after construction.
   std::shared_ptr<MagicFormulaCoeffs> nominal, burst;
+  std::shared_ptr<const MfShapes> shapes;  // the tables nominal and burst point to
   double ratio_kx, ratio_ky, ratio_mu;
   double own_friction;
   double R, R_slope, f_r, f_r_slope;
