@@ -448,7 +448,9 @@ class TomlWriter {
   }
   void real(std::string_view k, const double& v, Range range, std::string_view unit,
             std::string_view doc) {
-    line(k, number(v), std::string(unit) + ", " + range.describe() + ": " + std::string(doc));
+    const bool count = range.whole && v == std::floor(v) && std::abs(v) < 1e15;
+    line(k, count ? plain(v) : number(v),
+         std::string(unit) + ", " + range.describe() + ": " + std::string(doc));
   }
   void brush_real(bool applies, std::string_view k, const double& v, Range range,
                   std::string_view unit, std::string_view doc) {

@@ -375,3 +375,15 @@ TEST(SweepKeys, DottedKeysMayBeQuotedOrNotInEverySection) {
                                      "you mean 'vehicle.mass_kg'? (keys are written section.key, "
                                      "as in scenarios/example.toml)");
 }
+
+// A count is written as a whole number (detect_samples = 7, not 7.0) and reads back.
+TEST(RoundTrip, ACountIsWrittenWithoutAFraction) {
+  blowout::Scenario s;
+  s.controller.detect_samples = 7;
+  const std::string text = blowout::resolved_toml(s);
+  EXPECT_NE(text.find("\ndetect_samples = 7  # -, a whole number in [1, 1000]: "),
+            std::string::npos)
+      << text;
+  const fs::path f = write("count.toml", text);
+  EXPECT_EQ(blowout::load_scenario(f.string()).controller.detect_samples, 7.0);
+}

@@ -14,6 +14,7 @@ namespace blowout {
 struct Range {
   double lo, hi;
   bool lo_incl, hi_incl;
+  bool whole = false;  // a count: written without a fraction (scenario.cpp checks it)
   constexpr bool contains(double v) const {
     return (lo_incl ? v >= lo : v > lo) && (hi_incl ? v <= hi : v < hi);
   }
@@ -28,8 +29,8 @@ struct Range {
     if (lo == -inf && hi == inf) return "a finite number";
     if (hi == inf) return std::string(lo_incl ? ">= " : "> ") + plain(lo);
     if (lo == -inf) return std::string(hi_incl ? "<= " : "< ") + plain(hi);
-    return std::string("in ") + (lo_incl ? "[" : "(") + plain(lo) + ", " + plain(hi) +
-           (hi_incl ? "]" : ")");
+    return std::string(whole ? "a whole number in " : "in ") + (lo_incl ? "[" : "(") + plain(lo) +
+           ", " + plain(hi) + (hi_incl ? "]" : ")");
   }
 };
 inline constexpr double kInfinity = std::numeric_limits<double>::infinity();
@@ -43,7 +44,7 @@ inline constexpr Range kSteerLimit{0.0, 1.5707963267948966, false, false};
 inline constexpr double kUnset = std::numeric_limits<double>::quiet_NaN();
 inline constexpr Range kOpenUnit{0.0, 1.0, false, false};
 inline constexpr Range kReapplyStep{0.0, 1.0, false, true};
-inline constexpr Range kCount{1.0, 1000.0, true, true};
+inline constexpr Range kCount{1.0, 1000.0, true, true, true};
 
 // One named value of an enumeration, as written in files.
 template <class E>

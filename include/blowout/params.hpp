@@ -285,7 +285,7 @@ struct ControllerParams {
     v.real("detect_threshold", s.detect_threshold, kPositive, "-",
            "wheel_speed: a wheel is burst when its speed ratio q exceeds 1 + this");
     v.real("detect_samples", s.detect_samples, kCount, "-",
-           "wheel_speed: for this many consecutive samples (a whole number)");
+           "wheel_speed: for this many consecutive samples");
     v.boolean("abs", s.abs, "anti-lock braking on every wheel (replaces slip_limit)");
     v.real("abs_slip_high", s.abs_slip_high, kOpenUnit, "-",
            "ABS: release a wheel's torque when its slip exceeds this");
