@@ -19,12 +19,16 @@ namespace {
 
 using Kind = MfShapeTable::Kind;
 constexpr int kN = MfShapeTable::kDegree + 1;
-// The largest difference from the formula a table may have (its values are at most pi / 2
-// in size). The formula's own rounding reaches 1e-14 where E is near 1 (x - E (x - atan x)
-// cancels), and the fit at the shapes of the usual files (C 1 to 2, E -2 to 1) is within
-// 2e-15 to 6e-15 of the function.
-constexpr double kTolerance = 1.6e-14;
-constexpr int kChecks = 9;  // points a segment where the check compares (both ends included)
+// The largest difference from the formula a table may have at its check points (its
+// values are at most pi / 2 in size). The formula's own rounding reaches 1e-14 where E is near 1 (x
+// - E (x - atan x) cancels), and the fit at the shapes of the usual files (C 1 to 2, E -2 to 1) is
+// within 2e-15 to 6e-15 of the function.
+constexpr double kTolerance = 1.2e-14;
+// Points a segment where the check compares (both ends included). Between them a table
+// may differ a little more: the check's bound is 1.2e-14, the tables' claim 1.6e-14 (a
+// scan of 200 points a segment over C 0.5 to 3, E -10 to 1 found at most 1.65e-14 where
+// 9 points with a bound of 1.6e-14 had passed).
+constexpr int kChecks = 17;
 
 template <class T>
 T shape(Kind kind, T C, T E, T x) {
@@ -119,6 +123,7 @@ struct Cache {
 constexpr std::size_t kCachedTables = 256;
 
 std::shared_ptr<const MfShapeTable> table(Kind kind, double C, double E) {
+  if (!std::isfinite(C) || !std::isfinite(E)) return nullptr;  // (and no NaN in a map key)
   static Cache cache;
   const auto key = std::make_tuple(static_cast<int>(kind), C, E);
   std::lock_guard<std::mutex> lock(cache.mutex);

@@ -298,10 +298,10 @@ TEST(MagicFormulaCar, BlowoutScalesTheTyresFactors) {
 
 // The shape tables change a run by rounding only: the paper car with Magic Formula tyres
 // and the BMW 320i preset, each wheel bursting, without control and with the SMC, end
-// where the formula's runs end (to 1e-6 m and rad; the runs' step sequences differ in
-// their last digits).
+// where the formula's runs end. Measured: within 7.2e-10 after an FL burst; up to 6e-8 (m,
+// rad, s) after an RR burst, whose yawing runs carry a difference in the last digits
+// furthest.
 TEST(MagicFormulaCar, ShapeTablesChangeARunByRoundingOnly) {
-  int compared = 0;
   for (const std::vector<std::string>& car : {kMagicFormula, {"vehicle.preset=bmw_320i"}})
     for (const char* wheel : {"FL", "RR"})
       for (const char* control : {"none", "smc"}) {
@@ -311,12 +311,12 @@ TEST(MagicFormulaCar, ShapeTablesChangeARunByRoundingOnly) {
         const RunResult a = simulate(load_scenario("", sets), {.record = false});
         const RunResult b = simulate(
             load_scenario("", with(sets, {"numerics.mf_shape_tables=false"})), {.record = false});
-        EXPECT_NEAR(a.metrics.y_end_m, b.metrics.y_end_m, 1e-6) << wheel << " " << control;
-        EXPECT_NEAR(a.metrics.x_end_m, b.metrics.x_end_m, 1e-6) << wheel << " " << control;
-        EXPECT_NEAR(a.metrics.psi_end_rad, b.metrics.psi_end_rad, 1e-6) << wheel << " " << control;
-        EXPECT_NEAR(a.metrics.stop_time_s, b.metrics.stop_time_s, 1e-6) << wheel << " " << control;
-        EXPECT_NEAR(a.metrics.peak_yaw_rate_radps, b.metrics.peak_yaw_rate_radps, 1e-6);
-        ++compared;
+        const std::string where = std::string(wheel) + " " + control;
+        const double tol = std::string(wheel) == "FL" ? 3e-9 : 2e-7;
+        EXPECT_NEAR(a.metrics.y_end_m, b.metrics.y_end_m, tol) << where;
+        EXPECT_NEAR(a.metrics.x_end_m, b.metrics.x_end_m, tol) << where;
+        EXPECT_NEAR(a.metrics.psi_end_rad, b.metrics.psi_end_rad, tol) << where;
+        EXPECT_NEAR(a.metrics.stop_time_s, b.metrics.stop_time_s, tol) << where;
+        EXPECT_NEAR(a.metrics.peak_yaw_rate_radps, b.metrics.peak_yaw_rate_radps, tol) << where;
       }
-  EXPECT_EQ(compared, 8);
 }

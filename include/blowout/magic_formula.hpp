@@ -364,7 +364,8 @@ struct SlipStage {
   double fy_sign = 1.0;  // -1 when mirrored
   bool any_vyk = false;  // whether SVyk can be non-zero
   // Whether Fy depends on the load through Dy = muy Fz, Ky and SVy = PVY1 Fz only (no
-  // dfz term, a fixed weight) and Fx is proportional to it: lean_at_load applies.
+  // dfz term, a fixed weight) and Fx is proportional to it, and the shapes come from
+  // tables: lean_at_load applies.
   bool lean = false;
 };
 
@@ -392,7 +393,9 @@ SlipStage<S> slip_stage(const MagicFormulaCoeffs& c, const S& kappa, const S& al
   if (s.any_vyk) {
     const S r = c.RVY4 * s.alpha;
     s.cos_rvy4 = 1.0 / sqrt(1.0 + r * r);
-    s.sin_rvy56 = c.LVYKA * sine_shape<S>(sh.vyk, c.RVY5, c.RVY6 * kappa, 0.0);
+    s.sin_rvy56 = c.LVYKA * tabulated(sh.vyk, S(c.RVY6 * kappa), [&](const S& z) {
+                    return S(sin(c.RVY5 * atan(z)));  // the sine shape with E = 0
+                  });
   }
   // Gxa depends on the load through Exa = REX1 + REX2 dfz only; Gyk through Eyk and SHyk.
   const S Cxa(c.RCX1), Cyk(c.RCY1);
@@ -426,8 +429,9 @@ SlipStage<S> slip_stage(const MagicFormulaCoeffs& c, const S& kappa, const S& al
     s.gyk = weight_shape<S>(sh.gyk, Cyk, s.byk * (kappa + c.RHY1), Eyk) /
             weight_shape<S>(sh.gyk, Cyk, s.byk * c.RHY1, Eyk);
   }
-  s.lean = s.fx_linear && s.gyk_fixed && c.PDY2 == 0.0 && c.PEY2 == 0.0 && c.PHY2 == 0.0 &&
-           c.PVY2 == 0.0 && c.RVY2 == 0.0;
+  // With the tables only: without, the evaluation is the formula's as it was.
+  s.lean = c.shapes && s.fx_linear && s.gyk_fixed && c.PDY2 == 0.0 && c.PEY2 == 0.0 &&
+           c.PHY2 == 0.0 && c.PVY2 == 0.0 && c.RVY2 == 0.0;
   return s;
 }
 

@@ -1,8 +1,8 @@
 #pragma once
 // The Magic Formula's shape functions as piecewise polynomials: the same values as the
 // composition of atan, sin and cos to within 1.6e-14 (checked when each table is built;
-// within 2e-15 for the usual shapes), for a fraction of the time (docs/model.md, "How the
-// simulation evaluates it"; docs/performance.md, "Shape tables").
+// within 2.1e-15 for the shipped file's shapes), for a fraction of the time (docs/model.md, "How
+// the simulation evaluates it"; docs/performance.md, "Shape tables").
 //
 // Every force of the formula is a scale times one of a few functions of one argument,
 // whose shape factor C and curvature E do not change with the load (when the file has no
@@ -92,7 +92,8 @@ struct MfShapes {
 };
 
 // The tables of c's shapes. Each table is built once per process for its (kind, C, E)
-// and shared (a sweep's runs reuse them); building one takes about 0.1 ms. Thread-safe.
+// and shared (a sweep's runs reuse them); building one takes about 0.3-0.5 ms. Thread-safe.
+// A non-finite C or E gets no table.
 std::shared_ptr<const MfShapes> mf_shapes_for(const MagicFormulaCoeffs& c);
 
 }  // namespace blowout

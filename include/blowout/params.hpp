@@ -424,7 +424,8 @@ struct NumericsParams {
     v.boolean("mf_shape_tables", s.mf_shape_tables,
               "Magic Formula tyres: their shape functions (sin(C atan(...)), cos(C atan(...)), "
               "atan) from piecewise-polynomial tables, within 1.6e-14 of the formula and at "
-              "half its cost; false: from the formula (docs/model.md)");
+              "half its cost; false: the formula and its load pass in dual numbers, as before "
+              "the tables (docs/model.md)");
   }
 };
 

@@ -35,6 +35,7 @@ struct MagicFormulaTyre {
     nominal = std::make_shared<MagicFormulaCoeffs>(*p.mf);
     nominal->LMUX *= road_friction_factor;
     nominal->LMUY *= road_friction_factor;
+    nominal->shapes = nullptr;  // never a copied set's tables
     if (numerics.mf_shape_tables) {
       shapes = mf_shapes_for(*nominal);
       nominal->shapes = shapes.get();
