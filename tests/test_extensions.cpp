@@ -4,6 +4,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
+#include <memory>
 
 #include "blowout/inputs.hpp"
 #include "blowout/magic_formula.hpp"
@@ -319,4 +321,43 @@ TEST(MagicFormulaCar, ShapeTablesChangeARunByRoundingOnly) {
         EXPECT_NEAR(a.metrics.stop_time_s, b.metrics.stop_time_s, tol) << where;
         EXPECT_NEAR(a.metrics.peak_yaw_rate_radps, b.metrics.peak_yaw_rate_radps, tol) << where;
       }
+}
+
+// A coefficient set handed in from C++ with another set's tables attached: the tyre never
+// uses them (with tables off it evaluates the formula; with tables on, its own tables).
+TEST(MagicFormulaCar, ACopiedSetsTablesAreNeverUsed) {
+  Scenario s = load_scenario("", kMagicFormula);
+  const MagicFormulaCoeffs own = *s.tyre_front.mf;
+  MagicFormulaCoeffs other = own;
+  other.PCX1 = 1.2;  // another Fx0 shape
+  other.PEX1 = -0.5;
+  const std::shared_ptr<const MfShapes> foreign = mf_shapes_for(other);
+  MagicFormulaCoeffs handed = own;
+  handed.shapes = foreign.get();
+  s.tyre_front.mf = std::make_shared<const MagicFormulaCoeffs>(handed);
+  for (bool tables : {false, true}) {
+    s.numerics.mf_shape_tables = tables;
+    const Model md(s);
+    for (double sx : {-0.2, 0.05, 0.3}) {
+      const double got = wheel_tyre_force(md, kFL, 0.0, false, sx, 0.02, 4000.0).Fx;
+      const double want = mf_force(own, sx, 0.02, 4000.0, !own.tyre_side_left).Fx;
+      if (tables)
+        EXPECT_NEAR(got, want, 1e-12 * 4000.0) << sx;
+      else
+        EXPECT_EQ(got, want) << sx;
+      EXPECT_GT(std::abs(mf_force(handed, sx, 0.02, 4000.0).Fx - want), 1.0) << sx;  // would show
+    }
+  }
+}
+
+// A non-finite shape factor or curvature gets no table (and no NaN key in the cache).
+TEST(MagicFormulaCar, NoTableForANonFiniteShape) {
+  MagicFormulaCoeffs c = *load_scenario("", kMagicFormula).tyre_front.mf;
+  c.PCX1 = std::nan("");
+  c.REX1 = std::numeric_limits<double>::infinity();
+  const std::shared_ptr<const MfShapes> sh = mf_shapes_for(c);
+  EXPECT_EQ(sh->fx[0], nullptr);
+  EXPECT_EQ(sh->fx[1], nullptr);
+  EXPECT_EQ(sh->gxa, nullptr);
+  EXPECT_NE(sh->fy[0], nullptr);  // the others are the file's
 }
