@@ -153,14 +153,14 @@ std::shared_ptr<const MfShapes> mf_shapes_for(const MagicFormulaCoeffs& c) {
     const double Cx = c.PCX1 * c.LCX;
     for (int i = 0; i < 2; ++i) {
       const double sgn = i == 0 ? 1.0 : -1.0;
-      sh->fx[i] = add(Kind::Sine, Cx, std::min(c.PEX1 * ((1.0 - c.PEX4 * sgn) * c.LEX), 1.0));
+      sh->fx[i] = add(Kind::Sine, Cx, mf_detail::fixed_curvature(c.PEX1, c.PEX4, sgn, c.LEX));
     }
   }
   if (c.PEY2 == 0.0) {
     const double Cy = c.PCY1 * c.LCY;
     for (int i = 0; i < 2; ++i) {
       const double sgn = i == 0 ? 1.0 : -1.0;
-      sh->fy[i] = add(Kind::Sine, Cy, std::min(c.PEY1 * ((1.0 - c.PEY3 * sgn) * c.LEY), 1.0));
+      sh->fy[i] = add(Kind::Sine, Cy, mf_detail::fixed_curvature(c.PEY1, c.PEY3, sgn, c.LEY));
     }
   }
   if (c.REX2 == 0.0) sh->gxa = add(Kind::Cosine, c.RCX1, c.REX1);

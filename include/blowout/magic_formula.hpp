@@ -258,6 +258,14 @@ inline double sgn(double x) {
   return x > 0.0 ? 1.0 : (x < 0.0 ? -1.0 : 0.0);
 }
 
+// A load-independent curvature as the formula forms it: E1 (1 - E_sign sgn) L, at most 1
+// (Ex from PEX1, PEX4, LEX; Ey from PEY1, PEY3, LEY). The shape tables are made for the
+// same numbers (mf_shapes.cpp).
+inline double fixed_curvature(double E1, double E_sign, double sign, double L) {
+  const double E = E1 * ((1.0 - E_sign * sign) * L);
+  return E > 1.0 ? 1.0 : E;
+}
+
 // No tables: every shape from the formula.
 inline const MfShapes kNoShapes{};
 inline const MfShapes& shapes_of(const MagicFormulaCoeffs& c) {
@@ -413,8 +421,7 @@ SlipStage<S> slip_stage(const MagicFormulaCoeffs& c, const S& kappa, const S& al
     s.fx_linear = true;
     const S kx = kappa + c.PHX1 * c.LHX;
     const double Cx = c.PCX1 * c.LCX, mux = c.PDX1 * c.LMUX;
-    double Ex = c.PEX1 * ((1.0 - c.PEX4 * sgn(value_of(kx))) * c.LEX);
-    if (Ex > 1.0) Ex = 1.0;
+    const double Ex = fixed_curvature(c.PEX1, c.PEX4, sgn(value_of(kx)), c.LEX);
     S unit = S(c.PVX1 * (c.LVX * c.LMUX));
     if (Cx * mux != 0.0) {
       const double Bx = c.PKX1 * c.LKX / (Cx * mux);
@@ -442,8 +449,7 @@ inline TyreForce lean_at_load(const MagicFormulaCoeffs& c, const SlipStage<doubl
   const double ay = s.alpha + c.PHY1 * c.LHY;
   const double Cy = c.PCY1 * c.LCY, muy = c.PDY1 * c.LMUY;
   const double Dy = muy * Fz;
-  double Ey = c.PEY1 * ((1.0 - c.PEY3 * sgn(ay)) * c.LEY);
-  if (Ey > 1.0) Ey = 1.0;
+  const double Ey = fixed_curvature(c.PEY1, c.PEY3, sgn(ay), c.LEY);
   const double sv = c.PVY1 * (c.LVY * c.LMUY);  // SVy / Fz
   double Fy0 = sv * Fz, dFy0 = sv;
   if (Cy * Dy != 0.0) {
