@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <new>
 #include <string>
 #include <type_traits>
 
@@ -175,6 +176,22 @@ TyreForce wheel_tyre_force(const Model& md, int wheel, double p, bool as_burst, 
 
 namespace {
 
+// Room for N slip stages that an evaluation fills before it reads them: not initialised
+// when made, each built in place from the tyre model's slip() (no copy).
+template <class T, int N>
+struct SlipSlots {
+  static_assert(std::is_trivially_destructible_v<T>);
+  SlipSlots() {}
+  union {
+    T v[N];
+  };
+  template <class Make>
+  BLOWOUT_INLINE void emplace(int i, Make&& make) {
+    ::new (static_cast<void*>(&v[i])) T(make());
+  }
+  BLOWOUT_INLINE const T& operator[](int i) const { return v[i]; }
+};
+
 // The tyres of one evaluation, typed by the axles' models: each wheel's coefficients and
 // its slip stage, and the tyre functions by wheel index (i < 2: the front model).
 // Its wheel pointers may point into its own scratch: it is never copied.
@@ -187,8 +204,8 @@ struct Wheels {
   typename Rear::Scratch rear_scratch;
   const typename Front::Wheel* fwp[2];
   const typename Rear::Wheel* rwp[2];
-  typename Front::Slip fs[2];
-  typename Rear::Slip rs[2];
+  SlipSlots<typename Front::Slip, 2> fs;
+  SlipSlots<typename Rear::Slip, 2> rs;
 
   template <class W>
   BLOWOUT_INLINE void set_wheel(int i, const W& w) {
@@ -205,9 +222,9 @@ struct Wheels {
   }
   BLOWOUT_INLINE void set_slip(int i, double sx, double sy) {
     if (i < 2)
-      fs[i] = Front::slip(fw(i), sx, sy);
+      fs.emplace(i, [&] { return Front::slip(fw(i), sx, sy); });
     else
-      rs[i - 2] = Rear::slip(rw(i - 2), sx, sy);
+      rs.emplace(i - 2, [&] { return Rear::slip(rw(i - 2), sx, sy); });
   }
   BLOWOUT_INLINE TyreForce at_load(int i, double fz) const {
     return i < 2 ? Front::at_load(fw(i), fs[i], fz) : Rear::at_load(rw(i - 2), rs[i - 2], fz);
@@ -229,12 +246,14 @@ struct Wheels<T, T> {
   Wheels& operator=(const Wheels&) = delete;
   typename T::Scratch front_scratch, rear_scratch;
   const typename T::Wheel* wh[4];
-  typename T::Slip sl[4];
+  SlipSlots<typename T::Slip, 4> sl;
 
   BLOWOUT_INLINE void set_wheel(int i, const typename T::Wheel& w) { wh[i] = &w; }
   BLOWOUT_INLINE double radius(int i) const { return wh[i]->R; }
   BLOWOUT_INLINE double rolling_resistance(int i) const { return wh[i]->f_r; }
-  BLOWOUT_INLINE void set_slip(int i, double sx, double sy) { sl[i] = T::slip(*wh[i], sx, sy); }
+  BLOWOUT_INLINE void set_slip(int i, double sx, double sy) {
+    sl.emplace(i, [&] { return T::slip(*wh[i], sx, sy); });
+  }
   BLOWOUT_INLINE TyreForce at_load(int i, double fz) const { return T::at_load(*wh[i], sl[i], fz); }
   BLOWOUT_INLINE bool load_free(int i, double fz) const { return T::load_free(*wh[i], sl[i], fz); }
   SlipSlopes slopes(int i, double sx, double sy, double fz) const {

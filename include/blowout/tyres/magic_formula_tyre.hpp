@@ -5,6 +5,7 @@
 // radius and rolling resistance ramp like the brush tyre's. The contact-length ratio
 // has no counterpart (the Magic Formula has no contact length).
 #include <memory>
+#include <optional>
 
 #include "blowout/errors.hpp"
 #include "blowout/magic_formula.hpp"
@@ -20,9 +21,10 @@ struct MagicFormulaTyre {
     double R, f_r;
   };
   using Slip = MfSlip;
-  // Room for the burst tyre's coefficients in the middle of its ramp.
+  // Room for the burst tyre's coefficients in the middle of its ramp, made only there
+  // (an evaluation outside the ramp does not initialise a coefficient set).
   struct Scratch {
-    MagicFormulaCoeffs coeffs;
+    std::optional<MagicFormulaCoeffs> coeffs;
     Wheel wheel;
   };
 
@@ -67,8 +69,8 @@ struct MagicFormulaTyre {
     const Wheel& w = left ? left_ : right_;
     if (!is_burst || p == 0.0) return w;
     if (p == 1.0) return left ? burst_left_ : burst_right_;
-    ramp(p, scratch.coeffs);
-    scratch.wheel = {&scratch.coeffs, w.mirrored, R + R_slope * p, f_r + f_r_slope * p};
+    ramp(p, scratch.coeffs.emplace());
+    scratch.wheel = {&*scratch.coeffs, w.mirrored, R + R_slope * p, f_r + f_r_slope * p};
     return scratch.wheel;
   }
   static Slip slip(const Wheel& w, double sx, double sy) {
