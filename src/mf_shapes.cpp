@@ -166,6 +166,7 @@ std::shared_ptr<const MfShapes> mf_shapes_for(const MagicFormulaCoeffs& c) {
   if (c.REX2 == 0.0) sh->gxa = add(Kind::Cosine, c.RCX1, c.REX1);
   if (c.REY2 == 0.0) sh->gyk = add(Kind::Cosine, c.RCY1, c.REY1);
   sh->vyk = add(Kind::Sine, c.RVY5, 0.0);
+  sh->plan = mf_detail::plan_of(c);
   return sh;
 }
 

@@ -668,6 +668,52 @@ TEST(MagicFormulaShapeTables, TheLeanLoadStageIsTheGeneralOne) {
   EXPECT_FALSE(mf_slip(shipped, 0.1, 0.1, false).lean);  // without tables: the formula's pass
 }
 
+// The plan a set's tables carry (which terms the set has, worked out once) is the one the
+// formula works out at every call, for the shipped file and with each coefficient the
+// plan reads changed; and the four factors the blow-out and the road ramp do not enter
+// it (the burst tyre's ramped copies share the nominal set's tables and plan).
+TEST(MagicFormulaShapeTables, TheTablesCarryTheFormulasPlan) {
+  const MagicFormulaCoeffs shipped = *load_tyre_file("builtin:pac2002_commonroad.tir");
+  const auto same = [](const MfPlan& a, const MfPlan& b) {
+    return a.any_vyk == b.any_vyk && a.gxa_fixed == b.gxa_fixed && a.fx_linear == b.fx_linear &&
+           a.gyk_fixed == b.gyk_fixed && a.lean == b.lean;
+  };
+  const MfPlan base = mf_detail::plan_of(shipped);
+  EXPECT_TRUE(base.any_vyk && base.gxa_fixed && base.fx_linear && base.gyk_fixed && base.lean);
+  EXPECT_TRUE(same(mf_shapes_for(shipped)->plan, base));
+  struct Change {
+    double MagicFormulaCoeffs::*field;
+    double value;
+    MfPlan expected;
+  };
+  using C = MagicFormulaCoeffs;
+  constexpr MfPlan no_fx{true, true, false, true, false}, no_gxa{true, false, false, true, false},
+      no_gyk{true, true, true, false, false}, no_lean{true, true, true, true, false},
+      no_vyk{false, true, true, true, true};
+  const Change changes[] = {
+      {&C::PDX2, -0.1, no_fx},   {&C::PEX2, 0.2, no_fx},    {&C::PEX3, 0.1, no_fx},
+      {&C::PKX2, 0.3, no_fx},    {&C::PKX3, -0.2, no_fx},   {&C::PHX2, 1e-3, no_fx},
+      {&C::PVX2, 1e-3, no_fx},   {&C::REX2, 0.1, no_gxa},   {&C::REY2, 0.1, no_gyk},
+      {&C::RHY2, 1e-3, no_gyk},  {&C::PDY2, -0.1, no_lean}, {&C::PEY2, 0.2, no_lean},
+      {&C::PHY2, 1e-3, no_lean}, {&C::PVY2, 1e-3, no_lean}, {&C::RVY2, 0.01, no_lean},
+      {&C::RVY5, 0.0, no_vyk},   {&C::RVY6, 0.0, no_vyk},   {&C::LVYKA, 0.0, no_vyk}};
+  for (const Change& ch : changes) {
+    MagicFormulaCoeffs c = shipped;
+    c.*ch.field = ch.value;
+    const MfPlan p = mf_detail::plan_of(c);
+    EXPECT_TRUE(same(p, ch.expected)) << "change " << (&ch - changes);
+    EXPECT_TRUE(same(mf_shapes_for(c)->plan, p)) << "change " << (&ch - changes);
+  }
+  MagicFormulaCoeffs no_rvy = shipped;
+  no_rvy.RVY1 = no_rvy.RVY2 = 0.0;
+  EXPECT_TRUE(same(mf_detail::plan_of(no_rvy), no_vyk));
+  for (double f : {0.0, 0.3, 1.7}) {
+    MagicFormulaCoeffs c = shipped;
+    c.LKX = c.LKY = c.LMUX = c.LMUY = f;
+    EXPECT_TRUE(same(mf_detail::plan_of(c), base)) << f;
+  }
+}
+
 // Beyond a table (|x| >= 255), at infinities and NaN, each shape is the formula's to the
 // bit (the fallbacks of sine_shape, weight_shape, atan_of and the SVyk shape).
 TEST(MagicFormulaShapeTables, BeyondTheTableTheFormulaAnswers) {

@@ -82,11 +82,10 @@ struct MagicFormulaCoeffs {
   // [ROLLING_COEFFICIENTS]
   double QSY1 = 0;  // rolling resistance coefficient
 
-  // Not from the file: the tables of this set's shape functions (mf_shapes.hpp), which
-  // the simulation's tyre attaches; null: the formula is evaluated. Valid for any copy
-  // whose PCX1, PEX*, PCY1, PEY*, RCX1, REX*, RCY1, REY*, RVY5 and LCX, LEX, LCY, LEY are
-  // those of the set the tables were made for (the blow-out and the road change only
-  // LKX, LKY, LMUX, LMUY).
+  // Not from the file: the tables of this set's shape functions and its plan
+  // (mf_shapes.hpp), which the simulation's tyre attaches; null: the formula is evaluated.
+  // Valid for any copy whose coefficients other than LKX, LKY, LMUX, LMUY are those of
+  // the set they were made for (the blow-out and the road change only those four).
   const MfShapes* shapes = nullptr;
 
   // The field table: v(section, "NAME", member, required) for every numeric field, the
@@ -266,6 +265,22 @@ inline double fixed_curvature(double E1, double E_sign, double sign, double L) {
   return E > 1.0 ? 1.0 : E;
 }
 
+// The terms c has (MfPlan): the same tests as the formula's, once per coefficient set
+// where the set has tables (MfShapes::plan), else at every call.
+inline MfPlan plan_of(const MagicFormulaCoeffs& c) {
+  MfPlan p;
+  p.any_vyk = (c.RVY1 != 0.0 || c.RVY2 != 0.0) && c.RVY5 != 0.0 && c.RVY6 != 0.0 && c.LVYKA != 0;
+  p.gxa_fixed = c.REX2 == 0.0;
+  // With no load-dependent longitudinal coefficient and a fixed weight, Bx, Ex and SHx
+  // do not depend on the load either.
+  p.fx_linear = p.gxa_fixed && c.PDX2 == 0.0 && c.PEX2 == 0.0 && c.PEX3 == 0.0 && c.PKX2 == 0.0 &&
+                c.PKX3 == 0.0 && c.PHX2 == 0.0 && c.PVX2 == 0.0;
+  p.gyk_fixed = c.REY2 == 0.0 && c.RHY2 == 0.0;
+  p.lean = p.fx_linear && p.gyk_fixed && c.PDY2 == 0.0 && c.PEY2 == 0.0 && c.PHY2 == 0.0 &&
+           c.PVY2 == 0.0 && c.RVY2 == 0.0;
+  return p;
+}
+
 // No tables: every shape from the formula.
 inline const MfShapes kNoShapes{};
 inline const MfShapes& shapes_of(const MagicFormulaCoeffs& c) {
@@ -375,6 +390,12 @@ struct SlipStage {
   // dfz term, a fixed weight) and Fx is proportional to it, and the shapes come from
   // tables: lean_at_load applies.
   bool lean = false;
+  // With lean: what lean_at_load needs that does not depend on the load, formed once
+  // here rather than at every load the loop tries (the same operations, the same numbers).
+  struct Lean {
+    double ay = 0, Cy = 0, muy = 0, Ey = 0, sv = 0, bb = 0, by_num = 0, vyk = 0;
+    const MfShapeTable* fy = nullptr;
+  } ln;
 };
 
 // Lateral = false: the longitudinal part only (the lateral fields stay zero), for the
@@ -386,6 +407,7 @@ SlipStage<S> slip_stage(const MagicFormulaCoeffs& c, const S& kappa, const S& al
   using std::sin;
   using std::sqrt;
   const MfShapes& sh = shapes_of(c);
+  const MfPlan plan = c.shapes ? c.shapes->plan : plan_of(c);
   SlipStage<S> s;
   s.kappa = kappa;
   s.alpha = mirrored ? S(-alpha_in) : alpha_in;
@@ -396,7 +418,7 @@ SlipStage<S> slip_stage(const MagicFormulaCoeffs& c, const S& kappa, const S& al
   if constexpr (Lateral) {
     const S w = c.RBY2 * (s.alpha - c.RBY3);
     s.byk = (c.RBY1 * c.LYKA) / sqrt(1.0 + w * w);
-    s.any_vyk = (c.RVY1 != 0.0 || c.RVY2 != 0.0) && c.RVY5 != 0.0 && c.RVY6 != 0.0 && c.LVYKA != 0;
+    s.any_vyk = plan.any_vyk;
   }
   if (s.any_vyk) {
     const S r = c.RVY4 * s.alpha;
@@ -407,7 +429,7 @@ SlipStage<S> slip_stage(const MagicFormulaCoeffs& c, const S& kappa, const S& al
   }
   // Gxa depends on the load through Exa = REX1 + REX2 dfz only; Gyk through Eyk and SHyk.
   const S Cxa(c.RCX1), Cyk(c.RCY1);
-  if (c.REX2 == 0.0) {
+  if (plan.gxa_fixed) {
     s.gxa_fixed = true;
     const S Exa(c.REX1);
     s.gxa = weight_shape<S>(sh.gxa, Cxa, s.bxa * (s.alpha + c.RHX1), Exa) /
@@ -416,8 +438,7 @@ SlipStage<S> slip_stage(const MagicFormulaCoeffs& c, const S& kappa, const S& al
   // With no load-dependent longitudinal coefficient, Fx0 = Fz (mux sin(Cx atan(Bx kx -
   // Ex (Bx kx - atan(Bx kx)))) + PVX1 LVX LMUX) with Bx = PKX1 LKX / (Cx mux): computed
   // once here, the load stage only multiplies.
-  if (s.gxa_fixed && c.PDX2 == 0.0 && c.PEX2 == 0.0 && c.PEX3 == 0.0 && c.PKX2 == 0.0 &&
-      c.PKX3 == 0.0 && c.PHX2 == 0.0 && c.PVX2 == 0.0) {
+  if (plan.fx_linear) {
     s.fx_linear = true;
     const S kx = kappa + c.PHX1 * c.LHX;
     const double Cx = c.PCX1 * c.LCX, mux = c.PDX1 * c.LMUX;
@@ -430,44 +451,52 @@ SlipStage<S> slip_stage(const MagicFormulaCoeffs& c, const S& kappa, const S& al
     }
     s.fx_per_load = s.gxa * unit;
   }
-  if (Lateral && c.REY2 == 0.0 && c.RHY2 == 0.0) {
+  if (Lateral && plan.gyk_fixed) {
     s.gyk_fixed = true;
     const S Eyk(c.REY1);
     s.gyk = weight_shape<S>(sh.gyk, Cyk, s.byk * (kappa + c.RHY1), Eyk) /
             weight_shape<S>(sh.gyk, Cyk, s.byk * c.RHY1, Eyk);
   }
   // With the tables only: without, the evaluation is the formula's as it was.
-  s.lean = c.shapes && s.fx_linear && s.gyk_fixed && c.PDY2 == 0.0 && c.PEY2 == 0.0 &&
-           c.PHY2 == 0.0 && c.PVY2 == 0.0 && c.RVY2 == 0.0;
+  s.lean = c.shapes && Lateral && plan.lean;
+  if constexpr (std::is_same_v<S, double>)
+    if (s.lean) {
+      auto& l = s.ln;
+      const double Fz0 = c.FNOMIN * c.LFZO;
+      l.ay = s.alpha + c.PHY1 * c.LHY;
+      l.Cy = c.PCY1 * c.LCY;
+      l.muy = c.PDY1 * c.LMUY;
+      l.Ey = fixed_curvature(c.PEY1, c.PEY3, sgn(l.ay), c.LEY);
+      l.sv = c.PVY1 * (c.LVY * c.LMUY);  // SVy / Fz
+      // By = Ky / (Cy Dy) = by_num / q with q = b^2 + Fz^2 (Ky's law in lateral_stage)
+      const double b = c.PKY2 * Fz0;
+      l.bb = b * b;
+      l.by_num = (2.0 * c.PKY1 * Fz0 * c.LKY * b) / (l.Cy * l.muy);
+      if (s.any_vyk) l.vyk = c.RVY1 * (s.cos_rvy4 * s.sin_rvy56);  // SVyk / Dy
+      l.fy = sh.fy[l.ay < 0.0];
+    }
   return s;
 }
 
 // at_load for a lean slip stage (s.lean), by hand: the same function as load_stage with
 // its dfz terms zero, without the dual numbers. Fz > 0.
-inline TyreForce lean_at_load(const MagicFormulaCoeffs& c, const SlipStage<double>& s, double Fz) {
-  const double Fz0 = c.FNOMIN * c.LFZO;
-  const double ay = s.alpha + c.PHY1 * c.LHY;
-  const double Cy = c.PCY1 * c.LCY, muy = c.PDY1 * c.LMUY;
-  const double Dy = muy * Fz;
-  const double Ey = fixed_curvature(c.PEY1, c.PEY3, sgn(ay), c.LEY);
-  const double sv = c.PVY1 * (c.LVY * c.LMUY);  // SVy / Fz
-  double Fy0 = sv * Fz, dFy0 = sv;
-  if (Cy * Dy != 0.0) {
-    // By = Ky / (Cy Dy) = k / q with q = b^2 + Fz^2 (Ky's law above), so
-    // dBy/dFz = -By 2 Fz / q.
-    const double b = c.PKY2 * Fz0, q = b * b + Fz * Fz;
-    const double By = (2.0 * c.PKY1 * Fz0 * c.LKY * b) / (Cy * muy) / q;
-    const double x = By * ay;
-    const Dual<1> shape =
-        sine_shape<Dual<1>>(shapes_of(c).fy[ay < 0.0], Cy, Dual<1>::variable(x, 0), Dual<1>(Ey));
+inline TyreForce lean_at_load(const SlipStage<double>& s, double Fz) {
+  const auto& l = s.ln;
+  const double Dy = l.muy * Fz;
+  double Fy0 = l.sv * Fz, dFy0 = l.sv;
+  if (l.Cy * Dy != 0.0) {
+    // By = by_num / q, so dBy/dFz = -By 2 Fz / q.
+    const double q = l.bb + Fz * Fz;
+    const double By = l.by_num / q;
+    const double x = By * l.ay;
+    const Dual<1> shape = sine_shape<Dual<1>>(l.fy, l.Cy, Dual<1>::variable(x, 0), Dual<1>(l.Ey));
     Fy0 += Dy * shape.v;
-    dFy0 += muy * shape.v - Dy * shape.d[0] * x * (2.0 * Fz / q);
+    dFy0 += l.muy * shape.v - Dy * shape.d[0] * x * (2.0 * Fz / q);
   }
   double Fy = s.gyk * Fy0, dFy = s.gyk * dFy0;
   if (s.any_vyk) {
-    const double vyk = c.RVY1 * (s.cos_rvy4 * s.sin_rvy56);  // SVyk / Dy
-    Fy += Dy * vyk;
-    dFy += muy * vyk;
+    Fy += Dy * l.vyk;
+    dFy += l.muy * l.vyk;
   }
   return {s.fx_per_load * Fz, s.fy_sign * Fy, s.fx_per_load, s.fy_sign * dFy};
 }
@@ -579,7 +608,7 @@ TyreForce at_load(const MagicFormulaCoeffs& c, const SlipStage<S>& s, double Fz)
   if (!(Fz > 0.0)) return {};
   // The simulation's scalar only: the benchmark's other AD types measure the general stage.
   if constexpr (std::is_same_v<S, double> && std::is_same_v<AD, Dual<1>>)
-    if (s.lean) return lean_at_load(c, s, Fz);
+    if (s.lean) return lean_at_load(s, Fz);
   const AD fz = AdTraits<AD>::variable(Fz, 0);
   AD Fx, Fy;
   load_stage<AD>(c, s, fz, Fx, Fy);
@@ -626,13 +655,13 @@ void fx_slip_derivatives(const MagicFormulaCoeffs& c, double sx, double sy, doub
 }  // namespace mf_detail
 
 // One tyre at given slips: the load-independent part of the formula.
-struct MfSlip : mf_detail::SlipStage<double> {};
+using MfSlip = mf_detail::SlipStage<double>;
 
 // sx > 0 is braking slip, sy = tan(slip angle); mirrored: the tyre sits on the side
 // opposite the file's TYRESIDE.
 inline MfSlip mf_slip(const MagicFormulaCoeffs& c, double sx, double sy, bool mirrored) {
-  return MfSlip{mf_detail::slip_stage<double>(
-      c, -sx, mf_detail::atan_of(mf_detail::shapes_of(c).atan, sy), mirrored)};
+  return mf_detail::slip_stage<double>(c, -sx, mf_detail::atan_of(mf_detail::shapes_of(c).atan, sy),
+                                       mirrored);
 }
 
 // Forces on the vehicle in the wheel frame (N) at load Fz (N) and their exact

@@ -79,6 +79,16 @@ struct MfShapeTable {
   }
 };
 
+// Which terms of the formula a set of coefficients has: what the evaluation would
+// otherwise work out from the coefficients at every call (magic_formula.hpp, plan_of).
+struct MfPlan {
+  bool any_vyk = false;    // SVyk can be non-zero
+  bool gxa_fixed = false;  // Gxa does not depend on the load (REX2 = 0)
+  bool fx_linear = false;  // with gxa_fixed, Fx0 is proportional to the load
+  bool gyk_fixed = false;  // Gyk does not depend on the load (REY2 = RHY2 = 0)
+  bool lean = false;       // with fx_linear and gyk_fixed, Fy's load terms are dfz-free
+};
+
 // The tables for one set of coefficients; null where the formula is evaluated instead (a
 // load-dependent E, or a table that failed its accuracy check).
 struct MfShapes {
@@ -88,6 +98,7 @@ struct MfShapes {
   const MfShapeTable* gxa = nullptr;   // Gxa's cosine shape (RCX1, REX1)
   const MfShapeTable* gyk = nullptr;   // Gyk's (RCY1, REY1)
   const MfShapeTable* vyk = nullptr;   // SVyk's sin(RVY5 atan(.))
+  MfPlan plan;                         // the set's plan, formed with the tables
   std::vector<std::shared_ptr<const MfShapeTable>> owned;
 };
 
