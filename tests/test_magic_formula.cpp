@@ -668,49 +668,84 @@ TEST(MagicFormulaShapeTables, TheLeanLoadStageIsTheGeneralOne) {
   EXPECT_FALSE(mf_slip(shipped, 0.1, 0.1, false).lean);  // without tables: the formula's pass
 }
 
-// The plan a set's tables carry (which terms the set has, worked out once) is the one the
-// formula works out at every call, for the shipped file and with each coefficient the
-// plan reads changed; and the four factors the blow-out and the road ramp do not enter
-// it (the burst tyre's ramped copies share the nominal set's tables and plan).
+// The plan a set's tables carry (which terms the set has, worked out once): written out
+// here for the shipped file and with each coefficient the plan reads changed, and the
+// forces with the tables those of the formula for each. The four factors the blow-out
+// and the road ramp do not enter it (the burst tyre's ramped copies share the nominal
+// set's tables and plan). A set handed tables without a plan (an MfShapes made by hand)
+// works its plan out at each call.
 TEST(MagicFormulaShapeTables, TheTablesCarryTheFormulasPlan) {
   const MagicFormulaCoeffs shipped = *load_tyre_file("builtin:pac2002_commonroad.tir");
-  const auto same = [](const MfPlan& a, const MfPlan& b) {
-    return a.any_vyk == b.any_vyk && a.gxa_fixed == b.gxa_fixed && a.fx_linear == b.fx_linear &&
-           a.gyk_fixed == b.gyk_fixed && a.lean == b.lean;
+  constexpr MfPlan all{.formed = true,
+                       .any_vyk = true,
+                       .gxa_fixed = true,
+                       .fx_linear = true,
+                       .gyk_fixed = true,
+                       .lean_load = true};
+  EXPECT_EQ(mf_detail::plan_of(shipped), all);
+  EXPECT_EQ(mf_shapes_for(shipped)->plan, all);
+  EXPECT_NE(MfPlan{}, all);  // a default plan is not formed
+  const auto without = [&](auto... off) {
+    MfPlan p = all;
+    ((p.*off = false), ...);
+    return p;
   };
-  const MfPlan base = mf_detail::plan_of(shipped);
-  EXPECT_TRUE(base.any_vyk && base.gxa_fixed && base.fx_linear && base.gyk_fixed && base.lean);
-  EXPECT_TRUE(same(mf_shapes_for(shipped)->plan, base));
+  using P = MfPlan;
+  const MfPlan no_fx = without(&P::fx_linear, &P::lean_load),
+               no_gxa = without(&P::gxa_fixed, &P::fx_linear, &P::lean_load),
+               no_gyk = without(&P::gyk_fixed, &P::lean_load), no_lean = without(&P::lean_load),
+               no_vyk = without(&P::any_vyk);
   struct Change {
     double MagicFormulaCoeffs::*field;
     double value;
     MfPlan expected;
   };
   using C = MagicFormulaCoeffs;
-  constexpr MfPlan no_fx{true, true, false, true, false}, no_gxa{true, false, false, true, false},
-      no_gyk{true, true, true, false, false}, no_lean{true, true, true, true, false},
-      no_vyk{false, true, true, true, true};
   const Change changes[] = {
       {&C::PDX2, -0.1, no_fx},   {&C::PEX2, 0.2, no_fx},    {&C::PEX3, 0.1, no_fx},
       {&C::PKX2, 0.3, no_fx},    {&C::PKX3, -0.2, no_fx},   {&C::PHX2, 1e-3, no_fx},
       {&C::PVX2, 1e-3, no_fx},   {&C::REX2, 0.1, no_gxa},   {&C::REY2, 0.1, no_gyk},
       {&C::RHY2, 1e-3, no_gyk},  {&C::PDY2, -0.1, no_lean}, {&C::PEY2, 0.2, no_lean},
       {&C::PHY2, 1e-3, no_lean}, {&C::PVY2, 1e-3, no_lean}, {&C::RVY2, 0.01, no_lean},
-      {&C::RVY5, 0.0, no_vyk},   {&C::RVY6, 0.0, no_vyk},   {&C::LVYKA, 0.0, no_vyk}};
+      {&C::RVY5, 0.0, no_vyk},   {&C::RVY6, 0.0, no_vyk},   {&C::LVYKA, 0.0, no_vyk},
+      {&C::RVY1, 0.0, no_vyk}};  // with RVY2 = 0: no SVyk (below: RVY2 != 0)
+  std::vector<MagicFormulaCoeffs> sets;
   for (const Change& ch : changes) {
     MagicFormulaCoeffs c = shipped;
     c.*ch.field = ch.value;
-    const MfPlan p = mf_detail::plan_of(c);
-    EXPECT_TRUE(same(p, ch.expected)) << "change " << (&ch - changes);
-    EXPECT_TRUE(same(mf_shapes_for(c)->plan, p)) << "change " << (&ch - changes);
+    EXPECT_EQ(mf_detail::plan_of(c), ch.expected) << "change " << (&ch - changes);
+    sets.push_back(c);
   }
-  MagicFormulaCoeffs no_rvy = shipped;
-  no_rvy.RVY1 = no_rvy.RVY2 = 0.0;
-  EXPECT_TRUE(same(mf_detail::plan_of(no_rvy), no_vyk));
+  MagicFormulaCoeffs rvy2_only = shipped;
+  rvy2_only.RVY1 = 0.0;
+  rvy2_only.RVY2 = 0.01;
+  EXPECT_EQ(mf_detail::plan_of(rvy2_only), no_lean);  // SVyk from RVY2 dfz: a load term
+  sets.push_back(rvy2_only);
+  for (const MagicFormulaCoeffs& c : sets) {
+    const MagicFormulaCoeffs t = tabulated(c);
+    EXPECT_EQ(t.shapes->plan, mf_detail::plan_of(c));
+    for (double sx : {-0.3, 0.02, 0.2})
+      for (double sy : {-0.1, 0.05})
+        for (double Fz : {2000.0, 6000.0}) {
+          const TyreForce a = mf_force(t, sx, sy, Fz), b = mf_force(c, sx, sy, Fz);
+          EXPECT_NEAR(a.Fx, b.Fx, 1e-12 * Fz) << (&c - sets.data()) << " " << sx << " " << sy;
+          EXPECT_NEAR(a.Fy, b.Fy, 1e-12 * Fz) << (&c - sets.data()) << " " << sx << " " << sy;
+          EXPECT_NEAR(a.dFy_dFz, b.dFy_dFz, 1e-11) << (&c - sets.data());
+        }
+  }
   for (double f : {0.0, 0.3, 1.7}) {
     MagicFormulaCoeffs c = shipped;
     c.LKX = c.LKY = c.LMUX = c.LMUY = f;
-    EXPECT_TRUE(same(mf_detail::plan_of(c), base)) << f;
+    EXPECT_EQ(mf_detail::plan_of(c), all) << f;
+  }
+  // Tables made by hand, without a plan: the set's own plan (SVyk kept), no table used.
+  const MfShapes by_hand;
+  MagicFormulaCoeffs c = shipped;
+  c.shapes = &by_hand;
+  for (double sx : {-0.3, 0.02, 0.2}) {
+    const TyreForce a = mf_force(c, sx, 0.05, 4000.0), b = mf_force(shipped, sx, 0.05, 4000.0);
+    EXPECT_NEAR(a.Fx, b.Fx, 1e-12 * 4000.0) << sx;
+    EXPECT_NEAR(a.Fy, b.Fy, 1e-12 * 4000.0) << sx;
   }
 }
 

@@ -269,6 +269,7 @@ inline double fixed_curvature(double E1, double E_sign, double sign, double L) {
 // where the set has tables (MfShapes::plan), else at every call.
 inline MfPlan plan_of(const MagicFormulaCoeffs& c) {
   MfPlan p;
+  p.formed = true;
   p.any_vyk = (c.RVY1 != 0.0 || c.RVY2 != 0.0) && c.RVY5 != 0.0 && c.RVY6 != 0.0 && c.LVYKA != 0;
   p.gxa_fixed = c.REX2 == 0.0;
   // With no load-dependent longitudinal coefficient and a fixed weight, Bx, Ex and SHx
@@ -276,9 +277,17 @@ inline MfPlan plan_of(const MagicFormulaCoeffs& c) {
   p.fx_linear = p.gxa_fixed && c.PDX2 == 0.0 && c.PEX2 == 0.0 && c.PEX3 == 0.0 && c.PKX2 == 0.0 &&
                 c.PKX3 == 0.0 && c.PHX2 == 0.0 && c.PVX2 == 0.0;
   p.gyk_fixed = c.REY2 == 0.0 && c.RHY2 == 0.0;
-  p.lean = p.fx_linear && p.gyk_fixed && c.PDY2 == 0.0 && c.PEY2 == 0.0 && c.PHY2 == 0.0 &&
-           c.PVY2 == 0.0 && c.RVY2 == 0.0;
+  p.lean_load = p.fx_linear && p.gyk_fixed && c.PDY2 == 0.0 && c.PEY2 == 0.0 && c.PHY2 == 0.0 &&
+                c.PVY2 == 0.0 && c.RVY2 == 0.0;
   return p;
+}
+
+// Ky's law, Ky = PKY1 Fz0' sin(2 atan(Fz / b)) LKY with b = PKY2 Fz0': since
+// sin(2 atan(x)) = 2 x / (1 + x^2), Ky = k Fz / (b^2 + Fz^2) with k = 2 PKY1 Fz0' LKY b,
+// this k (Fz0 = FNOMIN LFZO; the formula, the hand-written pass and the cornering
+// stiffness form it alike).
+inline double ky_numerator(const MagicFormulaCoeffs& c, double Fz0, double b) {
+  return 2.0 * c.PKY1 * Fz0 * c.LKY * b;
 }
 
 // No tables: every shape from the formula.
@@ -392,10 +401,13 @@ struct SlipStage {
   bool lean = false;
   // With lean: what lean_at_load needs that does not depend on the load, formed once
   // here rather than at every load the loop tries (the same operations, the same numbers).
+  // Only in the simulation's stage (S = double).
   struct Lean {
     double ay = 0, Cy = 0, muy = 0, Ey = 0, sv = 0, bb = 0, by_num = 0, vyk = 0;
     const MfShapeTable* fy = nullptr;
-  } ln;
+  };
+  struct NoLean {};
+  [[no_unique_address]] std::conditional_t<std::is_same_v<S, double>, Lean, NoLean> ln;
 };
 
 // Lateral = false: the longitudinal part only (the lateral fields stay zero), for the
@@ -407,7 +419,9 @@ SlipStage<S> slip_stage(const MagicFormulaCoeffs& c, const S& kappa, const S& al
   using std::sin;
   using std::sqrt;
   const MfShapes& sh = shapes_of(c);
-  const MfPlan plan = c.shapes ? c.shapes->plan : plan_of(c);
+  // The tables' plan where they have one: it holds for c as long as c differs from the
+  // set it was made for in LKX, LKY, LMUX, LMUY only (MagicFormulaCoeffs::shapes).
+  const MfPlan plan = c.shapes && c.shapes->plan.formed ? c.shapes->plan : plan_of(c);
   SlipStage<S> s;
   s.kappa = kappa;
   s.alpha = mirrored ? S(-alpha_in) : alpha_in;
@@ -458,7 +472,7 @@ SlipStage<S> slip_stage(const MagicFormulaCoeffs& c, const S& kappa, const S& al
             weight_shape<S>(sh.gyk, Cyk, s.byk * c.RHY1, Eyk);
   }
   // With the tables only: without, the evaluation is the formula's as it was.
-  s.lean = c.shapes && Lateral && plan.lean;
+  s.lean = std::is_same_v<S, double> && Lateral && c.shapes && plan.lean_load;
   if constexpr (std::is_same_v<S, double>)
     if (s.lean) {
       auto& l = s.ln;
@@ -471,7 +485,8 @@ SlipStage<S> slip_stage(const MagicFormulaCoeffs& c, const S& kappa, const S& al
       // By = Ky / (Cy Dy) = by_num / q with q = b^2 + Fz^2 (Ky's law in lateral_stage)
       const double b = c.PKY2 * Fz0;
       l.bb = b * b;
-      l.by_num = (2.0 * c.PKY1 * Fz0 * c.LKY * b) / (l.Cy * l.muy);
+      // (0 where Cy muy is: then Cy Dy is too, and the pass does not use it)
+      if (l.Cy * l.muy != 0.0) l.by_num = ky_numerator(c, Fz0, b) / (l.Cy * l.muy);
       if (s.any_vyk) l.vyk = c.RVY1 * (s.cos_rvy4 * s.sin_rvy56);  // SVyk / Dy
       l.fy = sh.fy[l.ay < 0.0];
     }
@@ -516,10 +531,9 @@ void lateral_stage(const MagicFormulaCoeffs& c, const SlipStage<S>& s, const F& 
   const F Dy = muy * Fz;
   F Ey = (c.PEY1 + c.PEY2 * dfz) * ((1.0 - c.PEY3 * sgn(value_of(ay))) * c.LEY);
   if (value_of(Ey) > 1.0) Ey = F(1.0);
-  // Ky = PKY1 Fz0' sin(2 atan(Fz / b)) LKY with b = PKY2 Fz0', and
-  // sin(2 atan(x)) = 2 x / (1 + x^2), so sin(2 atan(Fz / b)) = 2 b Fz / (b^2 + Fz^2).
+  // Ky's law (ky_numerator).
   const double b = c.PKY2 * Fz0;
-  const F Ky = (2.0 * c.PKY1 * Fz0 * c.LKY * b) * Fz / (b * b + Fz * Fz);
+  const F Ky = ky_numerator(c, Fz0, b) * Fz / (b * b + Fz * Fz);
   const F SVy = Fz * (c.PVY1 + c.PVY2 * dfz) * (c.LVY * c.LMUY);
   const F CyDy = Cy * Dy;
   R Fy0 = R(SVy);
@@ -698,7 +712,7 @@ inline double mf_cornering_stiffness(const MagicFormulaCoeffs& c, double Fz) {
   if (!(Fz > 0.0)) return 0.0;
   const double Fz0 = c.FNOMIN * c.LFZO;
   const double b = c.PKY2 * Fz0;
-  return std::abs(2.0 * c.PKY1 * Fz0 * c.LKY * b * Fz / (b * b + Fz * Fz));
+  return std::abs(mf_detail::ky_numerator(c, Fz0, b) * Fz / (b * b + Fz * Fz));
 }
 
 // |PDY1| LMUY: the lateral friction coefficient at the nominal load (dfz = 0).

@@ -81,12 +81,19 @@ struct MfShapeTable {
 
 // Which terms of the formula a set of coefficients has: what the evaluation would
 // otherwise work out from the coefficients at every call (magic_formula.hpp, plan_of).
+// It reads 19 coefficients (RVY1, RVY2, RVY5, RVY6, LVYKA and the load dependences
+// PDX2, PEX2, PEX3, PKX2, PKX3, PHX2, PVX2, REX2, REY2, RHY2, PDY2, PEY2, PHY2, PVY2),
+// none of the four scaling factors the blow-out and the road change.
 struct MfPlan {
+  bool formed = false;     // made by plan_of (a default MfPlan is not used)
   bool any_vyk = false;    // SVyk can be non-zero
   bool gxa_fixed = false;  // Gxa does not depend on the load (REX2 = 0)
   bool fx_linear = false;  // with gxa_fixed, Fx0 is proportional to the load
   bool gyk_fixed = false;  // Gyk does not depend on the load (REY2 = RHY2 = 0)
-  bool lean = false;       // with fx_linear and gyk_fixed, Fy's load terms are dfz-free
+  // With fx_linear and gyk_fixed, Fy depends on the load through Dy, Ky and SVy only:
+  // with tables, the hand-written load pass applies (SlipStage::lean).
+  bool lean_load = false;
+  bool operator==(const MfPlan&) const = default;
 };
 
 // The tables for one set of coefficients; null where the formula is evaluated instead (a
@@ -102,9 +109,10 @@ struct MfShapes {
   std::vector<std::shared_ptr<const MfShapeTable>> owned;
 };
 
-// The tables of c's shapes. Each table is built once per process for its (kind, C, E)
-// and shared (a sweep's runs reuse them); building one takes about 0.3-0.5 ms. Thread-safe.
-// A non-finite C or E gets no table.
+// The tables of c's shapes, and c's plan. Each table is built once per process for its
+// (kind, C, E) and shared (a sweep's runs reuse them); building one takes about 0.3-0.5
+// ms. Thread-safe. A non-finite C or E gets no table. The result serves c and its copies
+// that differ from c in LKX, LKY, LMUX, LMUY only (MagicFormulaCoeffs::shapes).
 std::shared_ptr<const MfShapes> mf_shapes_for(const MagicFormulaCoeffs& c);
 
 }  // namespace blowout

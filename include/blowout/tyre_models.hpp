@@ -6,7 +6,8 @@
 //   struct T {
 //     struct Wheel;    // one wheel's coefficients at an instant; has R (rolling radius,
 //                      // m) and f_r (rolling resistance coefficient)
-//     struct Slip;     // the load-independent work at a slip
+//     struct Slip;     // the load-independent work at a slip (trivially destructible:
+//                      // the vehicle builds it in place, in uninitialised storage)
 //     struct Scratch;  // room for the burst wheel's coefficients in the middle of its ramp
 //     T(const TyreParams&, const BlowoutParams&, double road_friction_factor,
 //       const NumericsParams&);

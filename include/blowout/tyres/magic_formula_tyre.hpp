@@ -59,6 +59,10 @@ struct MagicFormulaTyre {
   // The coefficients of the burst tyre at progress p.
   void ramp(double p, MagicFormulaCoeffs& out) const {
     out = *nominal;
+    scale(p, out);
+  }
+  // The burst tyre's factors at progress p applied to a copy of the nominal set.
+  void scale(double p, MagicFormulaCoeffs& out) const {
     out.LKX *= 1.0 + (ratio_kx - 1.0) * p;
     out.LKY *= 1.0 + (ratio_ky - 1.0) * p;
     out.LMUX *= 1.0 + (ratio_mu - 1.0) * p;
@@ -69,7 +73,7 @@ struct MagicFormulaTyre {
     const Wheel& w = left ? left_ : right_;
     if (!is_burst || p == 0.0) return w;
     if (p == 1.0) return left ? burst_left_ : burst_right_;
-    ramp(p, scratch.coeffs.emplace());
+    scale(p, scratch.coeffs.emplace(*nominal));
     scratch.wheel = {&*scratch.coeffs, w.mirrored, R + R_slope * p, f_r + f_r_slope * p};
     return scratch.wheel;
   }
