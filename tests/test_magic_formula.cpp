@@ -721,13 +721,18 @@ TEST(MagicFormulaShapeTables, TheTablesCarryTheFormulasPlan) {
   rvy2_only.RVY2 = 0.01;
   EXPECT_EQ(mf_detail::plan_of(rvy2_only), no_lean);  // SVyk from RVY2 dfz: a load term
   sets.push_back(rvy2_only);
+  // Against a plan that simplifies nothing (every term in the general load stage, every
+  // shape from the formula): a plan that drops a term the set has shows here.
+  MfShapes general;
+  general.plan = {.formed = true, .any_vyk = true};
   for (const MagicFormulaCoeffs& c : sets) {
     const MagicFormulaCoeffs t = tabulated(c);
-    EXPECT_EQ(t.shapes->plan, mf_detail::plan_of(c));
+    MagicFormulaCoeffs g = c;
+    g.shapes = &general;
     for (double sx : {-0.3, 0.02, 0.2})
       for (double sy : {-0.1, 0.05})
         for (double Fz : {2000.0, 6000.0}) {
-          const TyreForce a = mf_force(t, sx, sy, Fz), b = mf_force(c, sx, sy, Fz);
+          const TyreForce a = mf_force(t, sx, sy, Fz), b = mf_force(g, sx, sy, Fz);
           EXPECT_NEAR(a.Fx, b.Fx, 1e-12 * Fz) << (&c - sets.data()) << " " << sx << " " << sy;
           EXPECT_NEAR(a.Fy, b.Fy, 1e-12 * Fz) << (&c - sets.data()) << " " << sx << " " << sy;
           EXPECT_NEAR(a.dFy_dFz, b.dFy_dFz, 1e-11) << (&c - sets.data());

@@ -396,8 +396,8 @@ struct SlipStage {
   double fy_sign = 1.0;  // -1 when mirrored
   bool any_vyk = false;  // whether SVyk can be non-zero
   // Whether Fy depends on the load through Dy = muy Fz, Ky and SVy = PVY1 Fz only (no
-  // dfz term, a fixed weight) and Fx is proportional to it, and the shapes come from
-  // tables: lean_at_load applies.
+  // dfz term, a fixed weight) and Fx is proportional to it, and the set has an MfShapes
+  // attached (its shapes from tables where it has them): lean_at_load applies.
   bool lean = false;
   // With lean: what lean_at_load needs that does not depend on the load, formed once
   // here rather than at every load the loop tries (the same operations, the same numbers).
@@ -471,7 +471,7 @@ SlipStage<S> slip_stage(const MagicFormulaCoeffs& c, const S& kappa, const S& al
     s.gyk = weight_shape<S>(sh.gyk, Cyk, s.byk * (kappa + c.RHY1), Eyk) /
             weight_shape<S>(sh.gyk, Cyk, s.byk * c.RHY1, Eyk);
   }
-  // With the tables only: without, the evaluation is the formula's as it was.
+  // With an MfShapes attached only: without, the evaluation is the formula's as it was.
   s.lean = std::is_same_v<S, double> && Lateral && c.shapes && plan.lean_load;
   if constexpr (std::is_same_v<S, double>)
     if (s.lean) {
