@@ -47,8 +47,8 @@ struct MagicFormulaTyre {
     R_slope = R * (b.ratio_radius - 1);
     f_r = p.rolling_resistance;
     f_r_slope = f_r * (b.ratio_rolling_resistance - 1);
-    burst = std::make_shared<MagicFormulaCoeffs>();
-    ramp(1.0, *burst);
+    burst = std::make_shared<MagicFormulaCoeffs>(*nominal);
+    scale(1.0, *burst);
     const bool side_left = nominal->tyre_side_left;
     left_ = {nominal.get(), !side_left, R, f_r};
     right_ = {nominal.get(), side_left, R, f_r};
@@ -56,12 +56,8 @@ struct MagicFormulaTyre {
     burst_right_ = {burst.get(), side_left, R + R_slope, f_r + f_r_slope};
   }
 
-  // The coefficients of the burst tyre at progress p.
-  void ramp(double p, MagicFormulaCoeffs& out) const {
-    out = *nominal;
-    scale(p, out);
-  }
-  // The burst tyre's factors at progress p applied to a copy of the nominal set.
+  // The burst tyre's coefficients at progress p: its factors applied to a copy of the
+  // nominal set.
   void scale(double p, MagicFormulaCoeffs& out) const {
     out.LKX *= 1.0 + (ratio_kx - 1.0) * p;
     out.LKY *= 1.0 + (ratio_ky - 1.0) * p;
