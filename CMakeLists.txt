@@ -150,6 +150,7 @@ add_library(blowout_io
   src/did_you_mean.cpp
   src/input_file.cpp
   src/message_text.cpp
+  src/number_text.cpp
   src/subprocess.cpp
   src/tir.cpp
   src/tyre_files.cpp

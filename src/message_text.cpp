@@ -39,17 +39,43 @@ bool is_utf8(std::string_view s) {
   return true;
 }
 
+namespace {
+
+// The code point of the valid UTF-8 sequence of n bytes at s[i].
+char32_t code_point(std::string_view s, std::size_t i, std::size_t n) {
+  static constexpr unsigned char kLead[] = {0, 0x7F, 0x1F, 0x0F, 0x07};
+  char32_t cp = static_cast<unsigned char>(s[i]) & kLead[n];
+  for (std::size_t k = 1; k < n; ++k)
+    cp = (cp << 6) | (static_cast<unsigned char>(s[i + k]) & 0x3F);
+  return cp;
+}
+
+// Characters that show nothing, or move the text: the C0 and C1 controls, DEL, the soft
+// hyphen, the zero-width and direction marks, the line and paragraph separators, the
+// word joiner and invisible operators, the byte-order mark, the interlinear annotations.
+bool invisible(char32_t cp) {
+  return cp < 0x20 || (cp >= 0x7F && cp <= 0x9F) || cp == 0xAD || cp == 0x61C || cp == 0x180E ||
+         (cp >= 0x200B && cp <= 0x200F) || (cp >= 0x2028 && cp <= 0x202E) ||
+         (cp >= 0x2060 && cp <= 0x206F) || cp == 0xFEFF || (cp >= 0xFFF9 && cp <= 0xFFFB);
+}
+
+}  // namespace
+
 std::string shown(std::string_view text, std::size_t max) {
   std::string out;
   for (std::size_t i = 0; i < text.size();) {
     if (out.size() >= max) return out + "...";
-    const unsigned char c = static_cast<unsigned char>(text[i]);
     const std::size_t n = utf8_length(text, i);
-    if (c < 0x20 || c == 0x7f || n == 0) {
-      char buf[8];
-      std::snprintf(buf, sizeof buf, n == 0 ? "\\x%02x" : "\\u%04x", static_cast<unsigned>(c));
+    char buf[12];
+    if (n == 0) {  // not UTF-8: the byte
+      std::snprintf(buf, sizeof buf, "\\x%02x",
+                    static_cast<unsigned>(static_cast<unsigned char>(text[i])));
       out += buf;
       ++i;
+    } else if (const char32_t cp = code_point(text, i, n); invisible(cp)) {
+      std::snprintf(buf, sizeof buf, "\\u%04x", static_cast<unsigned>(cp));
+      out += buf;
+      i += n;
     } else {
       out.append(text, i, n);
       i += n;

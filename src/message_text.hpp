@@ -6,7 +6,8 @@
 
 namespace blowout::detail {
 
-// Text echoed in a message: control characters and DEL as \uXXXX (no terminal escape
+// Text echoed in a message: control characters, DEL and the characters that show nothing
+// (zero-width spaces, direction marks, a byte-order mark ...) as \uXXXX (no terminal escape
 // codes), bytes that are not UTF-8 as \xNN, cut after about max bytes with "...".
 std::string shown(std::string_view text, std::size_t max = 80);
 

@@ -1,12 +1,8 @@
 // The .tir reader (include/blowout/tir.hpp).
 #include "blowout/tir.hpp"
 
-#include <locale.h>
-
 #include <algorithm>
 #include <cctype>
-#include <cerrno>
-#include <charconv>
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
@@ -20,6 +16,7 @@
 #include "did_you_mean.hpp"
 #include "input_file.hpp"
 #include "message_text.hpp"
+#include "number_text.hpp"
 
 namespace blowout {
 namespace {
@@ -324,25 +321,19 @@ class Parser {
   }
 
   double number_value(const std::string& key, std::string_view v) const {
-    std::string_view t = v;
-    if (!t.empty() && t.front() == '+') t.remove_prefix(1);
     double x = 0.0;
-    auto [end, ec] = std::from_chars(t.data(), t.data() + t.size(), x);
-    if (ec == std::errc::result_out_of_range && end == t.data() + t.size()) {
-      // Too large, or too small: the latter reads as the nearest double (0 or subnormal).
-      static const locale_t c_locale = ::newlocale(LC_ALL_MASK, "C", locale_t{});
-      x = ::strtod_l(std::string(t).c_str(), nullptr, c_locale);  // '.' whatever the locale
-      if (!std::isfinite(x))
+    switch (detail::parse_number(v, x)) {
+      case detail::NumberText::Ok:
+        return x;
+      case detail::NumberText::OutOfRange:
         fail(key + " = " + detail::shown(v) +
              " is out of the range of a double (at most about 1.8e308 in magnitude)");
-      ec = std::errc();
+      case detail::NumberText::NotANumber:
+      case detail::NumberText::NotFinite:
+        break;
     }
-    if (t.empty() || (v.front() == '+' && t.front() == '-') || ec != std::errc() ||
-        end != t.data() + t.size() || !std::isfinite(x)) {
-      fail(key + " = " + (v.empty() ? std::string("(nothing)") : detail::shown(v)) +
-           " is not a number; a number is expected (e.g. 1.1739, -8.8098e-06)");
-    }
-    return x;
+    fail(key + " = " + (v.empty() ? std::string("(nothing)") : detail::shown(v)) +
+         " is not a number; a number is expected (e.g. 1.1739, -8.8098e-06)");
   }
 
   void units(const std::string& key, std::string_view value) {
@@ -383,21 +374,18 @@ class Parser {
 
   void coefficient(const std::string& key, std::string_view value) {
     double* field = nullptr;
-    MagicFormulaCoeffs::visit_fields(c_, [&](MfSection s, const char* name, double& f, MfField) {
-      if (s == fields_ && key == name) field = &f;
+    MfField req = MfField::Optional;
+    MagicFormulaCoeffs::visit_fields(c_, [&](MfSection s, const char* name, double& f, MfField r) {
+      if (s == fields_ && key == name) field = &f, req = r;
     });
     if (!field) {
-      if (contains(section_keys(fields_).ignored, key)) {
-        first_occurrence(key);
-        return;
-      }
-      if (contains(section_keys(fields_).mf6, key)) {
-        first_occurrence(key);
-        mf6_ += (mf6_.empty() ? "" : ", ") + key + " (line " + std::to_string(line_) + ")";
-        return;
-      }
-      fail("unknown key " + detail::shown(key) + " in " + section_tag() + "; did you mean " +
-           closest_key(key) + "?");
+      const SectionKeys keys = section_keys(fields_);
+      const bool mf6 = contains(keys.mf6, key);
+      if (!mf6 && !contains(keys.ignored, key)) fail(unknown_key(key));
+      first_occurrence(key);
+      number_value(key, value);  // not used, but a number all the same
+      if (mf6) mf6_ += (mf6_.empty() ? "" : ", ") + key + " (line " + std::to_string(line_) + ")";
+      return;
     }
     first_occurrence(key);
     const double x = number_value(key, value);
@@ -420,27 +408,48 @@ class Parser {
     for (const Range& r : kRanges)
       if (key == r.key && !(x >= r.lo && x <= r.hi))
         fail(key + " = " + detail::shown(value) + " is out of range; " + r.text);
+    // The other required coefficients are the shape factors, frictions and slip
+    // stiffnesses: at zero the tyre has no force in that direction.
+    if (req == MfField::Required && x == 0.0) {
+      fail(key + " = " + detail::shown(value) + " is zero; the tyre would have no " +
+           (fields_ == MfSection::Longitudinal ? "longitudinal" : "lateral") +
+           " force (a required coefficient must be non-zero)");
+    }
+    if (fields_ == MfSection::Scaling && x < 0.0) {
+      fail(key + " = " + detail::shown(value) +
+           " is negative; a scaling factor must be >= 0 (1: as fitted, 0: the term off)");
+    }
     *field = x;
   }
 
-  std::string closest_key(const std::string& key) const {
-    std::string best;
-    std::size_t best_d = std::string::npos;
-    const auto consider = [&](std::string_view cand) {
-      const std::size_t d = detail::edit_distance(key, cand);
-      if (d < best_d) {
-        best_d = d;
-        best = std::string(cand);
-      }
-    };
+  // The message for a key that section does not take: the section it belongs in, when it
+  // is another's; else the likely typo; else the keys the section takes.
+  std::string unknown_key(const std::string& key) const {
+    std::string msg = "unknown key " + detail::shown(key) + " in " + section_tag();
+    std::string home;
     MagicFormulaCoeffs::visit_fields(c_,
                                      [&](MfSection s, const char* name, const double&, MfField) {
-                                       if (s == fields_) consider(name);
+                                       if (key == name) home = mf_section_name(s);
+                                     });
+    for (const SectionInfo& info : kSections)
+      if (home.empty() && info.kind == Kind::StrictCoeffs &&
+          (contains(section_keys(info.fields).ignored, key) ||
+           contains(section_keys(info.fields).mf6, key)))
+        home = info.name;
+    if (!home.empty()) return msg + "; " + key + " belongs in [" + home + "]";
+    std::vector<std::string> allowed;
+    MagicFormulaCoeffs::visit_fields(c_,
+                                     [&](MfSection s, const char* name, const double&, MfField) {
+                                       if (s == fields_) allowed.emplace_back(name);
                                      });
     const SectionKeys keys = section_keys(fields_);
-    for (std::string_view k : keys.ignored) consider(k);
-    for (std::string_view k : keys.mf6) consider(k);
-    return best;
+    for (std::string_view k : keys.ignored) allowed.emplace_back(k);
+    for (std::string_view k : keys.mf6) allowed.emplace_back(k);
+    const std::string hint = detail::did_you_mean(key, allowed);
+    if (!hint.empty()) return msg + hint;
+    msg += "; allowed: ";
+    for (std::size_t i = 0; i < allowed.size(); ++i) msg += (i ? ", " : "") + allowed[i];
+    return msg;
   }
 
   void finish() {

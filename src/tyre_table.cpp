@@ -6,13 +6,13 @@
 #include <cmath>
 #include <fstream>
 #include <sstream>
-#include <system_error>
 #include <vector>
 
 #include "blowout/errors.hpp"
 #include "blowout/types.hpp"
 #include "input_file.hpp"
 #include "message_text.hpp"
+#include "number_text.hpp"
 
 namespace blowout {
 
@@ -44,15 +44,6 @@ std::vector<std::string_view> split(std::string_view line) {
     if (comma == std::string_view::npos) return fields;
     start = comma + 1;
   }
-}
-
-// The whole field as a number, or nothing.
-std::optional<double> to_number(std::string_view s) {
-  if (!s.empty() && s.front() == '+') s.remove_prefix(1);
-  double v = 0.0;
-  const auto [end, ec] = std::from_chars(s.data(), s.data() + s.size(), v);
-  if (s.empty() || ec != std::errc() || end != s.data() + s.size()) return std::nullopt;
-  return v;
 }
 
 std::string read_points_file(const fs::path& path) {
@@ -121,19 +112,24 @@ std::string tyre_points_csv(const Model& model, int wheel, const fs::path& point
     for (std::size_t f = 0; f < fields.size(); ++f) {
       const std::string col =
           at + ": column " + std::to_string(f + 1) + " (" + std::string(names[f]) + "): ";
-      const std::optional<double> v = to_number(fields[f]);
-      if (!v) throw InputError(col + "expected a number, got '" + detail::shown(fields[f]) + "'");
-      if (!std::isfinite(*v))
+      double num = 0.0;
+      const detail::NumberText read = detail::parse_number(fields[f], num);
+      if (read == detail::NumberText::OutOfRange)
+        throw InputError(col + "'" + detail::shown(fields[f]) +
+                         "' is out of the range of a double (at most about 1.8e308 in magnitude)");
+      if (read == detail::NumberText::NotANumber)
+        throw InputError(col + "expected a number, got '" + detail::shown(fields[f]) + "'");
+      if (read == detail::NumberText::NotFinite)
         throw InputError(col + "must be a finite number, got " + detail::shown(fields[f]));
-      if (int(f) == where[kFz] && *v < 0.0)
-        throw InputError(col + "must be >= 0 (N), got " + shortest(*v));
-      if (int(f) == where[kFz] && *v > kMaxLoad_N)
-        throw InputError(col + "must be at most 1e6 (N), got " + shortest(*v));
-      if ((int(f) == where[kSx] || int(f) == where[kSy]) && !(std::abs(*v) <= kMaxSlip))
-        throw InputError(col + "must be within -1e6..1e6 (-), got " + shortest(*v));
-      if (int(f) == where[kProgress] && !(*v >= 0.0 && *v <= 1.0))
-        throw InputError(col + "must be in [0, 1] (-), got " + shortest(*v));
-      values[f] = *v;
+      if (int(f) == where[kFz] && num < 0.0)
+        throw InputError(col + "must be >= 0 (N), got " + shortest(num));
+      if (int(f) == where[kFz] && num > kMaxLoad_N)
+        throw InputError(col + "must be at most 1e6 (N), got " + shortest(num));
+      if ((int(f) == where[kSx] || int(f) == where[kSy]) && !(std::abs(num) <= kMaxSlip))
+        throw InputError(col + "must be within -1e6..1e6 (-), got " + shortest(num));
+      if (int(f) == where[kProgress] && !(num >= 0.0 && num <= 1.0))
+        throw InputError(col + "must be in [0, 1] (-), got " + shortest(num));
+      values[f] = num;
     }
     const bool burst = where[kProgress] >= 0;
     const double p = burst ? values[where[kProgress]] : 0.0;

@@ -342,7 +342,7 @@ TEST(CliTyreFile, BadTirFilesAreRefusedWithTheirLine) {
       {"PCX1                     = 1.6411", "PCX1 = abc",
        "PCX1 = abc is not a number; a number is expected (e.g. 1.1739, -8.8098e-06)"},
       {"PCX1                     = 1.6411", "PCXX1 = 1.6411",
-       "unknown key PCXX1 in [LONGITUDINAL_COEFFICIENTS]; did you mean PCX1?"},
+       "unknown key PCXX1 in [LONGITUDINAL_COEFFICIENTS]; did you mean 'PCX1'?"},
       {"LENGTH                   = 'meter'", "LENGTH = 'mm'",
        "LENGTH = 'mm' is not the SI unit; allowed: 'meter', 'meters', 'metre', 'm' (the model "
        "reads SI files only)"},

@@ -320,11 +320,15 @@ TEST(TomlReader, Toml330DefectsAreBadInput) {
   EXPECT_EQ(blowout::load_scenario(bs.string()).description, "a é é");
   // But toml++ takes U+3000, U+00A0, U+FEFF ... for white space there and drops them
   // (TOML's white space is space and tab): refused, with the way around it.
-  for (const char* space : {"\u3000", "\u00a0", "\ufeff", "\u2028"}) {
+  // (The message shows the byte-order mark and the line separator as \u escapes: they
+  // show nothing.)
+  const std::pair<const char*, const char*> spaces[] = {
+      {"\u3000", "\u3000"}, {"\u00a0", "\u00a0"}, {"\ufeff", "\\ufeff"}, {"\u2028", "\\u2028"}};
+  for (const auto& [space, shown] : spaces) {
     const fs::path us =
         write("us.toml", std::string("description = \"\"\"a \\\n   ") + space + "x\"\"\"\n");
     expect_bad("run " + q(us), us.string() + ":2:4: cannot read the character '" +
-                                   std::string(space) +
+                                   std::string(shown) +
                                    "' after a backslash in a \"\"\"string\"\"\" (the TOML "
                                    "reader, toml++ 3.3.0, takes it for white space and drops it); "
                                    "write it as a \\u escape");

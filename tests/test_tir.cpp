@@ -137,7 +137,7 @@ TEST(Tir, SmallFileAndDefaults) {
             "ok.tir: MF 6.x coefficients that the model does not use, ignored: QPFZ1 (line 58)");
   // Below the smallest double: the nearest one (a subnormal, or 0), as strtod reads it.
   EXPECT_EQ(parse_tir(with_line(23, "PDX1 = 4e-320"), "ok.tir").PDX1, 4e-320);
-  EXPECT_EQ(parse_tir(with_line(23, "PDX1 = 1e-400"), "ok.tir").PDX1, 0.0);
+  EXPECT_EQ(parse_tir(with_line(25, "PDX2 = 1e-400"), "ok.tir").PDX2, 0.0);
 }
 
 TEST(Tir, CrlfAndComments) {
@@ -218,25 +218,63 @@ TEST(Tir, Errors) {
             "PRESSURE (SI units)");
   // An unknown key in a coefficient section, with the closest known key.
   EXPECT_EQ(error_of(with_line(25, "PXC1 = 1")),
-            "bad.tir:25: unknown key PXC1 in [LONGITUDINAL_COEFFICIENTS]; did you mean PCX1?");
+            "bad.tir:25: unknown key PXC1 in [LONGITUDINAL_COEFFICIENTS]; did you mean 'PCX1'?");
   EXPECT_EQ(error_of(with_line(31, "PKY9 = 1")),
-            "bad.tir:31: unknown key PKY9 in [LATERAL_COEFFICIENTS]; did you mean PKY1?");
+            "bad.tir:31: unknown key PKY9 in [LATERAL_COEFFICIENTS]; did you mean 'PKY1'?");
   EXPECT_EQ(error_of(with_line(20, "LMUYY = 1")),
-            "bad.tir:20: unknown key LMUYY in [SCALING_COEFFICIENTS]; did you mean LMUY?");
+            "bad.tir:20: unknown key LMUYY in [SCALING_COEFFICIENTS]; did you mean 'LMUY'?");
   EXPECT_EQ(error_of(with_line(31, "QSY1 = 0.01")),
-            "bad.tir:31: unknown key QSY1 in [LATERAL_COEFFICIENTS]; did you mean PCY1?");
+            "bad.tir:31: unknown key QSY1 in [LATERAL_COEFFICIENTS]; QSY1 belongs in "
+            "[ROLLING_COEFFICIENTS]");
   // The sections that hold the nominal load, the radius and the rolling resistance are
   // strict too: a misspelt key there is not skipped.
   EXPECT_EQ(error_of(with_line(33, "QSY_1 = 0.01")),
-            "bad.tir:33: unknown key QSY_1 in [ROLLING_COEFFICIENTS]; did you mean QSY1?");
+            "bad.tir:33: unknown key QSY_1 in [ROLLING_COEFFICIENTS]; did you mean 'QSY1'?");
   EXPECT_EQ(error_of(with_line(16, "FNOMINAL = 4850")),
-            "bad.tir:16: unknown key FNOMINAL in [VERTICAL]; did you mean FNOMIN?");
+            "bad.tir:16: unknown key FNOMINAL in [VERTICAL]; did you mean 'FNOMIN'?");
   EXPECT_EQ(error_of(with_line(13, "UNLOADED_RADUIS = 0.344")),
             "bad.tir:13: unknown key UNLOADED_RADUIS in [DIMENSION]; did you mean "
-            "UNLOADED_RADIUS?");
+            "'UNLOADED_RADIUS'?");
   EXPECT_EQ(error_of(with_line(17, "VERTICAL_STIFNESS = 2.8e5")),
             "bad.tir:17: unknown key VERTICAL_STIFNESS in [VERTICAL]; did you mean "
-            "VERTICAL_STIFFNESS?");
+            "'VERTICAL_STIFFNESS'?");
+  // A key of another section: where it belongs, not a guess.
+  EXPECT_EQ(error_of(with_line(16, "") + "[DIMENSION]\nFNOMIN = 4850\n"),
+            "bad.tir:35: unknown key FNOMIN in [DIMENSION]; FNOMIN belongs in [VERTICAL]");
+  EXPECT_EQ(error_of(with_line(14, "PCY1 = 1.3")),
+            "bad.tir:14: unknown key PCY1 in [DIMENSION]; PCY1 belongs in [LATERAL_COEFFICIENTS]");
+  EXPECT_EQ(error_of(with_line(14, "TIRE_MASS = 9")),
+            "bad.tir:14: unknown key TIRE_MASS in [DIMENSION]; TIRE_MASS belongs in [VERTICAL]");
+  // Nothing close: the keys the section takes.
+  EXPECT_EQ(error_of(with_line(33, "ZZZZZZZZZZZZ = 0")),
+            "bad.tir:33: unknown key ZZZZZZZZZZZZ in [ROLLING_COEFFICIENTS]; allowed: QSY1, QSY2, "
+            "QSY3, QSY4, QSY5, QSY6, QSY7, QSY8");
+  // The required shape factors, frictions and slip stiffnesses: zero is no tyre.
+  for (const auto& [line, key, dir] :
+       {std::tuple{22, "PCX1", "longitudinal"}, std::tuple{23, "PDX1", "longitudinal"},
+        std::tuple{24, "PKX1", "longitudinal"}, std::tuple{27, "PCY1", "lateral"},
+        std::tuple{28, "PDY1", "lateral"}, std::tuple{29, "PKY1", "lateral"},
+        std::tuple{30, "PKY2", "lateral"}}) {
+    EXPECT_EQ(error_of(with_line(line, std::string(key) + " = 0.0")),
+              "bad.tir:" + std::to_string(line) + ": " + key +
+                  " = 0.0 is zero; the tyre would have no " + dir +
+                  " force (a required coefficient must be non-zero)");
+  }
+  // An optional coefficient may be zero; a negative one is a fit's value.
+  EXPECT_EQ(parse_tir(with_line(25, "PDX2 = 0"), "ok.tir").PDX2, 0.0);
+  EXPECT_EQ(parse_tir(with_line(25, "PDX2 = -0.04"), "ok.tir").PDX2, -0.04);
+  // Scaling factors: 0 turns a term off, a negative one is refused.
+  EXPECT_EQ(parse_tir(with_line(19, "LMUX = 0"), "ok.tir").LMUX, 0.0);
+  EXPECT_EQ(error_of(with_line(19, "LMUX = -1")),
+            "bad.tir:19: LMUX = -1 is negative; a scaling factor must be >= 0 (1: as fitted, 0: "
+            "the term off)");
+  // The keys the model does not use must still be numbers.
+  EXPECT_EQ(error_of(with_line(14, "WIDTH = abc")),
+            "bad.tir:14: WIDTH = abc is not a number; a number is expected (e.g. 1.1739, "
+            "-8.8098e-06)");
+  EXPECT_EQ(error_of(with_line(25, "PPX1 = 1e999")),
+            "bad.tir:25: PPX1 = 1e999 is out of the range of a double (at most about 1.8e308 in "
+            "magnitude)");
   // Non-numeric values.
   EXPECT_EQ(error_of(with_line(23, "PDX1 = abc")),
             "bad.tir:23: PDX1 = abc is not a number; a number is expected (e.g. 1.1739, "
@@ -275,7 +313,8 @@ TEST(Tir, Errors) {
             "bad.tir: missing required coefficient PKX1 in [LONGITUDINAL_COEFFICIENTS]");
   // In the wrong section, a coefficient is missing from its own.
   EXPECT_EQ(error_of(with_line(24, "") + "[LATERAL_COEFFICIENTS]\nPKX1 = 22\n"),
-            "bad.tir:35: unknown key PKX1 in [LATERAL_COEFFICIENTS]; did you mean PKY1?");
+            "bad.tir:35: unknown key PKX1 in [LATERAL_COEFFICIENTS]; PKX1 belongs in "
+            "[LONGITUDINAL_COEFFICIENTS]");
   // Values out of range.
   EXPECT_EQ(error_of(with_line(16, "FNOMIN = 0")),
             "bad.tir:16: FNOMIN = 0 is not positive; the nominal load (N) must be > 0");
@@ -332,7 +371,13 @@ TEST(Tir, EchoedValuesAreCutAndShowNoControlCharacters) {
             "bad.tir:11: TYRESIDE = '\\u001b[2J' is not a tyre side; allowed: 'LEFT', 'RIGHT'");
   EXPECT_EQ(error_of(with_line(22, std::string(200, 'P') + " = 1")),
             "bad.tir:22: unknown key " + std::string(80, 'P') +
-                "... in [LONGITUDINAL_COEFFICIENTS]; did you mean PPX1?");
+                "... in [LONGITUDINAL_COEFFICIENTS]; allowed: PCX1, PDX1, PDX2, PEX1, PEX2, PEX3, "
+                "PEX4, PKX1, PKX2, PKX3, PHX1, PHX2, PVX1, PVX2, RBX1, RBX2, RCX1, REX1, REX2, "
+                "RHX1, PDX3, PTX1, PTX2, PTX3, PTX4, PPX1, PPX2, PPX3, PPX4, RBX3");
+  // A zero-width space or a byte-order mark inside a key is shown, not printed raw.
+  EXPECT_EQ(error_of(with_line(22, "\u200bPCX1 = 1.6")),
+            "bad.tir:22: '\\u200bPCX1' in [LONGITUDINAL_COEFFICIENTS] is not a key; expected KEY = "
+            "value with KEY made of letters, digits and _");
 }
 
 TEST(Tir, APipeOrDeviceIsNotRead) {

@@ -192,6 +192,13 @@ INSTANTIATE_TEST_SUITE_P(
                 "@IN:2: column 2 (sx): expected a number, got ''"},
         BadTyre{"nan", "sy,sx,Fz_N\nnan,0,4000\n", kPoints,
                 "@IN:2: column 1 (sy): must be a finite number, got nan"},
+        BadTyre{"sign_and_minus", "Fz_N,sx,sy\n4000,+-0.05,0\n", kPoints,
+                "@IN:2: column 2 (sx): expected a number, got '+-0.05'"},
+        BadTyre{"beyond_double", "Fz_N,sx,sy\n4000,0,1e999\n", kPoints,
+                "@IN:2: column 3 (sy): '1e999' is out of the range of a double (at most about "
+                "1.8e308 in magnitude)"},
+        BadTyre{"zero_width_space", "\u200bFz_N,sx,sy\n4000,0,0\n", kPoints,
+                "@IN:1: column 1: unknown column '\\u200bFz_N'; allowed: Fz_N, sx, sy, progress"},
         BadTyre{"negative_load", "sx,sy,Fz_N\n0,0,-5\n", kPoints,
                 "@IN:2: column 3 (Fz_N): must be >= 0 (N), got -5"},
         BadTyre{"load_too_large", "Fz_N,sx,sy\n1e308,0.05,0.02\n", kPoints,
@@ -232,6 +239,13 @@ TEST(TyreCli, AByteOrderMarkIsRead) {
   const std::string points = "Fz_N,sx,sy\n4000,0.02,0.05\n";
   EXPECT_EQ(tyre_points("FL", "\xEF\xBB\xBF" + points, "").rows,
             tyre_points("FL", points, "").rows);
+}
+
+// The numbers as the .tir reader reads them: a leading '+', an exponent, a value below the
+// smallest double as 0.
+TEST(TyreCli, NumbersAreReadAsTheTirReaderReadsThem) {
+  EXPECT_EQ(tyre_points("FL", "Fz_N,sx,sy\n+4e3,+2E-2,5e-2\n4000,1e-400,0\n", "").rows,
+            tyre_points("FL", "Fz_N,sx,sy\n4000,0.02,0.05\n4000,0,0\n", "").rows);
 }
 
 TEST(TyreCli, NonFiniteForcesAreNotWritten) {

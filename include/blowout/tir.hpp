@@ -2,9 +2,9 @@
 // A strict reader of ADAMS/TYDEX .tir tyre property files (PAC2002 / MF 5.2; MF 6.x
 // files are read for the coefficients the model uses). docs/model.md describes the
 // rules: SI units only, the sections the model does not use are read and ignored, an
-// unknown key in a coefficient section is an error with a did-you-mean hint, and every
-// error is an InputError with a one-line message `FILE:LINE: what is wrong; what is
-// allowed`.
+// unknown key in a coefficient section is an error with a hint (the section it belongs
+// in, a likely typo or the keys allowed), and every error is an InputError with a
+// one-line message `FILE:LINE: what is wrong; what is allowed`.
 #include <string>
 #include <string_view>
 #include <vector>
