@@ -175,6 +175,18 @@ INSTANTIATE_TEST_SUITE_P(
                  "--set 'tyre.front.model=magic_formula': tyre.front.tir_file: a magic_formula "
                  "tyre needs a .tir property file (tyre.front.tir_file = \"my-tyre.tir\", or "
                  "builtin:NAME for a file of data/tyres/)"},
+        BadInput{"mf_empty_file", "[tyre.rear]\nmodel = \"magic_formula\"\ntir_file = \"\"\n",
+                 "run FILE",
+                 "FILE:3:12: tyre.rear.tir_file: an empty path; a magic_formula tyre needs a .tir "
+                 "property file (tyre.rear.tir_file = \"my-tyre.tir\", or builtin:NAME for a "
+                 "file of data/tyres/)"},
+        BadInput{"mf_empty_file_set",
+                 "[tyre.rear]\nmodel = \"magic_formula\"\ntir_file = "
+                 "\"builtin:pac2002_commonroad.tir\"\n",
+                 "run FILE --set 'tyre.rear.tir_file=\"\"'",
+                 "--set 'tyre.rear.tir_file=\"\"': tyre.rear.tir_file: an empty path; a "
+                 "magic_formula tyre needs a .tir property file (tyre.rear.tir_file = "
+                 "\"my-tyre.tir\", or builtin:NAME for a file of data/tyres/)"},
         BadInput{"tir_for_brush", "[tyre.front]\ntir_file = \"x.tir\"\n", "run FILE",
                  "FILE:2:12: tyre.front.tir_file: a .tir file is read only by a magic_formula "
                  "tyre, and tyre.front.model is \"brush\" (set tyre.front.model = "

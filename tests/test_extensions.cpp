@@ -298,6 +298,45 @@ TEST(MagicFormulaCar, BlowoutScalesTheTyresFactors) {
             wheel_tyre_force(md, kFR, 0.0, false, sx, 0.01, 4000).Fy);
 }
 
+// Each ratio of the blow-out acts on its own factor, in proportion to the ramp's
+// progress: the burst tyre is the file's with LKX, LKY, LMUX, LMUY scaled (and the road's
+// friction factor on LMUX, LMUY), its rolling radius and rolling resistance scaled too.
+TEST(MagicFormulaCar, EachBlowoutRatioScalesItsFactor) {
+  const Scenario s =
+      load_scenario("", {"vehicle.preset=bmw_320i", "blowout.wheel=RL",
+                         "blowout.ratio_stiffness_x=0.3", "blowout.ratio_stiffness_y=0.45",
+                         "blowout.ratio_friction=0.6", "blowout.ratio_radius=0.8",
+                         "blowout.ratio_rolling_resistance=7", "road.friction_factor=0.9"});
+  const Model md(s);
+  const MagicFormulaCoeffs& file = *s.tyre_rear.mf;
+  for (const double p : {0.0, 0.35, 1.0}) {
+    MagicFormulaCoeffs c = file;
+    c.shapes = nullptr;
+    c.LKX *= 1.0 + (0.3 - 1.0) * p;
+    c.LKY *= 1.0 + (0.45 - 1.0) * p;
+    c.LMUX *= 0.9 * (1.0 + (0.6 - 1.0) * p);
+    c.LMUY *= 0.9 * (1.0 + (0.6 - 1.0) * p);
+    for (const double sx : {-0.1, 0.0, 0.02, 0.3})
+      for (const double sy : {-0.2, 0.0, 0.05})
+        for (const double fz : {1500.0, 4000.0}) {
+          // RL: the left side, the file's TYRESIDE (not mirrored).
+          const TyreForce want = mf_force(c, sx, sy, fz, !file.tyre_side_left);
+          const TyreForce got = wheel_tyre_force(md, kRL, p, true, sx, sy, fz);
+          EXPECT_NEAR(got.Fx, want.Fx, 1e-10 * fz) << p << " " << sx << " " << sy;
+          EXPECT_NEAR(got.Fy, want.Fy, 1e-10 * fz) << p << " " << sx << " " << sy;
+        }
+    EXPECT_NEAR(md.rolling_radius(kRL, p), 0.344 * (1.0 + (0.8 - 1.0) * p), 1e-12);
+    // The rolling resistance the derivative uses (the file's QSY1, scaled).
+    Inputs in;
+    in.blowout_progress = p;
+    LoadGuess guess;
+    TyreSolution ts;
+    solve_tyres(md, in, initial_state(md, 20.0), guess, ts, false);
+    EXPECT_NEAR(ts.f_r[kRL], file.QSY1 * (1.0 + (7.0 - 1.0) * p), 1e-15);
+    EXPECT_EQ(ts.f_r[kRR], file.QSY1);
+  }
+}
+
 // The shape tables change a run by rounding only: the paper car with Magic Formula tyres
 // and the BMW 320i preset, each wheel bursting, without control and with the SMC, end
 // where the formula's runs end. Measured: within 7.2e-10 after an FL burst; up to 6e-8 (m,

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "blowout/magic_formula.hpp"
+#include "blowout/tir.hpp"
 #include "blowout/tyre_files.hpp"
 
 using namespace blowout;
@@ -311,6 +312,33 @@ TEST(MagicFormula, AgreesWithCommonRoad) {
   check(commonroad_ones(true), kCommonRoadCombined);
   check(tabulated(commonroad_ones(false)), kCommonRoadOnes);
   check(tabulated(commonroad_ones(true)), kCommonRoadCombined);
+}
+
+namespace {
+struct FullReference {
+  double Fz, sx, sy;
+  bool mirrored;
+  double Fx, Fy;
+};
+#include "mf_full_reference.inc"
+}  // namespace
+
+// Every term and scaling factor of the formula: a set with every coefficient the model
+// reads non-zero, every scaling factor other than 1, load dependences of both signs and
+// curvatures at their clamp on one side, read from its .tir text, against the formula
+// evaluated independently (tools/mf_reference.py), mirrored and not, with the shape tables
+// and without. A term dropped, a factor left out or a sign flipped moves some row by far
+// more than the tolerance (tried: LHX, LMUX in SVx, LVYKA, RVY2, PEX4's sign, REX2's sign).
+TEST(MagicFormula, FullFormulaAgainstAnIndependentEvaluation) {
+  const MagicFormulaCoeffs c = parse_tir(kFullTir, "full.tir");
+  for (const MagicFormulaCoeffs& set : {c, tabulated(c)}) {
+    for (const FullReference& r : kFullReference) {
+      const TyreForce f = mf_force(set, r.sx, r.sy, r.Fz, r.mirrored);
+      const double tol = 1e-11 * std::max(r.Fz, 1.0);
+      EXPECT_NEAR(f.Fx, r.Fx, tol) << r.Fz << " " << r.sx << " " << r.sy << " " << r.mirrored;
+      EXPECT_NEAR(f.Fy, r.Fy, tol) << r.Fz << " " << r.sx << " " << r.sy << " " << r.mirrored;
+    }
+  }
 }
 
 TEST(MagicFormula, MirroredTyre) {
