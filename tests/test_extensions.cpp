@@ -122,6 +122,19 @@ TEST(RollStiffness, FrontShareMovesTheLateralTransferBetweenAxles) {
   d.vehicle.roll_stiffness_front_share = roll_front_share(d.vehicle);
   const Model explicit_share(d);
   for (int i = 0; i < kWheels; ++i) EXPECT_EQ(paper.fz_ay[i], explicit_share.fz_ay[i]);
+  // Any other share: eps m h / Tf to the front pair, (1 - eps) m h / Tr to the rear.
+  s.vehicle.roll_stiffness_front_share = 0.7;
+  const auto mixed = Model(s).loads(0.0, ay), level = Model(s).loads(0.0, 0.0);
+  const double tf = s.vehicle.track_front_m, tr = s.vehicle.track_rear_m;
+  EXPECT_NEAR(mixed[kFR] - level[kFR], 0.7 * m * h * ay / tf, 1e-9);
+  EXPECT_NEAR(mixed[kFL] - level[kFL], -0.7 * m * h * ay / tf, 1e-9);
+  EXPECT_NEAR(mixed[kRR] - level[kRR], 0.3 * m * h * ay / tr, 1e-9);
+  EXPECT_NEAR(mixed[kRL] - level[kRL], -0.3 * m * h * ay / tr, 1e-9);
+  // The general law at the share Lr / L is eqs (15)-(18).
+  const double eps = roll_front_share(d.vehicle);
+  const double gen[] = {-eps * m * h / tf, eps * m * h / tf, -(1 - eps) * m * h / tr,
+                        (1 - eps) * m * h / tr};
+  for (int i = 0; i < kWheels; ++i) EXPECT_NEAR(paper.fz_ay[i], gen[i], 1e-12 * m * h) << i;
 }
 
 TEST(RollStiffness, AStifferFrontUndersteersMore) {

@@ -451,21 +451,23 @@ TEST(MagicFormula, NoLoadNoForce) {
   EXPECT_TRUE(std::isfinite(mf_force(tabulated(commonroad_ones(true)), 0.1, 0.05, 1e-9).Fx));
 }
 
-TEST(MagicFormula, TwoStagesEqualOneCall) {
-  for (const MagicFormulaCoeffs& c : both_ways({everything(), commonroad_ones(true)}))
-    for (bool mirrored : {false, true})
-      for (double sx : {-0.2, 0.0, 0.07})
-        for (double sy : {-0.1, 0.0, 0.04}) {
-          const MfSlip s = mf_slip(c, sx, sy, mirrored);
-          for (double Fz : {-10.0, 800.0, 4850.0, 9000.0}) {
-            const TyreForce a = mf_at_load(c, s, Fz);
-            const TyreForce b = mf_force(c, sx, sy, Fz, mirrored);
-            EXPECT_EQ(a.Fx, b.Fx);
-            EXPECT_EQ(a.Fy, b.Fy);
-            EXPECT_EQ(a.dFx_dFz, b.dFx_dFz);
-            EXPECT_EQ(a.dFy_dFz, b.dFy_dFz);
-          }
-        }
+// The slip stage holds nothing of a load: one stage, evaluated at every load of the
+// reference rows with its slips (as the load loop does), gives the reference forces.
+TEST(MagicFormula, OneSlipStageServesEveryLoad) {
+  const MagicFormulaCoeffs c = parse_tir(kFullTir, "full.tir");
+  for (const MagicFormulaCoeffs& set : {c, tabulated(c)})
+    for (const FullReference& r : kFullReference) {
+      const MfSlip stage = mf_slip(set, r.sx, r.sy, r.mirrored);
+      int loads = 0;
+      for (const FullReference& q : kFullReference) {
+        if (q.sx != r.sx || q.sy != r.sy || q.mirrored != r.mirrored) continue;
+        const TyreForce f = mf_at_load(set, stage, q.Fz);
+        EXPECT_NEAR(f.Fx, q.Fx, 1e-11 * std::max(q.Fz, 1.0)) << q.Fz << " " << q.sx;
+        EXPECT_NEAR(f.Fy, q.Fy, 1e-11 * std::max(q.Fz, 1.0)) << q.Fz << " " << q.sy;
+        ++loads;
+      }
+      EXPECT_GE(loads, r.Fz > 0.0 ? 3 : 1);
+    }
 }
 
 TEST(MagicFormula, SignConventions) {
