@@ -4,11 +4,14 @@
 
 namespace blowout::detail {
 
-std::size_t utf8_length(std::string_view s, std::size_t i) {
+namespace {
+
+// The length of the UTF-8 sequence at s[i] (0 if it is not one) and its code point.
+std::size_t decode_utf8(std::string_view s, std::size_t i, char32_t& cp) {
   const auto byte = [&](std::size_t k) { return static_cast<unsigned char>(s[k]); };
   const unsigned char c = byte(i);
   std::size_t n = 0;
-  char32_t cp = 0;
+  cp = c;
   if (c < 0x80) return 1;
   if (c >= 0xC2 && c <= 0xDF)
     n = 2, cp = c & 0x1F;
@@ -30,26 +33,6 @@ std::size_t utf8_length(std::string_view s, std::size_t i) {
   return n;
 }
 
-bool is_utf8(std::string_view s) {
-  for (std::size_t i = 0; i < s.size();) {
-    const std::size_t n = utf8_length(s, i);
-    if (n == 0) return false;
-    i += n;
-  }
-  return true;
-}
-
-namespace {
-
-// The code point of the valid UTF-8 sequence of n bytes at s[i].
-char32_t code_point(std::string_view s, std::size_t i, std::size_t n) {
-  static constexpr unsigned char kLead[] = {0, 0x7F, 0x1F, 0x0F, 0x07};
-  char32_t cp = static_cast<unsigned char>(s[i]) & kLead[n];
-  for (std::size_t k = 1; k < n; ++k)
-    cp = (cp << 6) | (static_cast<unsigned char>(s[i + k]) & 0x3F);
-  return cp;
-}
-
 // Characters that show nothing, or move the text: the C0 and C1 controls, DEL, the soft
 // hyphen, the zero-width and direction marks, the line and paragraph separators, the
 // word joiner and invisible operators, the byte-order mark, the interlinear annotations.
@@ -61,18 +44,33 @@ bool invisible(char32_t cp) {
 
 }  // namespace
 
+std::size_t utf8_length(std::string_view s, std::size_t i) {
+  char32_t cp;
+  return decode_utf8(s, i, cp);
+}
+
+bool is_utf8(std::string_view s) {
+  for (std::size_t i = 0; i < s.size();) {
+    const std::size_t n = utf8_length(s, i);
+    if (n == 0) return false;
+    i += n;
+  }
+  return true;
+}
+
 std::string shown(std::string_view text, std::size_t max) {
   std::string out;
   for (std::size_t i = 0; i < text.size();) {
     if (out.size() >= max) return out + "...";
-    const std::size_t n = utf8_length(text, i);
+    char32_t cp;
+    const std::size_t n = decode_utf8(text, i, cp);
     char buf[12];
     if (n == 0) {  // not UTF-8: the byte
       std::snprintf(buf, sizeof buf, "\\x%02x",
                     static_cast<unsigned>(static_cast<unsigned char>(text[i])));
       out += buf;
       ++i;
-    } else if (const char32_t cp = code_point(text, i, n); invisible(cp)) {
+    } else if (invisible(cp)) {
       std::snprintf(buf, sizeof buf, "\\u%04x", static_cast<unsigned>(cp));
       out += buf;
       i += n;

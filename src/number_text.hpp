@@ -16,4 +16,8 @@ enum class NumberText {
 // optional '.', an optional exponent; '.' whatever the locale.
 NumberText parse_number(std::string_view s, double& value);
 
+// What every reader says of a number beyond a double's range (after the value it quotes).
+inline constexpr const char* kBeyondDouble =
+    " is out of the range of a double (at most about 1.8e308 in magnitude)";
+
 }  // namespace blowout::detail

@@ -22,6 +22,7 @@
 #include "did_you_mean.hpp"
 #include "input_file.hpp"
 #include "message_text.hpp"
+#include "number_text.hpp"
 #include "scenario_toml.hpp"
 
 namespace blowout {
@@ -1088,8 +1089,7 @@ void apply_set(TomlDoc& doc, const std::string& expr) {
       errno = 0;
       const double d = std::strtod(value.c_str(), &end);
       if (end == value.c_str() + value.size() && (errno == ERANGE || !std::isfinite(d)) && d != 0.0)
-        throw InputError(origin + ": " + shown(value) +
-                         " is out of the range of a double (at most about 1.8e308 in magnitude)");
+        throw InputError(origin + ": " + shown(value) + detail::kBeyondDouble);
       const auto* pe = dynamic_cast<const toml::parse_error*>(&e);
       throw InputError(origin + ": '" + shown(value) + "' is not a number" +
                        (pe ? " (" + shown(pe->description(), 120) + ")" : std::string()));

@@ -326,8 +326,7 @@ class Parser {
       case detail::NumberText::Ok:
         return x;
       case detail::NumberText::OutOfRange:
-        fail(key + " = " + detail::shown(v) +
-             " is out of the range of a double (at most about 1.8e308 in magnitude)");
+        fail(key + " = " + detail::shown(v) + detail::kBeyondDouble);
       case detail::NumberText::NotANumber:
       case detail::NumberText::NotFinite:
         break;

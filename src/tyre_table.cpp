@@ -115,8 +115,7 @@ std::string tyre_points_csv(const Model& model, int wheel, const fs::path& point
       double num = 0.0;
       const detail::NumberText read = detail::parse_number(fields[f], num);
       if (read == detail::NumberText::OutOfRange)
-        throw InputError(col + "'" + detail::shown(fields[f]) +
-                         "' is out of the range of a double (at most about 1.8e308 in magnitude)");
+        throw InputError(col + "'" + detail::shown(fields[f]) + "'" + detail::kBeyondDouble);
       if (read == detail::NumberText::NotANumber)
         throw InputError(col + "expected a number, got '" + detail::shown(fields[f]) + "'");
       if (read == detail::NumberText::NotFinite)
