@@ -274,6 +274,23 @@ TEST(TyreCli, NonFiniteForcesAreNotWritten) {
   EXPECT_FALSE(fs::exists(out));
 }
 
+// --out naming the points file (by another spelling, or a link to it) is refused, and
+// the points stay as they were.
+TEST(TyreCli, OutputOverThePointsIsRefused) {
+  const std::string points = "Fz_N,sx,sy\n4000,0.02,0.05\n";
+  const fs::path in = write("same.csv", points);
+  const fs::path link = scratch() / "same-link.csv";
+  fs::create_symlink(in, link);
+  for (const fs::path& out : {in, in.parent_path() / "." / in.filename(), link}) {
+    const Cli r = run_cli("tyre --wheel FL --points " + in.string() + " --out " + out.string());
+    EXPECT_EQ(r.code, 2) << out;
+    EXPECT_EQ(r.err, "blowout: error: tyre: --out " + out.string() +
+                         " is the points file itself; name another file (the forces would "
+                         "replace the points)\n");
+    EXPECT_EQ(slurp(in), points);
+  }
+}
+
 // The run's bounds concern runs: a scenario too long to run still gives its tyres.
 TEST(TyreCli, TheRunsBoundsDoNotConcernTheTyreCommand) {
   const std::string points = "Fz_N,sx,sy\n4000,0.02,0.05\n";

@@ -139,6 +139,12 @@ int cmd_tyre(const std::string& file, const std::vector<std::string>& sets, cons
     throw InputError("tyre: --progress goes with --plot; with --points, give a progress column");
   if (o.has_progress && !(o.progress >= 0.0 && o.progress <= 1.0))
     throw InputError("--progress: must be in [0, 1], got " + shortest(o.progress));
+  if (!o.points.empty()) {
+    std::error_code ec;  // false (and ec set) while --out does not exist yet
+    if (fs::equivalent(o.points, o.out, ec))
+      throw InputError("tyre: --out " + o.out + " is the points file itself; name another file " +
+                       "(the forces would replace the points)");
+  }
   const int wheel = parse_wheel(o.wheel);
   const Model model(load_scenario(file, sets));
 
