@@ -347,7 +347,8 @@ void resolve_tyre(const detail::TomlDoc& doc, const Loader& loader, const std::s
   if (!loader.find(sec + ".rolling_resistance") && t.mf) {
     // QSY1 becomes the rolling resistance, after the key's own range check: check it here.
     if (!(t.mf->QSY1 >= 0.0)) {
-      const std::string msg = path + ": QSY1 = " + plain(t.mf->QSY1) +
+      const std::string at = t.mf->qsy1_line > 0 ? ":" + std::to_string(t.mf->qsy1_line) : "";
+      const std::string msg = path + at + ": QSY1 = " + plain(t.mf->QSY1) +
                               " is negative; it is taken as " + sec +
                               ".rolling_resistance, which must be >= 0 (set " + sec +
                               ".rolling_resistance to use this file)";

@@ -419,6 +419,7 @@ class Parser {
            " is negative; a scaling factor must be >= 0 (1: as fitted, 0: the term off)");
     }
     *field = x;
+    if (field == &c_.QSY1) c_.qsy1_line = line_;
   }
 
   // The message for a key that section does not take: the section it belongs in, when it

@@ -385,6 +385,7 @@ TEST(CliTyreFile, ANegativeRollingResistanceFromTheFileIsRefused) {
   const std::size_t at = text.find(from);
   ASSERT_NE(at, std::string::npos);
   text.replace(at, from.size(), "QSY1 = -0.05");
+  const auto line = std::to_string(1 + std::count(text.begin(), text.begin() + at, '\n'));
   const fs::path tir = write("negative-qsy1.tir", text);
   const fs::path sc = write("mf-qsy1.toml",
                             "[tyre.front]\nmodel = \"magic_formula\"\ntir_file = "
@@ -393,7 +394,7 @@ TEST(CliTyreFile, ANegativeRollingResistanceFromTheFileIsRefused) {
   Cli r = run_cli("run " + sc.string() + " --out " + out.string());
   EXPECT_EQ(r.code, 2);
   EXPECT_EQ(r.err, "blowout: error: " + sc.string() +
-                       ":3:12: tyre.front.tir_file: " + tir.string() +
+                       ":3:12: tyre.front.tir_file: " + tir.string() + ":" + line +
                        ": QSY1 = -0.05 is negative; it is taken as tyre.front.rolling_resistance, "
                        "which must be >= 0 (set tyre.front.rolling_resistance to use this file)\n");
   EXPECT_FALSE(fs::exists(out));

@@ -87,6 +87,9 @@ struct MagicFormulaCoeffs {
   // Valid for any copy whose coefficients other than LKX, LKY, LMUX, LMUY are those of
   // the set they were made for (the blow-out and the road change only those four).
   const MfShapes* shapes = nullptr;
+  // Not a coefficient: the line of QSY1 in its file (0: not given), for the message
+  // when QSY1 is taken as the rolling resistance and is out of that key's range.
+  int qsy1_line = 0;
 
   // The field table: v(section, "NAME", member, required) for every numeric field, the
   // one place that names them. `Self` is MagicFormulaCoeffs or const MagicFormulaCoeffs.
