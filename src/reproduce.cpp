@@ -259,9 +259,17 @@ std::string fmt(const char* f, double v) {
 }
 
 // Relative change in percent, as text: "+12%", "-3%", "0%" (a change that rounds to
-// zero has no sign).
+// zero has no sign). Growth beyond four times (of the same sign) as the factor, to two
+// significant figures: "×4.3", "×620" (a percentage such as +61829% would claim digits
+// that the numbers beside it do not have).
 std::string pct(double now, double before) {
   if (before == 0.0) return "n/a";
+  const double ratio = now / before;
+  if (ratio > 4.0) {
+    if (ratio < 10.0) return fmt("×%.1f", ratio);
+    const double unit = std::pow(10.0, std::floor(std::log10(ratio)) - 1.0);
+    return fmt("×%.0f", std::round(ratio / unit) * unit);
+  }
   const double p = std::round(100.0 * (now - before) / std::abs(before));
   return p == 0.0 ? "0%" : fmt("%+.0f%%", p);
 }
@@ -420,6 +428,21 @@ bool opposite_signs(double a, double b, const char* f) {
   return pa * pb < 0.0;
 }
 
+// ", and the car ends on the other side: 2.07 m towards the burst side → 10.80 m away
+// from it" when the final lateral offsets, as printed, are of opposite signs.
+std::string other_side_clause(const Outcome& base, const Outcome& o) {
+  const double a = base.m.lateral_offset_end_m, b = o.m.lateral_offset_end_m;
+  if (!opposite_signs(a, b, "%.2f")) return "";
+  const auto side = [](const Outcome& c, double end) {
+    const int w = c.s.blowout.wheel;
+    if (w == kNoWheel) return std::string(end > 0.0 ? "left" : "right");
+    return std::string((end > 0.0) == is_left(w) ? "towards the burst side"
+                                                 : "away from the burst side");
+  };
+  return ", and the car ends on the other side of the centre line (" + fmt("%.2f", std::abs(a)) +
+         " m " + side(base, a) + " → " + fmt("%.2f", std::abs(b)) + " m " + side(o, b) + ")";
+}
+
 // Whether the car leaves its lane, before and after.
 std::string lane_clause(const Metrics& a, const Metrics& b) {
   const auto& ta = a.lane_exit_time_s;
@@ -442,7 +465,7 @@ std::string comparison_sentence(const std::string& lead, const Outcome& base, co
   return lead + ": " +
          change_clause("the max lateral deviation", a.max_lateral_deviation_m,
                        b.max_lateral_deviation_m, "%.3f", "m", "rises", "falls") +
-         "; " + lane_clause(a, b) + "; " +
+         other_side_clause(base, o) + "; " + lane_clause(a, b) + "; " +
          change_clause(base.s.road.type == RoadType::Straight ? "the final heading's size"
                                                               : "the final heading error's size",
                        std::abs(final_heading(base)) * kDeg, std::abs(final_heading(o)) * kDeg,
@@ -501,8 +524,45 @@ std::string shorter_longer(double before, double now) {
          " m (" + b + " → " + n + " m)";
 }
 
-// The FR and RR cases against FL and RL: mirror images when every metric is the same
-// and the final lateral offset, heading and y change sign (to 1e-9 of their size).
+// Whether mb is the mirror image of ma: every metric the same to 1e-9 of its size, but
+// those of a side, which change sign (y, the heading, the final lateral offset and
+// heading error), and the detected wheel, which changes side.
+bool mirrored_metrics(const Metrics& ma, const Metrics& mb) {
+  const auto same = [](double x, double y) {
+    return std::abs(x - y) <= 1e-9 * std::max({1.0, std::abs(x), std::abs(y)});
+  };
+  const auto mirror_wheel = [](std::string_view w) -> std::string_view {
+    for (int i = 0; i < kWheels; ++i)
+      if (w == kWheelNames[i]) return kWheelNames[i ^ 1];  // FL <-> FR, RL <-> RR
+    return w;
+  };
+  bool ok = true;
+  for_each_metric(ma, [&](const char* name, const auto& x) {
+    for_each_metric(mb, [&](const char* other, const auto& y) {
+      using X = std::decay_t<decltype(x)>;
+      if constexpr (std::is_same_v<X, std::decay_t<decltype(y)>>) {
+        if (std::string_view(name) != other) return;
+        const std::string_view n = name;
+        const double sign = n == "y_end_m" || n == "psi_end_rad" || n == "lateral_offset_end_m" ||
+                                    n == "heading_error_end_rad"
+                                ? -1.0
+                                : 1.0;
+        if constexpr (std::is_same_v<X, double>)
+          ok = ok && same(x, sign * y);
+        else if constexpr (std::is_same_v<X, std::optional<double>>)
+          ok = ok && x.has_value() == y.has_value() && (!x || same(*x, *y));
+        else if constexpr (std::is_same_v<X, std::string_view>)
+          ok = ok && x == mirror_wheel(y);
+        else
+          ok = ok && x == y;
+      }
+    });
+  });
+  return ok;
+}
+
+// The FR and RR cases against FL and RL: mirror images when every metric is (see
+// mirrored_metrics).
 template <class Get>
 std::string mirror_sentence(const Get& get) {
   int pairs = 0;
@@ -512,17 +572,7 @@ std::string mirror_sentence(const Get& get) {
       const Outcome *a = get(std::string(l) + c), *b = get(std::string(r) + c);
       if (!a || !b) continue;
       ++pairs;
-      const auto same = [](double x, double y) {
-        return std::abs(x - y) <= 1e-9 * std::max({1.0, std::abs(x), std::abs(y)});
-      };
-      const Metrics &ma = a->m, &mb = b->m;
-      mirrored = mirrored && same(ma.max_lateral_deviation_m, mb.max_lateral_deviation_m) &&
-                 same(ma.lateral_offset_end_m, -mb.lateral_offset_end_m) &&
-                 same(ma.psi_end_rad, -mb.psi_end_rad) &&
-                 same(ma.peak_yaw_rate_radps, mb.peak_yaw_rate_radps) &&
-                 same(ma.path_after_blowout_m, mb.path_after_blowout_m) &&
-                 same(ma.stop_time_s, mb.stop_time_s) &&
-                 ma.lane_exit_time_s.has_value() == mb.lane_exit_time_s.has_value();
+      mirrored = mirrored && mirrored_metrics(a->m, b->m);
     }
   if (pairs == 0) return "";
   return mirrored ? "- The FR and RR cases are the mirror images of FL and RL: the same metrics, "
@@ -607,7 +657,7 @@ std::string findings(const std::string& set, const std::map<std::string, const O
            " within the " + fmt("%.1f", n->s.simulation.t_end_s) + " s run; with the SMC " +
            fmt("%.3f", s->m.max_lateral_deviation_m) + " m, and " +
            fmt("%.1f", s->m.speed_end_mps * 3.6) + " km/h at the end against " +
-           fmt("%.1f", n->m.speed_end_mps * 3.6) + ".\n";
+           fmt("%.1f", n->m.speed_end_mps * 3.6) + " km/h.\n";
     }
   } else if (set == "wet") {
     for (const char* w : {"fl", "rl"}) {
@@ -637,16 +687,47 @@ std::string findings(const std::string& set, const std::map<std::string, const O
     t += "- A run ends when the speed sqrt(vx^2 + vy^2) falls to v_stop (docs/model.md): a car "
          "that spins and slides sideways with a small vx is still moving, and its run goes on.\n";
   } else if (set == "tyres") {
-    t += "- Magic Formula against brush tyres: the BMW 320i preset (its body, rolling radius "
-         "0.344 m and rolling resistance 0.01 on both) with its PAC2002 tyres "
-         "(builtin:pac2002_commonroad.tir), then with brush tyres at the paper's values; the "
-         "paper's blow-out (the contact-length ratio acts on the brush tyre only).\n"
-         "- Flat-tyre drag against the paper's blow-out: the paper car with rolling resistance "
-         "0.013 on every tyre, the burst tyre's ramping to 30 times (0.39; published "
-         "measurements put a flat tyre's at about 30 times the inflated one's) and its friction "
-         "kept (x1), against the paper's cases (no rolling resistance, friction x20); the other "
-         "blow-out ratios are the paper's.\n";
+    const auto g = [](double v) { return fmt("%g", v); };
+    // "0.344 m on both axles", or "0.344 m front, 0.35 m rear"; without on_both: "0.39".
+    const auto axles = [&](double front, double rear, const std::string& unit = "",
+                           bool on_both = true) {
+      const std::string u = unit.empty() ? "" : " " + unit;
+      return front == rear ? g(front) + u + (on_both ? " on both axles" : "")
+                           : g(front) + u + " front, " + g(rear) + u + " rear";
+    };
+    if (const Outcome* mf = get("bmw-fl-mf-none")) {
+      const TyreParams &f = mf->s.tyre_front, &r = mf->s.tyre_rear;
+      t += "- Magic Formula against brush tyres: the BMW 320i preset (its body, rolling radius " +
+           axles(f.rolling_radius_m, r.rolling_radius_m, "m") + " and rolling resistance " +
+           axles(f.rolling_resistance, r.rolling_resistance) + ") with its PAC2002 tyres (" +
+           f.tir_file + (r.tir_file == f.tir_file ? "" : ", " + r.tir_file) +
+           "), then with brush tyres at the paper's values; the paper's blow-out (the "
+           "contact-length ratio acts on the brush tyre only).\n";
+    }
+    const Outcome *lit = get("lit-fl-none"), *paper = get("fl-brake-none");
+    if (lit && paper) {
+      const double fr = lit->s.tyre_front.rolling_resistance;
+      const BlowoutParams &bl = lit->s.blowout, &bp = paper->s.blowout;
+      t += "- Flat-tyre drag against the paper's blow-out: the paper car with rolling resistance " +
+           axles(fr, lit->s.tyre_rear.rolling_resistance) +
+           " (so the intact tyres' drag is part of each change below), the burst tyre's ramping "
+           "to " +
+           g(bl.ratio_rolling_resistance) + " times (" +
+           axles(fr * bl.ratio_rolling_resistance,
+                 lit->s.tyre_rear.rolling_resistance * bl.ratio_rolling_resistance, "", false) +
+           "; published measurements put a flat tyre's at about 30 times the inflated one's) "
+           "and its friction ratio " +
+           g(bl.ratio_friction) + ", against the paper's cases (rolling resistance " +
+           axles(paper->s.tyre_front.rolling_resistance, paper->s.tyre_rear.rolling_resistance) +
+           ", friction ratio " + g(bp.ratio_friction) +
+           "); the other blow-out ratios are the "
+           "paper's.\n";
+    }
   } else if (set == "know") {
+    if (const Outcome* wet = get("know-fl-wet-known"))
+      t += "- Wet here: the road's friction factor " + fmt("%g", wet->s.road.friction_factor) +
+           " (road.friction_factor, on every tyre's friction; the wet section above lowers "
+           "the tyres' friction instead).\n";
     for (const char* w : {"fl", "fr", "rl", "rr"}) {
       const std::string k = std::string("know-") + w + "-";
       const Outcome *dk = get(k + "dry-known"), *dw = get(k + "dry-wheel"),
@@ -672,7 +753,7 @@ std::string findings(const std::string& set, const std::map<std::string, const O
                     *sa = get(k + "smc-abs");
       if (!n || !a || !sm || !sa) continue;
       auto dev = [](const Outcome* o) {
-        return fmt("%.2f", o->m.max_lateral_deviation_m) + " m" +
+        return fmt("%.3f", o->m.max_lateral_deviation_m) + " m" +
                (o->m.lane_exit_time_s ? " (out of its lane)" : "");
       };
       t += "- " + upper(w) + " burst on the wet road: max lateral deviation " + dev(n) +
@@ -699,8 +780,8 @@ std::string findings(const std::string& set, const std::map<std::string, const O
              " road, no control: max lateral deviation " +
              fmt("%.2f", a->m.max_lateral_deviation_m) + " m with the paper's x20 friction, " +
              fmt("%.2f", b->m.max_lateral_deviation_m) + " m with x1; final heading " +
-             fmt("%.1f", a->m.psi_end_rad * kDeg) + " against " +
-             fmt("%.1f", b->m.psi_end_rad * kDeg) + " deg" +
+             fmt("%.2f", a->m.psi_end_rad * kDeg) + " against " +
+             fmt("%.2f", b->m.psi_end_rad * kDeg) + " deg" +
              (a->m.spun != b->m.spun
                   ? std::string("; the car spins ") + (a->m.spun ? "with x20 only" : "with x1 only")
                   : std::string(a->m.spun ? "; the car spins in both" : "")) +
@@ -709,11 +790,13 @@ std::string findings(const std::string& set, const std::map<std::string, const O
       if (!pair[0][0] || !pair[1][0]) continue;
       const double dry20 = pair[0][0]->m.max_lateral_deviation_m,
                    dry1 = pair[0][1]->m.max_lateral_deviation_m;
-      const bool dry_small = std::abs(dry20 - dry1) <= 0.1 * std::max(dry20, dry1);
+      // As the table below: the x1 case against the paper's, as printed.
+      const double d20 = std::stod(fmt("%.3f", dry20)), d1 = std::stod(fmt("%.3f", dry1));
+      const bool dry_small = std::abs(d1 - d20) <= 0.1 * std::abs(d20);
       t += "- " + upper(w) + " burst: on a dry road the x20 " +
            (dry_small
-                ? "hardly matters (the deviations differ by " +
-                      fmt("%.0f", 100.0 * std::abs(dry20 - dry1) / std::max(dry20, dry1)) + "%)"
+                ? "matters little: with x1 the max lateral deviation changes by only " +
+                      pct(d1, d20) + " (" + fmt("%.3f", dry20) + " → " + fmt("%.3f", dry1) + " m)"
                 : "changes the deviation from " + fmt("%.2f", dry1) + " to " + fmt("%.2f", dry20) +
                       " m") +
            "; on a wet road " +

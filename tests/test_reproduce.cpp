@@ -247,6 +247,23 @@ void check_findings(const nlohmann::json& j, const std::map<std::string, nlohman
     check_change_clause(clauses[0], metric(a, "max_lateral_deviation_m"),
                         metric(b, "max_lateral_deviation_m"),
                         cmp["max_lateral_deviation_m_change"].get<double>(), 0.0006);
+    // The side: "ends on the other side" exactly where the final lateral offsets, as
+    // printed (0.01 m), differ in sign; each side named against the burst wheel's.
+    const double ya = metric(a, "lateral_offset_end_m"), yb = metric(b, "lateral_offset_end_m");
+    const std::size_t other = clauses[0].find(", and the car ends on the other side");
+    EXPECT_EQ(other != std::string::npos,
+              ya * yb < 0 && std::abs(ya) >= 0.005 && std::abs(yb) >= 0.005);
+    if (other != std::string::npos) {
+      // These cases are told the onset: the detected wheel is the burst one.
+      const auto side = [](const nlohmann::json& c, double y) {
+        const bool left = c["detected_wheel"] == "FL" || c["detected_wheel"] == "RL";
+        return (y > 0) == left ? "towards the burst side" : "away from the burst side";
+      };
+      char want[160];
+      std::snprintf(want, sizeof want, "(%.2f m %s → %.2f m %s)", std::abs(ya), side(a, ya),
+                    std::abs(yb), side(b, yb));
+      EXPECT_NE(clauses[0].find(want, other), std::string::npos) << want;
+    }
     // The lane: "stays in its lane" only where the run has no lane exit.
     const bool ea = !a["lane_exit_time_s"].is_null(), eb = !b["lane_exit_time_s"].is_null();
     const std::string& lane = clauses[1];
@@ -447,6 +464,29 @@ void expect_percentages_of_printed_numbers(const std::string& md) {
       }
     }
   EXPECT_GT(seen, 10);
+  // Growth beyond four times as a factor of the printed numbers, to two significant
+  // figures ("0.14 → 86.70 (×620)"); a percentage never above +300%.
+  const std::regex arrow_x(num + " → " + num + "(?: [a-z/]+)? \\(×([0-9.]+)\\)");
+  const std::regex from_to_x("from " + num + " to " + num + " [a-z/]+ \\(×([0-9.]+)\\)");
+  for (const std::regex* re : {&arrow_x, &from_to_x})
+    for (auto it = std::sregex_iterator(md.begin(), md.end(), *re); it != std::sregex_iterator();
+         ++it) {
+      SCOPED_TRACE(it->str());
+      const double ratio = std::stod((*it)[2]) / std::stod((*it)[1]);
+      EXPECT_GT(ratio, 4.0);
+      char want[32];
+      if (ratio < 10.0) {
+        std::snprintf(want, sizeof want, "%.1f", ratio);
+      } else {
+        const double unit = std::pow(10.0, std::floor(std::log10(ratio)) - 1.0);
+        std::snprintf(want, sizeof want, "%.0f", std::round(ratio / unit) * unit);
+      }
+      EXPECT_EQ((*it)[3], want);
+    }
+  const std::regex big("\\(\\+([0-9]+)%\\)");
+  for (auto it = std::sregex_iterator(md.begin(), md.end(), big); it != std::sregex_iterator();
+       ++it)
+    EXPECT_LE(std::stoi((*it)[1]), 300) << it->str();
   EXPECT_EQ(md.find("(-0%)"), std::string::npos);
   EXPECT_EQ(md.find("(+0%)"), std::string::npos);
 }
@@ -456,10 +496,32 @@ TEST(ReproduceReport, PercentagesAreThoseOfThePrintedNumbers) {
   run_section("paper", {}, r);
   expect_percentages_of_printed_numbers(r.md);
   fs::remove_all(r.out);
-  for (const char* section : {"wet", "tyres"}) {
+  for (const char* section : {"wet", "tyres", "friction"}) {
     SectionRun w;
-    run_section(section, {}, w);
+    const bool friction = section == std::string("friction");
+    // The friction section's cases are compared with the paper's and the wet road's.
+    run_section(section,
+                friction ? std::vector<std::string>{"fl-brake-none", "fl-brake-smc",
+                                                    "rl-brake-none", "rl-brake-smc", "wet-fl-none",
+                                                    "wet-fl-smc", "wet-rl-none", "wet-rl-smc"}
+                         : std::vector<std::string>{},
+                w);
     expect_percentages_of_printed_numbers(w.md);
+    if (friction) {
+      // "with x1 the max lateral deviation changes by only -4% (3.514 → 3.376 m)": the
+      // change of the printed numbers, at most 10%, as the table's x1 case against x20.
+      const std::regex little("changes by only ([-+]?[0-9]+)% \\(([0-9.]+) → ([0-9.]+) m\\)");
+      int n = 0;
+      for (auto it = std::sregex_iterator(w.md.begin(), w.md.end(), little);
+           it != std::sregex_iterator(); ++it, ++n) {
+        const double a = std::stod((*it)[2]), b = std::stod((*it)[3]);
+        EXPECT_EQ(std::stod((*it)[1]), std::round(100.0 * (b - a) / a)) << it->str();
+        EXPECT_LE(std::abs(b - a), 0.1 * a) << it->str();
+        EXPECT_NE(w.md.find(" → " + std::string((*it)[3]) + " ("), std::string::npos)
+            << "the table's x1 case: " << it->str();
+      }
+      EXPECT_GT(n, 0);
+    }
     fs::remove_all(w.out);
   }
 }
