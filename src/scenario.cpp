@@ -416,12 +416,14 @@ void check_controller(const Loader& loader, const ControllerParams& c) {
   if (c.detect_samples != std::floor(c.detect_samples))
     fail("controller.detect_samples",
          "must be a whole number of samples, got " + plain(c.detect_samples));
-  if (!c.abs) return;
+  // Checked with the ABS off too: thresholds in this order or none (a sweep that turns the
+  // ABS on must not meet them reversed only then).
   if (c.abs_slip_low >= c.abs_slip_high)
     fail(loader.find("controller.abs_slip_low") ? "controller.abs_slip_low"
                                                 : "controller.abs_slip_high",
          "controller.abs_slip_low (" + plain(c.abs_slip_low) +
              ") must be below controller.abs_slip_high (" + plain(c.abs_slip_high) + ")");
+  if (!c.abs) return;
   if (c.slip_limit > 0.0)
     fail("controller.abs",
          "the ABS replaces the slip limiter: set controller.slip_limit = 0 or controller.abs = "

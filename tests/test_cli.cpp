@@ -260,6 +260,9 @@ INSTANTIATE_TEST_SUITE_P(
         BadInput{"abs_thresholds", "[controller]\nabs = true\nabs_slip_low = 0.2\n", "run FILE",
                  "FILE:3:16: controller.abs_slip_low: controller.abs_slip_low (0.2) must be below "
                  "controller.abs_slip_high (0.15)"},
+        BadInput{"abs_thresholds_abs_off", "[controller]\nabs_slip_high = 0.04\n", "run FILE",
+                 "FILE:2:17: controller.abs_slip_high: controller.abs_slip_low (0.05) must be "
+                 "below controller.abs_slip_high (0.04)"},
         BadInput{"abs_release", "[controller]\nabs_release_factor = 1\n", "run FILE",
                  "FILE:2:22: controller.abs_release_factor: must be in (0, 1) (-), got 1"},
         BadInput{"abs_reapply_speed", "[controller]\nabs_reapply_speed_mps = -1\n", "run FILE",
