@@ -4,10 +4,12 @@
 #include <algorithm>
 #include <cctype>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <initializer_list>
 #include <map>
 #include <span>
 #include <sstream>
@@ -467,9 +469,51 @@ class Parser {
       throw InputError(origin_ + ": missing required coefficient " + missing + " in [" +
                        mf_section_name(missing_section) + "]");
     }
+    // The shapes' stiffness factors at FNOMIN, B = K / (C D) (Fz cancels): finite, or the
+    // forces are not (with a shape factor of 1e-310, say). C D = 0 is a tyre without force
+    // in that direction, which the model allows for the scaling factors.
+    check_stiffness("Bx = PKX1 LKX / (PCX1 LCX PDX1 LMUX)", c_.PKX1 * c_.LKX,
+                    {{"PCX1", c_.PCX1, MfSection::Longitudinal},
+                     {"LCX", c_.LCX, MfSection::Scaling},
+                     {"PDX1", c_.PDX1, MfSection::Longitudinal},
+                     {"LMUX", c_.LMUX, MfSection::Scaling}},
+                    "longitudinal");
+    check_stiffness("By = PKY1 sin(2 atan(1 / PKY2)) LKY / (PCY1 LCY PDY1 LMUY)",
+                    c_.PKY1 * std::sin(2.0 * std::atan(1.0 / c_.PKY2)) * c_.LKY,
+                    {{"PCY1", c_.PCY1, MfSection::Lateral},
+                     {"LCY", c_.LCY, MfSection::Scaling},
+                     {"PDY1", c_.PDY1, MfSection::Lateral},
+                     {"LMUY", c_.LMUY, MfSection::Scaling}},
+                    "lateral");
     if (!mf6_.empty())
       warn(origin_ + ": MF 6.x coefficients that the model does not use, ignored: " + mf6_);
     if (!saw_units_) warn(origin_ + ": no [UNITS] section; SI units assumed");
+  }
+
+  struct Factor {
+    const char* key;
+    double value;
+    MfSection section;
+  };
+  // B = num / (product of den) must be finite where the product is not zero; else the
+  // error names the factor of the smallest size, at its line.
+  void check_stiffness(const char* formula, double num, std::initializer_list<Factor> den,
+                       const char* direction) const {
+    double product = 1.0;
+    const Factor* smallest = den.begin();
+    for (const Factor& f : den) {
+      product *= f.value;
+      if (std::abs(f.value) < std::abs(smallest->value)) smallest = &f;
+    }
+    if (product == 0.0 || std::isfinite(num / product)) return;
+    const auto at =
+        seen_.find(std::string(mf_section_name(smallest->section)) + "/" + smallest->key);
+    char value[32];
+    std::snprintf(value, sizeof value, "%g", smallest->value);
+    throw InputError(origin_ + (at == seen_.end() ? "" : ":" + std::to_string(at->second)) + ": " +
+                     smallest->key + " = " + value + " is too small: the stiffness factor " +
+                     formula + " at FNOMIN is beyond the range of a double, and the " + direction +
+                     " force would not be finite");
   }
 
   std::string_view text_;

@@ -136,7 +136,7 @@ TEST(Tir, SmallFileAndDefaults) {
   EXPECT_EQ(w[0],
             "ok.tir: MF 6.x coefficients that the model does not use, ignored: QPFZ1 (line 58)");
   // Below the smallest double: the nearest one (a subnormal, or 0), as strtod reads it.
-  EXPECT_EQ(parse_tir(with_line(23, "PDX1 = 4e-320"), "ok.tir").PDX1, 4e-320);
+  EXPECT_EQ(parse_tir(with_line(25, "PEX1 = 4e-320"), "ok.tir").PEX1, 4e-320);
   EXPECT_EQ(parse_tir(with_line(25, "PDX2 = 1e-400"), "ok.tir").PDX2, 0.0);
 }
 
@@ -331,6 +331,22 @@ TEST(Tir, Errors) {
   EXPECT_EQ(error_of(with_line(20, "LFZO = 1e-310")),
             "bad.tir:20: LFZO = 1e-310 is out of range; the nominal-load scaling factor: 0.001 "
             "to 1000");
+  // Non-zero but so small that B = K / (C D) is beyond a double: the smallest factor, at
+  // its line (a scaling factor of 0, the term off, stays allowed).
+  EXPECT_EQ(error_of(with_line(22, "PCX1 = 1e-310")),
+            "bad.tir:22: PCX1 = 1e-310 is too small: the stiffness factor Bx = PKX1 LKX / (PCX1 "
+            "LCX PDX1 LMUX) at FNOMIN is beyond the range of a double, and the longitudinal force "
+            "would not be finite");
+  EXPECT_EQ(error_of(with_line(19, "LMUX = 1e-300\nLCX = 1e-10")),
+            "bad.tir:19: LMUX = 1e-300 is too small: the stiffness factor Bx = PKX1 LKX / (PCX1 "
+            "LCX PDX1 LMUX) at FNOMIN is beyond the range of a double, and the longitudinal force "
+            "would not be finite");
+  EXPECT_EQ(error_of(with_line(28, "PDY1 = -1e-308")),
+            "bad.tir:28: PDY1 = -1e-308 is too small: the stiffness factor By = PKY1 sin(2 atan(1 "
+            "/ PKY2)) LKY / (PCY1 LCY PDY1 LMUY) at FNOMIN is beyond the range of a double, and "
+            "the lateral force would not be finite");
+  EXPECT_NO_THROW(parse_tir(with_line(19, "LMUX = 0"), "ok.tir"));
+  EXPECT_NO_THROW(parse_tir(with_line(22, "PCX1 = 1e-300"), "ok.tir"));  // Bx 1e301: finite
   EXPECT_EQ(error_of(with_line(11, "TYRESIDE = 'MIDDLE'")),
             "bad.tir:11: TYRESIDE = 'MIDDLE' is not a tyre side; allowed: 'LEFT', 'RIGHT'");
   // Syntax.
