@@ -32,4 +32,10 @@ NumberText parse_number(std::string_view s, double& value) {
   return NumberText::Ok;
 }
 
+std::string shortest(double v) {
+  char buf[64];
+  auto [end, ec] = std::to_chars(buf, buf + sizeof buf, v + 0.0);
+  return std::string(buf, end);
+}
+
 }  // namespace blowout::detail

@@ -644,12 +644,6 @@ bool is_key_path(std::string_view k) {
 
 namespace detail {
 
-std::string shortest(double v) {
-  char buf[64];
-  auto [end, ec] = std::to_chars(buf, buf + sizeof buf, v + 0.0);
-  return std::string(buf, end);
-}
-
 std::string location_of(const toml::source_region& src) {
   std::string s = src.path ? *src.path : std::string("<input>");
   if (src.begin.line > 0)

@@ -8,6 +8,7 @@
 
 #include "blowout/params.hpp"
 #include "message_text.hpp"
+#include "number_text.hpp"
 #include "toml.hpp"
 
 namespace blowout::detail {
@@ -55,9 +56,6 @@ const toml::node* node_at(const toml::table& root, std::string_view key);
 const std::string* origin_of(const TomlDoc& doc, std::string_view key);
 std::string location(const TomlDoc& doc, std::string_view key, const toml::node& node);
 std::string location_of(const toml::source_region& src);
-
-// The shortest text that reads back as the same double ("-0" printed as "0").
-std::string shortest(double v);
 
 // A node's value on one line of at most 80 characters, for messages.
 std::string repr(const toml::node& node);

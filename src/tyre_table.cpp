@@ -27,13 +27,7 @@ constexpr std::string_view kAllowed = "Fz_N, sx, sy, progress";
 // of 1e6 (sy = tan(alpha): 89.99994 deg).
 constexpr double kMaxLoad_N = 1e6, kMaxSlip = 1e6;
 
-// The shortest text that reads back as the same double ("-0" printed as "0").
-std::string shortest(double v) {
-  char buf[64];
-  auto [end, ec] = std::to_chars(buf, buf + sizeof buf, v + 0.0);
-  return std::string(buf, end);
-}
-
+using detail::shortest;
 using detail::trim;
 
 std::vector<std::string_view> split(std::string_view line) {

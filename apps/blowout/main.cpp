@@ -28,6 +28,7 @@
 #include "blowout/version.hpp"
 #include "did_you_mean.hpp"
 #include "message_text.hpp"
+#include "number_text.hpp"
 #include "subprocess.hpp"
 
 namespace fs = std::filesystem;
@@ -96,12 +97,7 @@ int cmd_run(const std::string& file, const std::vector<std::string>& sets, const
   return 0;
 }
 
-// The shortest text that reads back as the same number.
-std::string shortest(double v) {
-  char buf[64];
-  auto [end, ec] = std::to_chars(buf, buf + sizeof buf, v + 0.0);
-  return std::string(buf, end);
-}
+using detail::shortest;
 
 constexpr const char* kPlotHint = "run tools/install-deps.sh for python3-matplotlib";
 
