@@ -10,6 +10,7 @@
 #include <filesystem>
 #include <fstream>
 #include <initializer_list>
+#include <limits>
 #include <map>
 #include <span>
 #include <sstream>
@@ -469,17 +470,23 @@ class Parser {
       throw InputError(origin_ + ": missing required coefficient " + missing + " in [" +
                        mf_section_name(missing_section) + "]");
     }
-    // The shapes' stiffness factors at FNOMIN, B = K / (C D) (Fz cancels): finite, or the
+    // The shapes' stiffness factors at the nominal load, B = K / (C D) (Fz cancels): finite, or the
     // forces are not (with a shape factor of 1e-310, say). C D = 0 is a tyre without force
     // in that direction, which the model allows for the scaling factors.
-    check_stiffness("Bx = PKX1 LKX / (PCX1 LCX PDX1 LMUX)", c_.PKX1 * c_.LKX,
-                    {{"PCX1", c_.PCX1, MfSection::Longitudinal},
-                     {"LCX", c_.LCX, MfSection::Scaling},
-                     {"PDX1", c_.PDX1, MfSection::Longitudinal},
-                     {"LMUX", c_.LMUX, MfSection::Scaling}},
-                    "longitudinal");
+    check_stiffness(
+        "Bx = PKX1 LKX / (PCX1 LCX PDX1 LMUX)",
+        {{"PKX1", c_.PKX1, MfSection::Longitudinal}, {"LKX", c_.LKX, MfSection::Scaling}},
+        {{"PCX1", c_.PCX1, MfSection::Longitudinal},
+         {"LCX", c_.LCX, MfSection::Scaling},
+         {"PDX1", c_.PDX1, MfSection::Longitudinal},
+         {"LMUX", c_.LMUX, MfSection::Scaling}},
+        "longitudinal");
+    // sin(2 atan(1 / PKY2)) is at most 1 and, with PKY2 not zero, not zero: not a factor
+    // that can overflow B, and the one the file cannot make zero.
     check_stiffness("By = PKY1 sin(2 atan(1 / PKY2)) LKY / (PCY1 LCY PDY1 LMUY)",
-                    c_.PKY1 * std::sin(2.0 * std::atan(1.0 / c_.PKY2)) * c_.LKY,
+                    {{"PKY1", c_.PKY1, MfSection::Lateral},
+                     {"PKY2", std::sin(2.0 * std::atan(1.0 / c_.PKY2)), MfSection::Lateral},
+                     {"LKY", c_.LKY, MfSection::Scaling}},
                     {{"PCY1", c_.PCY1, MfSection::Lateral},
                      {"LCY", c_.LCY, MfSection::Scaling},
                      {"PDY1", c_.PDY1, MfSection::Lateral},
@@ -495,24 +502,33 @@ class Parser {
     double value;
     MfSection section;
   };
-  // B = num / (product of den) must be finite where the product is not zero; else the
-  // error names the factor of the smallest size, at its line.
-  void check_stiffness(const char* formula, double num, std::initializer_list<Factor> den,
-                       const char* direction) const {
-    double product = 1.0;
-    const Factor* smallest = den.begin();
-    for (const Factor& f : den) {
-      product *= f.value;
-      if (std::abs(f.value) < std::abs(smallest->value)) smallest = &f;
+  // B = (product of num) / (product of den) must be within a double, whatever the order
+  // of the products (a partial product may underflow to 0, and the model's then divides
+  // by it), unless a factor is zero (B = 0: no stiffness; or C D = 0: the model's "no
+  // force"). Else the error names the factor that contributes most: too large in num, too
+  // small in den; at its line.
+  void check_stiffness(const char* formula, std::initializer_list<Factor> num,
+                       std::initializer_list<Factor> den, const char* direction) const {
+    double log_b = 0.0;
+    const Factor* worst = nullptr;
+    double worst_log = -1.0;  // the largest |log| of a factor that raises B
+    for (const auto* list : {&num, &den}) {
+      const double sign = list == &num ? 1.0 : -1.0;
+      for (const Factor& f : *list) {
+        if (f.value == 0.0) return;
+        const double l = sign * std::log(std::abs(f.value));
+        log_b += l;
+        if (l > worst_log) worst_log = l, worst = &f;
+      }
     }
-    if (product == 0.0 || std::isfinite(num / product)) return;
-    const auto at =
-        seen_.find(std::string(mf_section_name(smallest->section)) + "/" + smallest->key);
-    char value[32];
-    std::snprintf(value, sizeof value, "%g", smallest->value);
+    if (log_b < std::log(std::numeric_limits<double>::max())) return;
+    const bool large = std::find_if(num.begin(), num.end(),
+                                    [&](const Factor& f) { return &f == worst; }) != num.end();
+    const auto at = seen_.find(std::string(mf_section_name(worst->section)) + "/" + worst->key);
     throw InputError(origin_ + (at == seen_.end() ? "" : ":" + std::to_string(at->second)) + ": " +
-                     smallest->key + " = " + value + " is too small: the stiffness factor " +
-                     formula + " at FNOMIN is beyond the range of a double, and the " + direction +
+                     worst->key + " = " + detail::shortest(worst->value) + " is too " +
+                     (large ? "large" : "small") + ": the stiffness factor " + formula +
+                     " at the nominal load is beyond the range of a double, and the " + direction +
                      " force would not be finite");
   }
 

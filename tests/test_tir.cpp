@@ -331,20 +331,36 @@ TEST(Tir, Errors) {
   EXPECT_EQ(error_of(with_line(20, "LFZO = 1e-310")),
             "bad.tir:20: LFZO = 1e-310 is out of range; the nominal-load scaling factor: 0.001 "
             "to 1000");
-  // Non-zero but so small that B = K / (C D) is beyond a double: the smallest factor, at
-  // its line (a scaling factor of 0, the term off, stays allowed).
+  // Non-zero but so small (or K so large) that B = K / (C D) is beyond a double, in any
+  // order of the products: the factor that contributes most, at its line (a scaling
+  // factor of 0, the term off, stays allowed).
+  const std::string bx =
+      " the stiffness factor Bx = PKX1 LKX / (PCX1 LCX PDX1 LMUX) at the "
+      "nominal load is beyond the range of a double, and the longitudinal "
+      "force would not be finite";
   EXPECT_EQ(error_of(with_line(22, "PCX1 = 1e-310")),
-            "bad.tir:22: PCX1 = 1e-310 is too small: the stiffness factor Bx = PKX1 LKX / (PCX1 "
-            "LCX PDX1 LMUX) at FNOMIN is beyond the range of a double, and the longitudinal force "
-            "would not be finite");
+            "bad.tir:22: PCX1 = 1e-310 is too small:" + bx);
+  EXPECT_EQ(error_of(with_line(22, "PCX1 = 4e-320")),
+            "bad.tir:22: PCX1 = 4e-320 is too small:" + bx);
   EXPECT_EQ(error_of(with_line(19, "LMUX = 1e-300\nLCX = 1e-10")),
-            "bad.tir:19: LMUX = 1e-300 is too small: the stiffness factor Bx = PKX1 LKX / (PCX1 "
-            "LCX PDX1 LMUX) at FNOMIN is beyond the range of a double, and the longitudinal force "
-            "would not be finite");
+            "bad.tir:19: LMUX = 1e-300 is too small:" + bx);
+  // C D = 1e-200 1e-200 1e100: as one product it underflows to 0; the model forms
+  // (PCX1 LCX) (PDX1 LMUX) = 1e-300 and divides by it.
+  std::string tiny = with_line(22, "PCX1 = 1e-200");
+  for (const auto& [from, to] :
+       {std::pair<std::string, std::string>{"PDX1 = 1.1739", "PDX1 = 1e-200"},
+        {"PKX1 = 22.303", "PKX1 = 1e10"},
+        {"LMUX = 1.0e+00", "LMUX = 1e100"}}) {
+    ASSERT_NE(tiny.find(from), std::string::npos) << from;
+    tiny.replace(tiny.find(from), from.size(), to);
+  }
+  EXPECT_EQ(error_of(tiny), "bad.tir:22: PCX1 = 1e-200 is too small:" + bx);
+  EXPECT_EQ(error_of(with_line(24, "PKX1 = 1e300") + "[SCALING_COEFFICIENTS]\nLKX = 1e10\n"),
+            "bad.tir:24: PKX1 = 1e+300 is too large:" + bx);
   EXPECT_EQ(error_of(with_line(28, "PDY1 = -1e-308")),
             "bad.tir:28: PDY1 = -1e-308 is too small: the stiffness factor By = PKY1 sin(2 atan(1 "
-            "/ PKY2)) LKY / (PCY1 LCY PDY1 LMUY) at FNOMIN is beyond the range of a double, and "
-            "the lateral force would not be finite");
+            "/ PKY2)) LKY / (PCY1 LCY PDY1 LMUY) at the nominal load is beyond the range of a "
+            "double, and the lateral force would not be finite");
   EXPECT_NO_THROW(parse_tir(with_line(19, "LMUX = 0"), "ok.tir"));
   EXPECT_NO_THROW(parse_tir(with_line(22, "PCX1 = 1e-300"), "ok.tir"));  // Bx 1e301: finite
   EXPECT_EQ(error_of(with_line(11, "TYRESIDE = 'MIDDLE'")),
