@@ -230,8 +230,28 @@ class CaseRng {
 struct GridAxis {
   std::string key;
   toml::array values;
+  toml::array given;  // the values as written, for the cells, where they differ (tyre files)
   std::string where;  // file:line:col of the entry
 };
+
+// Where value i of a grid axis came from, for messages: "FILE:L:C: [grid] KEY = VALUE".
+std::string grid_origin(const GridAxis& ax, std::size_t i) {
+  return ax.where + ": [grid] " + ax.key + " = " +
+         detail::repr(ax.given.empty() ? *ax.values.get(i) : *ax.given.get(i));
+}
+
+constexpr const char* kTyreFileKeys[] = {"tyre.front.tir_file", "tyre.rear.tir_file"};
+
+// A tyre file named relative to the file that names it is found beside that file. The
+// node's source (which the scenario loader reads for that) does not survive the copies
+// every case makes (toml++ copies no source), so the name is made absolute once.
+void resolve_tyre_file(toml::node& n, const fs::path& dir) {
+  auto* file = n.as_string();
+  if (!file) return;
+  const std::string name = file->get();
+  if (!name.empty() && name.rfind("builtin:", 0) != 0 && fs::path(name).is_relative())
+    *file = fs::absolute(dir / name).lexically_normal().string();
+}
 
 struct RandomAxis {
   std::string key;
@@ -344,10 +364,10 @@ detail::TomlDoc case_doc(const Sweep& sw, long k, std::vector<std::string>* cell
     g /= n;
   }
   for (std::size_t a = 0; a < sw.grid.size(); ++a) {
-    const toml::node& v = *sw.grid[a].values.get(idx[a]);
-    detail::set_value(doc, sw.grid[a].key, v,
-                      sw.grid[a].where + ": [grid] " + sw.grid[a].key + " = " + detail::repr(v));
-    if (cells) cells->push_back(cell(v));
+    const GridAxis& ax = sw.grid[a];
+    const toml::node& v = *ax.values.get(idx[a]);
+    detail::set_value(doc, ax.key, v, grid_origin(ax, idx[a]));
+    if (cells) cells->push_back(cell(ax.given.empty() ? v : *ax.given.get(idx[a])));
   }
   CaseRng rng(static_cast<std::uint64_t>(sw.seed), static_cast<std::uint64_t>(k));
   for (const auto& r : sw.random) {
@@ -399,22 +419,21 @@ Sweep parse_sweep_table(const toml::table& root, const std::string& where, const
     if (n->as_string()->get().empty()) bad(*n, "base: empty path; give a scenario file");
     const fs::path base = dir / n->as_string()->get();
     sw.base.root = detail::read_toml_file(base.string());
-    // A tyre file named relative to the base is found beside it. Its node's source (which
-    // the scenario loader reads for that) does not survive the copies every case makes of
-    // the base (toml++ copies no source), so the name is made absolute now.
-    for (const char* key : {"tyre.front.tir_file", "tyre.rear.tir_file"}) {
-      auto* file = sw.base.root.at_path(key).as_string();
-      if (!file) continue;
-      const std::string name = file->get();
-      if (!name.empty() && name.rfind("builtin:", 0) != 0 && fs::path(name).is_relative())
-        *file = fs::absolute(base.parent_path() / name).lexically_normal().string();
-    }
+    // A tyre file named relative to the base is found beside it.
+    for (const char* key : kTyreFileKeys)
+      if (toml::node* f = sw.base.root.at_path(key).node())
+        resolve_tyre_file(*f, base.parent_path());
     identity += "\n--base--\n" + slurp(base);
   }
   if (const toml::node* n = root.get("scenario")) {
     if (!n->is_table()) bad(*n, "[scenario]: expected a table of scenario keys");
     check_once(detail::scenario_entries(*n->as_table()), "scenario");
     apply_table(sw.base, *n->as_table(), "");
+    // One named in the sweep file ([scenario], [grid]) is found beside the sweep file.
+    for (const auto& [key, node] : detail::scenario_entries(*n->as_table()))
+      if (std::find(std::begin(kTyreFileKeys), std::end(kTyreFileKeys), key) !=
+          std::end(kTyreFileKeys))
+        if (toml::node* f = sw.base.root.at_path(key).node()) resolve_tyre_file(*f, dir);
   }
   // The base must be valid on its own.
   check_bounds(detail::scenario_from(sw.base), where + ": the base scenario");
@@ -459,6 +478,11 @@ Sweep parse_sweep_table(const toml::table& root, const std::string& where, const
         bad(node,
             "[grid] \"" + ax.key +
                 "\": expected a list of values [a, b, ...] or a range { from = , to = , count = }");
+      }
+      if (std::find(std::begin(kTyreFileKeys), std::end(kTyreFileKeys), ax.key) !=
+          std::end(kTyreFileKeys)) {
+        ax.given = ax.values;
+        for (toml::node& v : ax.values) resolve_tyre_file(v, dir);
       }
       sw.grid.push_back(std::move(ax));
     }
@@ -531,15 +555,33 @@ Sweep parse_sweep_table(const toml::table& root, const std::string& where, const
     throw InputError(where + ": too many cases: " + product + " is more than " +
                      std::to_string(kMaxSweepCases) + ", the most a sweep may have");
 
-  // Each value of each axis must make a valid scenario with the base.
+  // Each value of each axis must make a valid scenario with the base: alone, or else in
+  // the first case that has it (the other grid axes at their first values, the other
+  // draws at their mean or low end), so that keys that only go together (a tyre model
+  // and its .tir file) can be varied together. The error is that case's: it names the
+  // value that breaks it, this one or another axis's.
   auto try_value = [&](const std::string& key, const toml::node& v, const std::string& origin) {
     detail::TomlDoc doc = sw.base;
     detail::set_value(doc, key, v, origin);
-    check_bounds(detail::scenario_from(doc), origin);
+    try {
+      check_bounds(detail::scenario_from(doc), origin);
+      return;
+    } catch (const InputError&) {
+    }
+    detail::TomlDoc first = sw.base;
+    for (const auto& g : sw.grid)
+      if (g.key != key) detail::set_value(first, g.key, *g.values.get(0), grid_origin(g, 0));
+    for (const auto& r : sw.random)
+      if (r.key != key)
+        detail::set_value(
+            first, r.key, toml::value<double>(r.a),
+            r.where + ": [random] " + r.key + (r.normal ? " mean " : " low end ") + shortest(r.a));
+    detail::set_value(first, key, v, origin);
+    check_bounds(detail::scenario_from(first), origin);
   };
   for (const auto& ax : sw.grid)
-    for (const toml::node& v : ax.values)
-      try_value(ax.key, v, ax.where + ": [grid] " + ax.key + " = " + detail::repr(v));
+    for (std::size_t i = 0; i < ax.values.size(); ++i)
+      try_value(ax.key, *ax.values.get(i), grid_origin(ax, i));
   for (const auto& ax : sw.random) {
     const std::string at = ax.where + ": [random] " + ax.key;
     if (ax.normal) {

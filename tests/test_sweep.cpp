@@ -184,6 +184,42 @@ TEST(Sweep, ABasesTyreFileIsFoundBesideTheBase) {
     EXPECT_NE(rows[k].find(",ok,"), std::string::npos) << rows[k];
 }
 
+TEST(Sweep, ATyreModelAndItsFileVaryTogetherFoundBesideTheSweepFile) {
+  // tyre.front.model = "magic_formula" is not valid alone (it needs a file), but each case
+  // of this grid names one: the sweep runs. Its .tir names are relative to the sweep
+  // file's folder (run_cli runs elsewhere), and the cells show them as written.
+  const fs::path sub = scratch() / "sweep-folder";
+  fs::create_directories(sub);
+  fs::copy_file(kSource / "data/tyres/pac2002_commonroad.tir", sub / "mine.tir",
+                fs::copy_options::overwrite_existing);
+  std::ofstream(sub / "together.toml")
+      << "[scenario]\nsimulation.t_end_s = 2.0\n[grid]\n\"tyre.front.model\" = "
+         "[\"magic_formula\"]\n\"tyre.front.tir_file\" = [\"mine.tir\", "
+         "\"builtin:pac2002_commonroad.tir\"]\n";
+  const fs::path out = scratch() / "together";
+  const Cli r = run_cli("sweep " + (sub / "together.toml").string() + " --out " + out.string());
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto rows = lines(slurp(out / "results.csv"));
+  ASSERT_EQ(rows.size(), 3u);
+  EXPECT_EQ(rows[1].rfind("0,magic_formula,mine.tir,", 0), 0u) << rows[1];
+  EXPECT_EQ(rows[2].rfind("1,magic_formula,builtin:pac2002_commonroad.tir,", 0), 0u) << rows[2];
+  // The same file by two names: the same run.
+  const auto metrics = [](const std::string& row) { return row.substr(row.find(".tir,") + 5); };
+  EXPECT_EQ(metrics(rows[1]), metrics(rows[2]));
+  // A missing file is named by its own axis, and looked for where the sweep file is.
+  std::ofstream(sub / "missing.toml")
+      << "[grid]\n\"tyre.front.model\" = [\"magic_formula\"]\n\"tyre.front.tir_file\" = "
+         "[\"nosuch.tir\"]\n";
+  const Cli m = run_cli("sweep " + (sub / "missing.toml").string() + " --out " +
+                        (scratch() / "missing-tyre").string());
+  EXPECT_EQ(m.code, 2);
+  EXPECT_EQ(m.err, "blowout: error: " + (sub / "missing.toml").string() +
+                       ":3:25: [grid] tyre.front.tir_file = \"nosuch.tir\": tyre.front.tir_file: " +
+                       (sub / "nosuch.tir").lexically_normal().string() +
+                       ": cannot read tyre property file: no such file\n");
+  EXPECT_FALSE(fs::exists(scratch() / "missing-tyre"));
+}
+
 TEST(Sweep, AFailingCaseIsRecordedAndTheSweepGoesOn) {
   const fs::path f = write("failing.toml", R"([scenario]
 simulation.t_end_s = 2.0
