@@ -20,6 +20,7 @@
 #include "blowout/scenario.hpp"
 #include "blowout/version.hpp"
 #include "did_you_mean.hpp"
+#include "report_text.hpp"
 #include "subprocess.hpp"
 
 namespace blowout {
@@ -258,20 +259,8 @@ std::string fmt(const char* f, double v) {
   return out;
 }
 
-// Relative change in percent, as text: "+12%", "-3%", "0%" (a change that rounds to
-// zero has no sign). Growth beyond four times (of the same sign) as the factor, to two
-// significant figures: "×4.3", "×620" (a percentage such as +61829% would claim digits
-// that the numbers beside it do not have).
 std::string pct(double now, double before) {
-  if (before == 0.0) return "n/a";
-  const double ratio = now / before;
-  if (ratio > 4.0) {
-    if (ratio < 10.0) return fmt("×%.1f", ratio);
-    const double unit = std::pow(10.0, std::floor(std::log10(ratio)) - 1.0);
-    return fmt("×%.0f", std::round(ratio / unit) * unit);
-  }
-  const double p = std::round(100.0 * (now - before) / std::abs(before));
-  return p == 0.0 ? "0%" : fmt("%+.0f%%", p);
+  return detail::relative_change(now, before);
 }
 
 // The relative change of two values as printed with f, so that the percentage is that of
@@ -428,8 +417,9 @@ bool opposite_signs(double a, double b, const char* f) {
   return pa * pb < 0.0;
 }
 
-// ", and the car ends on the other side: 2.07 m towards the burst side → 10.80 m away
-// from it" when the final lateral offsets, as printed, are of opposite signs.
+// ", and the car ends on the other side of the centre line (2.07 m towards the burst
+// side → 10.80 m away from the burst side)" when the final lateral offsets, as printed,
+// are of opposite signs.
 std::string other_side_clause(const Outcome& base, const Outcome& o) {
   const double a = base.m.lateral_offset_end_m, b = o.m.lateral_offset_end_m;
   if (!opposite_signs(a, b, "%.2f")) return "";
@@ -524,43 +514,6 @@ std::string shorter_longer(double before, double now) {
          " m (" + b + " → " + n + " m)";
 }
 
-// Whether mb is the mirror image of ma: every metric the same to 1e-9 of its size, but
-// those of a side, which change sign (y, the heading, the final lateral offset and
-// heading error), and the detected wheel, which changes side.
-bool mirrored_metrics(const Metrics& ma, const Metrics& mb) {
-  const auto same = [](double x, double y) {
-    return std::abs(x - y) <= 1e-9 * std::max({1.0, std::abs(x), std::abs(y)});
-  };
-  const auto mirror_wheel = [](std::string_view w) -> std::string_view {
-    for (int i = 0; i < kWheels; ++i)
-      if (w == kWheelNames[i]) return kWheelNames[i ^ 1];  // FL <-> FR, RL <-> RR
-    return w;
-  };
-  bool ok = true;
-  for_each_metric(ma, [&](const char* name, const auto& x) {
-    for_each_metric(mb, [&](const char* other, const auto& y) {
-      using X = std::decay_t<decltype(x)>;
-      if constexpr (std::is_same_v<X, std::decay_t<decltype(y)>>) {
-        if (std::string_view(name) != other) return;
-        const std::string_view n = name;
-        const double sign = n == "y_end_m" || n == "psi_end_rad" || n == "lateral_offset_end_m" ||
-                                    n == "heading_error_end_rad"
-                                ? -1.0
-                                : 1.0;
-        if constexpr (std::is_same_v<X, double>)
-          ok = ok && same(x, sign * y);
-        else if constexpr (std::is_same_v<X, std::optional<double>>)
-          ok = ok && x.has_value() == y.has_value() && (!x || same(*x, *y));
-        else if constexpr (std::is_same_v<X, std::string_view>)
-          ok = ok && x == mirror_wheel(y);
-        else
-          ok = ok && x == y;
-      }
-    });
-  });
-  return ok;
-}
-
 // The FR and RR cases against FL and RL: mirror images when every metric is (see
 // mirrored_metrics).
 template <class Get>
@@ -572,7 +525,7 @@ std::string mirror_sentence(const Get& get) {
       const Outcome *a = get(std::string(l) + c), *b = get(std::string(r) + c);
       if (!a || !b) continue;
       ++pairs;
-      mirrored = mirrored && mirrored_metrics(a->m, b->m);
+      mirrored = mirrored && detail::mirrored_metrics(a->m, b->m);
     }
   if (pairs == 0) return "";
   return mirrored ? "- The FR and RR cases are the mirror images of FL and RL: the same metrics, "
@@ -865,6 +818,56 @@ const std::vector<std::string> kSetOrder = {"paper", "paper-nobrake", "wet", "fr
                                             "tyres", "driver",        "know"};
 
 }  // namespace
+
+namespace detail {
+
+std::string relative_change(double now, double before) {
+  if (before == 0.0) return "n/a";
+  const double p = std::round(100.0 * (now - before) / std::abs(before));
+  const double ratio = now / before;
+  if (p > 300.0 && ratio > 4.0 && std::isfinite(ratio)) {
+    const double unit = std::pow(10.0, std::floor(std::log10(ratio)) - 1.0);
+    const double two = std::round(ratio / unit) * unit;  // two significant figures
+    return two < 10.0 ? fmt("×%.1f", two) : fmt("×%.0f", two);
+  }
+  return p == 0.0 ? "0%" : fmt("%+.0f%%", p);
+}
+
+bool mirrored_metrics(const Metrics& ma, const Metrics& mb) {
+  const auto same = [](double x, double y) {
+    return std::abs(x - y) <= 1e-9 * std::max({1.0, std::abs(x), std::abs(y)});
+  };
+  const auto mirror_wheel = [](std::string_view w) -> std::string_view {
+    for (int i = 0; i < kWheels; ++i)
+      if (w == kWheelNames[i]) return kWheelNames[i ^ 1];  // FL <-> FR, RL <-> RR
+    return w;
+  };
+  bool ok = true;
+  for_each_metric(ma, [&](const char* name, const auto& x) {
+    for_each_metric(mb, [&](const char* other, const auto& y) {
+      using X = std::decay_t<decltype(x)>;
+      if constexpr (std::is_same_v<X, std::decay_t<decltype(y)>>) {
+        if (std::string_view(name) != other) return;
+        const std::string_view n = name;
+        const double sign = n == "y_end_m" || n == "psi_end_rad" || n == "lateral_offset_end_m" ||
+                                    n == "heading_error_end_rad"
+                                ? -1.0
+                                : 1.0;
+        if constexpr (std::is_same_v<X, double>)
+          ok = ok && same(x, sign * y);
+        else if constexpr (std::is_same_v<X, std::optional<double>>)
+          ok = ok && x.has_value() == y.has_value() && (!x || same(*x, *y));
+        else if constexpr (std::is_same_v<X, std::string_view>)
+          ok = ok && x == mirror_wheel(y);
+        else
+          ok = ok && x == y;
+      }
+    });
+  });
+  return ok;
+}
+
+}  // namespace detail
 
 std::vector<ReproCase> reproduction_cases() {
   std::vector<ReproCase> cs;

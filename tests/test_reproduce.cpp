@@ -16,6 +16,7 @@
 #include "blowout/scenario.hpp"
 #include "blowout/simulator.hpp"
 #include "cli_helpers.hpp"
+#include "report_text.hpp"
 
 using namespace blowout;
 using blowout::testing::scratch;
@@ -472,16 +473,10 @@ void expect_percentages_of_printed_numbers(const std::string& md) {
     for (auto it = std::sregex_iterator(md.begin(), md.end(), *re); it != std::sregex_iterator();
          ++it) {
       SCOPED_TRACE(it->str());
-      const double ratio = std::stod((*it)[2]) / std::stod((*it)[1]);
-      EXPECT_GT(ratio, 4.0);
-      char want[32];
-      if (ratio < 10.0) {
-        std::snprintf(want, sizeof want, "%.1f", ratio);
-      } else {
-        const double unit = std::pow(10.0, std::floor(std::log10(ratio)) - 1.0);
-        std::snprintf(want, sizeof want, "%.0f", std::round(ratio / unit) * unit);
-      }
-      EXPECT_EQ((*it)[3], want);
+      // The factor of the printed numbers (the rule itself: ChangesAsPercentagesAnd...).
+      EXPECT_GT(std::stod((*it)[2]) / std::stod((*it)[1]), 4.0);
+      EXPECT_EQ("×" + std::string((*it)[3]),
+                detail::relative_change(std::stod((*it)[2]), std::stod((*it)[1])));
     }
   const std::regex big("\\(\\+([0-9]+)%\\)");
   for (auto it = std::sregex_iterator(md.begin(), md.end(), big); it != std::sregex_iterator();
@@ -520,7 +515,13 @@ TEST(ReproduceReport, PercentagesAreThoseOfThePrintedNumbers) {
         EXPECT_NE(w.md.find(" → " + std::string((*it)[3]) + " ("), std::string::npos)
             << "the table's x1 case: " << it->str();
       }
-      EXPECT_GT(n, 0);
+      // One verdict a wheel (FL, RL): "matters little" or "changes the deviation".
+      int changes = 0;
+      for (std::size_t p = 0;
+           (p = w.md.find("on a dry road the x20 changes the deviation", p)) != std::string::npos;
+           ++p)
+        ++changes;
+      EXPECT_EQ(n + changes, 2);
     }
     fs::remove_all(w.out);
   }
@@ -558,6 +559,64 @@ TEST(ReproduceReport, EveryColumnHasALegendAndEverySectionItsSetting) {
                 std::string::npos)
           << v;
   fs::remove_all(r.out);
+}
+
+TEST(ReproduceReport, ChangesAsPercentagesAndGrowthAsFactors) {
+  using detail::relative_change;
+  EXPECT_EQ(relative_change(1.0, 1.0), "0%");
+  EXPECT_EQ(relative_change(0.996, 1.0), "0%");  // rounds to zero: no sign
+  EXPECT_EQ(relative_change(0.9, 1.0), "-10%");
+  EXPECT_EQ(relative_change(-1.2, -1.0), "-20%");  // relative to the size of the base
+  EXPECT_EQ(relative_change(0.0, 2.0), "-100%");
+  EXPECT_EQ(relative_change(4.0, 1.0), "+300%");
+  EXPECT_EQ(relative_change(4.004, 1.0), "+300%");  // the percentage rounds to 300
+  EXPECT_EQ(relative_change(4.006, 1.0), "×4.0");
+  EXPECT_EQ(relative_change(1.08, 0.25), "×4.3");
+  EXPECT_EQ(relative_change(9.96, 1.0), "×10");  // two significant figures, not "10.0"
+  EXPECT_EQ(relative_change(99.6, 1.0), "×100");
+  EXPECT_EQ(relative_change(86.70, 0.14), "×620");
+  EXPECT_EQ(relative_change(63.28, 0.49), "×130");
+  EXPECT_EQ(relative_change(5.0, -1.0), "+600%");  // of two signs: no factor
+  EXPECT_EQ(relative_change(3.0, 0.0), "n/a");
+}
+
+TEST(ReproduceReport, MirrorImagesAreSameMetricsWithTheSidesSwapped) {
+  Metrics a;
+  a.stop_time_s = 6.2;
+  a.stopped = true;
+  a.x_end_m = 80.0;
+  a.y_end_m = 3.5;
+  a.psi_end_rad = 0.1;
+  a.max_lateral_deviation_m = 3.5;
+  a.lateral_offset_end_m = 3.5;
+  a.heading_error_end_rad = 0.1;
+  a.lane_exit_time_s = 3.4;
+  a.peak_yaw_rate_radps = 0.03;
+  a.control_chatter_Nmps = 170.0;
+  a.detection_time_s = 1.0;
+  a.detected_wheel = "FL";
+  Metrics b = a;
+  b.y_end_m = -3.5;
+  b.psi_end_rad = -0.1;
+  b.lateral_offset_end_m = -3.5;
+  b.heading_error_end_rad = -0.1;
+  b.detected_wheel = "FR";
+  EXPECT_TRUE(detail::mirrored_metrics(a, b));
+  Metrics c = b;
+  c.control_chatter_Nmps = 171.0;  // any metric, not only the ones the report shows
+  EXPECT_FALSE(detail::mirrored_metrics(a, c));
+  c = b;
+  c.detected_wheel = "RL";
+  EXPECT_FALSE(detail::mirrored_metrics(a, c));
+  c = b;
+  c.y_end_m = 3.5;  // not mirrored
+  EXPECT_FALSE(detail::mirrored_metrics(a, c));
+  c = b;
+  c.lane_exit_time_s.reset();
+  EXPECT_FALSE(detail::mirrored_metrics(a, c));
+  c = b;
+  c.stop_time_s += 1e-12;  // within 1e-9 of its size
+  EXPECT_TRUE(detail::mirrored_metrics(a, c));
 }
 
 TEST(ReproduceReport, PaperSentencesTakeTheirDirectionsFromTheMetrics) {

@@ -285,8 +285,7 @@ TEST(TyreCli, OutputOverThePointsIsRefused) {
     const Cli r = run_cli("tyre --wheel FL --points " + in.string() + " --out " + out.string());
     EXPECT_EQ(r.code, 2) << out;
     EXPECT_EQ(r.err, "blowout: error: tyre: --out " + out.string() +
-                         " is the points file itself; name another file (the forces would "
-                         "replace the points)\n");
+                         " is the points file itself; name another file for the forces\n");
     EXPECT_EQ(slurp(in), points);
   }
 }

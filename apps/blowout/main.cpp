@@ -138,8 +138,8 @@ int cmd_tyre(const std::string& file, const std::vector<std::string>& sets, cons
   if (!o.points.empty()) {
     std::error_code ec;  // false (and ec set) while --out does not exist yet
     if (fs::equivalent(o.points, o.out, ec))
-      throw InputError("tyre: --out " + o.out + " is the points file itself; name another file " +
-                       "(the forces would replace the points)");
+      throw InputError("tyre: --out " + o.out +
+                       " is the points file itself; name another file for the forces");
   }
   const int wheel = parse_wheel(o.wheel);
   const Model model(load_scenario(file, sets));
