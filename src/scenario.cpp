@@ -17,6 +17,7 @@
 #include "blowout/limits.hpp"
 #include "blowout/presets.hpp"
 #include "blowout/tyre_files.hpp"
+#include "blowout/tyre_models.hpp"
 #include "blowout/version.hpp"
 #include "builtin_scenarios.hpp"
 #include "did_you_mean.hpp"
@@ -87,7 +88,8 @@ struct KeyCollector {
     leaf(k, unit);
   }
   template <class T>
-  void brush_real(bool, std::string_view k, T&, Range, std::string_view unit, std::string_view) {
+  void brush_real(bool, std::string_view, std::string_view k, T&, Range, std::string_view unit,
+                  std::string_view) {
     leaf(k, unit);
   }
   template <class T>
@@ -154,15 +156,17 @@ class Loader {
     out = v;
   }
 
-  void brush_real(bool applies, std::string_view k, double& out, Range range, std::string_view unit,
-                  std::string_view doc) {
+  void brush_real(bool applies, std::string_view model, std::string_view k, double& out,
+                  Range range, std::string_view unit, std::string_view doc) {
     const std::string key = full(k);
     if (!applies)
       if (const toml::node* n = find(key))
         fail(key, *n,
-             "read only by a brush tyre, and " + sec_ +
-                 ".model is \"magic_formula\" (its .tir file gives its stiffness and friction; "
-                 "a wet road: road.friction_factor)");
+             "read only by a brush tyre, and " + sec_ + ".model is \"" + std::string(model) + "\"" +
+                 (model == "magic_formula"
+                      ? " (its .tir file gives its stiffness and friction; a wet road: "
+                        "road.friction_factor)"
+                      : ""));
     real(k, out, range, unit, doc);
   }
 
@@ -308,11 +312,19 @@ void resolve_tyre(const detail::TomlDoc& doc, const Loader& loader, const std::s
                   TyreParams& t) {
   const std::string key = sec + ".tir_file";
   const toml::node* file_node = loader.find(key);
-  if (t.model == TyreModel::Brush) {
+  if (!reads_tir_file(t.model)) {
+    // The models that read one, by their names: "magic_formula".
+    std::string readers, first;
+    for (const auto& c : kTyreModelChoices)
+      if (reads_tir_file(c.value)) {
+        readers += (readers.empty() ? "" : " or ") + std::string(c.name);
+        if (first.empty()) first = c.name;
+      }
     if (file_node && !t.tir_file.empty())
       loader.fail(key, *file_node,
-                  "a .tir file is read only by a magic_formula tyre, and " + sec +
-                      ".model is \"brush\" (set " + sec + ".model = \"magic_formula\")");
+                  "a .tir file is read only by a " + readers + " tyre, and " + sec +
+                      ".model is \"" + std::string(name_of(kTyreModelChoices, t.model)) +
+                      "\" (set " + sec + ".model = \"" + first + "\")");
     t.tir_file.clear();
     t.mf.reset();
     return;
@@ -458,10 +470,10 @@ class TomlWriter {
     line(k, count ? plain(v) : number(v),
          std::string(unit) + ", " + range.describe() + ": " + std::string(doc));
   }
-  void brush_real(bool applies, std::string_view k, const double& v, Range range,
-                  std::string_view unit, std::string_view doc) {
+  void brush_real(bool applies, std::string_view model, std::string_view k, const double& v,
+                  Range range, std::string_view unit, std::string_view doc) {
     if (applies) return real(k, v, range, unit, doc);
-    out << "# " << k << " = " << number(v) << "  # not used by a magic_formula tyre; " << unit
+    out << "# " << k << " = " << number(v) << "  # not used by a " << model << " tyre; " << unit
         << ", " << range.describe() << ": " << doc << "\n";
   }
   // An unset value is written as a comment with the value it takes (loading the file

@@ -3,6 +3,9 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <set>
+#include <string>
+#include <vector>
 
 #include "blowout/inputs.hpp"
 #include "blowout/scenario.hpp"
@@ -341,4 +344,35 @@ TEST(Loads, NewtonFromRestConvergesInASpin) {
     ++checked;
   }
   EXPECT_GT(checked, 20);
+}
+
+// The tyre seam's registry: each tyre.*.model choice builds the model it names, which
+// reads a .tir file exactly when its name says so, and names itself in titles; a scenario
+// with that model on both axles runs (a model left out of make_axle_tyre would silently
+// be another).
+TEST(TyreSeam, EveryModelChoiceBuildsTheModelItNames) {
+  std::set<std::string> labels;
+  for (const auto& c : kTyreModelChoices) {
+    SCOPED_TRACE(std::string(c.name));
+    std::vector<std::string> sets;
+    for (const char* axle : {"front", "rear"}) {
+      sets.push_back(std::string("tyre.") + axle + ".model=" + std::string(c.name));
+      if (reads_tir_file(c.value))
+        sets.push_back(std::string("tyre.") + axle + ".tir_file=builtin:pac2002_commonroad.tir");
+    }
+    const Scenario s = load_scenario("", sets);
+    EXPECT_EQ(s.tyre_front.model, c.value);
+    EXPECT_EQ(s.tyre_front.mf != nullptr, reads_tir_file(c.value));
+    const Model md(s);
+    for (const AxleTyre* t : {&md.front, &md.rear}) {
+      const TyreModel built =
+          std::visit([](const auto& m) { return std::decay_t<decltype(m)>::kModel; }, *t);
+      EXPECT_EQ(built, c.value);
+    }
+    labels.insert(tyre_label(md.front));
+    sets.push_back("simulation.t_end_s=1.5");
+    EXPECT_GT(simulate(load_scenario("", sets), {.record = false}).metrics.path_after_blowout_m,
+              0.0);
+  }
+  EXPECT_EQ(labels.size(), std::size(kTyreModelChoices));  // a distinct title each
 }

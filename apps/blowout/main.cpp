@@ -158,8 +158,7 @@ int cmd_tyre(const std::string& file, const std::vector<std::string>& sets, cons
   const fs::path grid = o.plot + ".grid." + std::to_string(::getpid()) + ".csv";
   write_file_atomic(grid, tyre_curves_csv(model, wheel, progress));
   const auto& axle = is_front(wheel) ? model.front : model.rear;
-  const std::string tyre_model =
-      std::holds_alternative<BrushTyre>(axle) ? "brush" : "Magic Formula";
+  const std::string tyre_model = tyre_label(axle);
   char fz[32];
   std::snprintf(fz, sizeof fz, "%.0f", model.fz_static[wheel]);
   std::string title =

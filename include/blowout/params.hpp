@@ -126,15 +126,17 @@ struct TyreParams {
            "--set: to the working directory); builtin:NAME for a file shipped in data/tyres/");
     v.real("rolling_radius_m", s.rolling_radius_m, kPositive, "m",
            "rolling radius R0 (magic_formula: the file's UNLOADED_RADIUS unless set)");
-    // The brush model's own keys: refused for a Magic Formula tyre (its file has them).
+    // The brush model's own keys: refused for another model (a Magic Formula tyre's file
+    // has them), whose name the message gives.
     const bool brush = s.model == TyreModel::Brush;
-    v.brush_real(brush, "half_contact_length_m", s.half_contact_length_m, kPositive, "m",
+    const std::string_view model = name_of(kTyreModelChoices, s.model);
+    v.brush_real(brush, model, "half_contact_length_m", s.half_contact_length_m, kPositive, "m",
                  "brush: half contact length a0");
-    v.brush_real(brush, "tread_stiffness_x_Npm2", s.tread_stiffness_x_Npm2, kPositive, "N/m^2",
-                 "brush: longitudinal tread stiffness ktx0 (C_kappa = 2 ktx a^2)");
-    v.brush_real(brush, "tread_stiffness_y_Npm2", s.tread_stiffness_y_Npm2, kPositive, "N/m^2",
-                 "brush: lateral tread stiffness kty0 (C_alpha = 2 kty a^2)");
-    v.brush_real(brush, "friction", s.friction, kPositive, "-",
+    v.brush_real(brush, model, "tread_stiffness_x_Npm2", s.tread_stiffness_x_Npm2, kPositive,
+                 "N/m^2", "brush: longitudinal tread stiffness ktx0 (C_kappa = 2 ktx a^2)");
+    v.brush_real(brush, model, "tread_stiffness_y_Npm2", s.tread_stiffness_y_Npm2, kPositive,
+                 "N/m^2", "brush: lateral tread stiffness kty0 (C_alpha = 2 kty a^2)");
+    v.brush_real(brush, model, "friction", s.friction, kPositive, "-",
                  "brush: tyre-road friction mu0 (mu_x = mu_y)");
     v.real("rolling_resistance", s.rolling_resistance, kNonNegative, "-",
            "rolling resistance coefficient f_r (magic_formula: the file's QSY1 unless set)");

@@ -25,11 +25,18 @@
 //     double friction() const;  // the tyre's own friction (no road factor), for controllers
 //   };
 //
-// Adding a model: a header under tyres/ with such a struct, its alternative and its case
-// below, its name in params.hpp's TyreModel and kTyreModelChoices (the scenario's
-// tyre.*.model) with its keys in TyreParams' field list, and, if it reads a file of its
-// own, its reading in scenario.cpp's resolve_tyre (today: the .tir file of every model
-// that is not the brush). The vehicle is not edited.
+// Each model also names itself: kModel (its TyreModel, the scenario's tyre.*.model),
+// kLabel (for titles) and kReadsTirFile (whether tyre.*.tir_file is its input).
+//
+// Adding a model (docs/model.md, "Adding a tyre model"): a header under tyres/ with such a
+// struct and its alternative in AxleTyre below; its TyreModel and its name in params.hpp's
+// kTyreModelChoices; its keys in TyreParams' field list. Nothing else: the vehicle, the
+// scenario loader and the CLI dispatch by these names (a choice without its alternative,
+// or an alternative without its choice, does not compile).
+#include <cstddef>
+#include <iterator>
+#include <stdexcept>
+#include <utility>
 #include <variant>
 
 #include "blowout/params.hpp"
@@ -40,17 +47,65 @@ namespace blowout {
 
 using AxleTyre = std::variant<BrushTyre, MagicFormulaTyre>;
 
+namespace detail {
+
+// The index in AxleTyre of the alternative whose kModel is m; variant_size if none.
+template <std::size_t I = 0>
+constexpr std::size_t tyre_alternative(TyreModel m) {
+  if constexpr (I == std::variant_size_v<AxleTyre>) {
+    return I;
+  } else {
+    return std::variant_alternative_t<I, AxleTyre>::kModel == m ? I : tyre_alternative<I + 1>(m);
+  }
+}
+
+// Every choice of tyre.*.model has its alternative, and there is none without a choice.
+constexpr bool every_tyre_choice_has_its_model() {
+  for (const auto& c : kTyreModelChoices)
+    if (tyre_alternative(c.value) == std::variant_size_v<AxleTyre>) return false;
+  return std::size(kTyreModelChoices) == std::variant_size_v<AxleTyre>;
+}
+static_assert(every_tyre_choice_has_its_model(),
+              "each TyreModel of kTyreModelChoices needs its alternative in AxleTyre");
+
+template <std::size_t I = 0>
+AxleTyre make_tyre(const TyreParams& tyre, const BlowoutParams& blowout,
+                   double road_friction_factor, const NumericsParams& numerics) {
+  if constexpr (I == std::variant_size_v<AxleTyre>) {
+    throw std::logic_error("tyre model without its alternative");  // excluded above
+  } else {
+    using T = std::variant_alternative_t<I, AxleTyre>;
+    if (tyre.model == T::kModel)
+      return AxleTyre(std::in_place_index<I>, tyre, blowout, road_friction_factor, numerics);
+    return make_tyre<I + 1>(tyre, blowout, road_friction_factor, numerics);
+  }
+}
+
+}  // namespace detail
+
 // The axle's tyre model as the scenario names it. Throws InputError for a Magic Formula
 // tyre without coefficients.
 inline AxleTyre make_axle_tyre(const TyreParams& tyre, const BlowoutParams& blowout,
                                double road_friction_factor, const NumericsParams& numerics) {
-  switch (tyre.model) {
-    case TyreModel::MagicFormula:
-      return MagicFormulaTyre(tyre, blowout, road_friction_factor, numerics);
-    case TyreModel::Brush:
-      break;
+  return detail::make_tyre(tyre, blowout, road_friction_factor, numerics);
+}
+
+// Whether the model m reads a .tir file (tyre.*.tir_file).
+inline bool reads_tir_file(TyreModel m) {
+  bool reads = false;
+  [&]<std::size_t... I>(std::index_sequence<I...>) {
+    ((std::variant_alternative_t<I, AxleTyre>::kModel == m
+          ? void(reads = std::variant_alternative_t<I, AxleTyre>::kReadsTirFile)
+          : void()),
+     ...);
   }
-  return BrushTyre(tyre, blowout, road_friction_factor, numerics);
+  (std::make_index_sequence<std::variant_size_v<AxleTyre>>());
+  return reads;
+}
+
+// The axle tyre's name for titles ("brush", "Magic Formula").
+inline const char* tyre_label(const AxleTyre& t) {
+  return std::visit([](const auto& m) { return std::decay_t<decltype(m)>::kLabel; }, t);
 }
 
 }  // namespace blowout

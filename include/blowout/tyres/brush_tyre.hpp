@@ -8,6 +8,12 @@
 namespace blowout {
 
 struct BrushTyre {
+  // The scenario's name for it (tyre.*.model), its name in titles, and whether it reads
+  // a .tir file (tyre.*.tir_file).
+  static constexpr TyreModel kModel = TyreModel::Brush;
+  static constexpr const char* kLabel = "brush";
+  static constexpr bool kReadsTirFile = false;
+
   struct Wheel {
     BrushCoeffs c;
     double R, f_r;

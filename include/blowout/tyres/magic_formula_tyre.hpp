@@ -15,6 +15,12 @@
 namespace blowout {
 
 struct MagicFormulaTyre {
+  // The scenario's name for it (tyre.*.model), its name in titles, and whether it reads
+  // a .tir file (tyre.*.tir_file).
+  static constexpr TyreModel kModel = TyreModel::MagicFormula;
+  static constexpr const char* kLabel = "Magic Formula";
+  static constexpr bool kReadsTirFile = true;
+
   struct Wheel {
     const MagicFormulaCoeffs* c;
     bool mirrored;  // the tyre sits on the side opposite the file's TYRESIDE
