@@ -330,7 +330,8 @@ void resolve_tyre(const detail::TomlDoc& doc, const Loader& loader, const std::s
     return;
   }
   if (t.tir_file.empty()) {
-    const std::string msg = "a magic_formula tyre needs a .tir property file (" + key +
+    const std::string msg = "a " + std::string(name_of(kTyreModelChoices, t.model)) +
+                            " tyre needs a .tir property file (" + key +
                             " = \"my-tyre.tir\", or builtin:NAME for a file of data/tyres/)";
     // Where the empty path was given, else where the model was chosen.
     if (file_node) loader.fail(key, *file_node, "an empty path; " + msg);

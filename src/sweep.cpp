@@ -21,6 +21,7 @@
 #include <new>
 #include <nlohmann/json.hpp>
 #include <numbers>
+#include <optional>
 #include <ostream>
 #include <set>
 #include <sstream>
@@ -556,10 +557,12 @@ Sweep parse_sweep_table(const toml::table& root, const std::string& where, const
                      std::to_string(kMaxSweepCases) + ", the most a sweep may have");
 
   // Each value of each axis must make a valid scenario with the base: alone, or else in
-  // the first case that has it (the other grid axes at their first values, the other
-  // draws at their mean or low end), so that keys that only go together (a tyre model
-  // and its .tir file) can be varied together. The error is that case's: it names the
-  // value that breaks it, this one or another axis's.
+  // one of the first cases that have it (up to kCasesTried of them, in case order: the
+  // other grid axes' values as the cases take them, the other draws at their mean or low
+  // end), so that keys that only go together (a tyre model and its .tir file) can be
+  // varied together. Else the error is the first of those cases': it names the value that
+  // breaks it, this one or another axis's.
+  constexpr int kCasesTried = 64;
   auto try_value = [&](const std::string& key, const toml::node& v, const std::string& origin) {
     detail::TomlDoc doc = sw.base;
     detail::set_value(doc, key, v, origin);
@@ -568,16 +571,36 @@ Sweep parse_sweep_table(const toml::table& root, const std::string& where, const
       return;
     } catch (const InputError&) {
     }
-    detail::TomlDoc first = sw.base;
-    for (const auto& g : sw.grid)
-      if (g.key != key) detail::set_value(first, g.key, *g.values.get(0), grid_origin(g, 0));
-    for (const auto& r : sw.random)
-      if (r.key != key)
-        detail::set_value(
-            first, r.key, toml::value<double>(r.a),
-            r.where + ": [random] " + r.key + (r.normal ? " mean " : " low end ") + shortest(r.a));
-    detail::set_value(first, key, v, origin);
-    check_bounds(detail::scenario_from(first), origin);
+    std::vector<std::size_t> idx(sw.grid.size(), 0);
+    std::optional<InputError> first_error;
+    for (int tried = 0; tried < kCasesTried; ++tried) {
+      detail::TomlDoc c = sw.base;
+      for (std::size_t a = 0; a < sw.grid.size(); ++a)
+        if (sw.grid[a].key != key)
+          detail::set_value(c, sw.grid[a].key, *sw.grid[a].values.get(idx[a]),
+                            grid_origin(sw.grid[a], idx[a]));
+      for (const auto& r : sw.random)
+        if (r.key != key)
+          detail::set_value(c, r.key, toml::value<double>(r.a),
+                            r.where + ": [random] " + r.key + (r.normal ? " mean " : " low end ") +
+                                shortest(r.a));
+      detail::set_value(c, key, v, origin);
+      try {
+        detail::check_run_bounds_in(c, detail::scenario_from(c));
+        return;
+      } catch (const InputError& e) {
+        if (!first_error) first_error = e;
+      }
+      // The next case with this value: the other grid axes counted, the last fastest.
+      bool next = false;
+      for (std::size_t a = sw.grid.size(); !next && a-- > 0;) {
+        if (sw.grid[a].key == key) continue;
+        next = ++idx[a] < sw.grid[a].values.size();
+        if (!next) idx[a] = 0;
+      }
+      if (!next) break;
+    }
+    throw *first_error;
   };
   for (const auto& ax : sw.grid)
     for (std::size_t i = 0; i < ax.values.size(); ++i)
@@ -595,9 +618,11 @@ Sweep parse_sweep_table(const toml::table& root, const std::string& where, const
   return sw;
 }
 
-Sweep parse_sweep(const fs::path& file) {
+// relative_to: where the file's relative paths are found (null: beside the file).
+Sweep parse_sweep(const fs::path& file, const fs::path* relative_to = nullptr) {
   return parse_sweep_table(detail::read_toml_file(file.string(), "sweep file"), file.string(),
-                           file.parent_path(), file.stem().string(), slurp(file));
+                           relative_to ? *relative_to : file.parent_path(), file.stem().string(),
+                           slurp(file));
 }
 
 // ---------------------------------------------------------------------------------------
@@ -1392,8 +1417,9 @@ long merge_sweeps(const std::vector<fs::path>& shards, const fs::path& out) {
 
 namespace blowout {
 
-std::string sweep_results_csv(const fs::path& file, int jobs, const std::atomic<bool>* stop) {
-  const Sweep sw = parse_sweep(file);
+std::string sweep_results_csv(const fs::path& file, int jobs, const std::atomic<bool>* stop,
+                              const fs::path* relative_to) {
+  const Sweep sw = parse_sweep(file, relative_to);
   // The CLI's runner, its rows collected in case order instead of written.
   std::string text = header(sw) + "\n";
   RunCasesOptions ro;

@@ -206,6 +206,20 @@ TEST(Sweep, ATyreModelAndItsFileVaryTogetherFoundBesideTheSweepFile) {
   // The same file by two names: the same run.
   const auto metrics = [](const std::string& row) { return row.substr(row.find(".tir,") + 5); };
   EXPECT_EQ(metrics(rows[1]), metrics(rows[2]));
+  // Whatever the order of the values: the file's value is valid in a later case (the
+  // brush case that has it fails, and is recorded as failed).
+  std::ofstream(sub / "order.toml")
+      << "[scenario]\nsimulation.t_end_s = 2.0\n[grid]\n\"tyre.front.model\" = [\"brush\", "
+         "\"magic_formula\"]\n\"tyre.front.tir_file\" = [\"mine.tir\"]\n";
+  const Cli o = run_cli("sweep " + (sub / "order.toml").string() + " --out " +
+                        (scratch() / "order").string());
+  ASSERT_EQ(o.code, 0) << o.err;
+  const auto orows = lines(slurp(scratch() / "order" / "results.csv"));
+  ASSERT_EQ(orows.size(), 3u);
+  EXPECT_NE(orows[1].find(",failed,"), std::string::npos) << orows[1];
+  EXPECT_NE(orows[1].find("a .tir file is read only by a magic_formula tyre"), std::string::npos)
+      << orows[1];
+  EXPECT_NE(orows[2].find(",ok,"), std::string::npos) << orows[2];
   // A missing file is named by its own axis, and looked for where the sweep file is.
   std::ofstream(sub / "missing.toml")
       << "[grid]\n\"tyre.front.model\" = [\"magic_formula\"]\n\"tyre.front.tir_file\" = "

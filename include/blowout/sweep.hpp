@@ -56,8 +56,11 @@ long merge_sweeps(const std::vector<std::filesystem::path>& shards,
 // The sweep file's results without writing any file: the text of its results.csv (every
 // case, in case order), run on jobs threads (0: all cores; at most kMaxJobs). For the
 // Python module. When *stop is set, no more cases start and the text has only the rows
-// of the cases that ran (the caller drops it).
+// of the cases that ran (the caller drops it). Relative paths in the file (a base, a .tir
+// file) are found beside it, or in *relative_to when given (a sweep built from Python
+// dicts: the working directory, as a run's).
 std::string sweep_results_csv(const std::filesystem::path& file, int jobs,
-                              const std::atomic<bool>* stop = nullptr);
+                              const std::atomic<bool>* stop = nullptr,
+                              const std::filesystem::path* relative_to = nullptr);
 
 }  // namespace blowout

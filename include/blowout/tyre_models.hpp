@@ -33,6 +33,7 @@
 // kTyreModelChoices; its keys in TyreParams' field list. Nothing else: the vehicle, the
 // scenario loader and the CLI dispatch by these names (a choice without its alternative,
 // or an alternative without its choice, does not compile).
+#include <array>
 #include <cstddef>
 #include <iterator>
 #include <stdexcept>
@@ -59,14 +60,27 @@ constexpr std::size_t tyre_alternative(TyreModel m) {
   }
 }
 
-// Every choice of tyre.*.model has its alternative, and there is none without a choice.
-constexpr bool every_tyre_choice_has_its_model() {
-  for (const auto& c : kTyreModelChoices)
-    if (tyre_alternative(c.value) == std::variant_size_v<AxleTyre>) return false;
-  return std::size(kTyreModelChoices) == std::variant_size_v<AxleTyre>;
+// Every choice of tyre.*.model has its alternative, every alternative its choice, each
+// once: the alternatives' kModel values and the choices' values are the same set.
+template <std::size_t... I>
+constexpr bool every_tyre_choice_has_its_model(std::index_sequence<I...>) {
+  constexpr TyreModel models[] = {std::variant_alternative_t<I, AxleTyre>::kModel...};
+  const auto count = [](const auto& list, TyreModel m) {
+    std::size_t n = 0;
+    for (const auto& x : list) n += x == m;
+    return n;
+  };
+  std::array<TyreModel, std::size(kTyreModelChoices)> chosen{};
+  for (std::size_t i = 0; i < chosen.size(); ++i) chosen[i] = kTyreModelChoices[i].value;
+  for (const TyreModel m : models)
+    if (count(models, m) != 1 || count(chosen, m) != 1) return false;
+  for (const TyreModel m : chosen)
+    if (count(models, m) != 1) return false;
+  return true;
 }
-static_assert(every_tyre_choice_has_its_model(),
-              "each TyreModel of kTyreModelChoices needs its alternative in AxleTyre");
+static_assert(
+    every_tyre_choice_has_its_model(std::make_index_sequence<std::variant_size_v<AxleTyre>>()),
+    "kTyreModelChoices and AxleTyre must name the same tyre models, each once");
 
 template <std::size_t I = 0>
 AxleTyre make_tyre(const TyreParams& tyre, const BlowoutParams& blowout,

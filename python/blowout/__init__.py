@@ -276,7 +276,8 @@ def sweep(base=None, grid=None, random=None, *, samples=None, seed=None, jobs=0,
             with open(path, "w") as f:
                 f.write(_sweep_file_text(base, grid, random, name))
             try:
-                text = _core.sweep_results_csv(path, jobs)
+                # Relative .tir names in the dicts: from the working directory, as in run().
+                text = _core.sweep_results_csv(path, jobs, _os.getcwd())
             except ScenarioError as e:
                 # The sweep was given in Python: name it so, not by the temporary file
                 # and its lines.

@@ -424,13 +424,18 @@ PYBIND11_MODULE(_core, m) {
       "the benchmark's reference: simulate() n times on the loaded scenario, in C++; the seconds");
   m.def(
       "sweep_results_csv",
-      [](const py::object& file, int jobs) {
+      [](const py::object& file, int jobs, const py::object& relative_to) {
         const std::filesystem::path path = file_name(file, "sweep file");
+        std::optional<std::filesystem::path> dir;
+        if (!relative_to.is_none()) dir = file_name(relative_to, "folder");
         std::atomic<bool> stop{false};
-        return interruptible(stop, [&] { return sweep_results_csv(path, jobs, &stop); });
+        return interruptible(stop, [&] {
+          return sweep_results_csv(path, jobs, &stop, dir ? &*dir : nullptr);
+        });
       },
-      py::arg("file"), py::arg("jobs") = 0,
-      "a sweep file's results.csv text, writing nothing; Ctrl-C stops it (KeyboardInterrupt)");
+      py::arg("file"), py::arg("jobs") = 0, py::arg("relative_to") = py::none(),
+      "a sweep file's results.csv text, writing nothing; Ctrl-C stops it (KeyboardInterrupt); "
+      "relative_to: where its relative paths are found (default: beside it)");
   m.def(
       "terminal_safe", [](const py::bytes& text) { return terminal_safe(std::string(text)); },
       py::arg("text"), "text as the command line prints it: control characters as \\uXXXX");

@@ -295,6 +295,26 @@ def test_sweep_of_a_file_is_the_cli_results_csv(tmp_path):
                 assert bits(float(row[name])) == bits(float(ref[name])), name
 
 
+def test_sweep_of_dicts_finds_relative_tyre_files_from_the_working_directory(tmp_path, monkeypatch):
+    # As blowout.run() does: a relative .tir name in a dict is the working directory's,
+    # in the base and in the grid alike; the cells show it as given.
+    tir = os.path.join(SOURCE_DIR, "data", "tyres", "pac2002_commonroad.tir")
+    with open(tir) as src, open(tmp_path / "mine.tir", "w") as dst:
+        dst.write(src.read())
+    monkeypatch.chdir(tmp_path)
+    mf = {"tyre": {"front": {"model": "magic_formula", "tir_file": "mine.tir"}},
+          "simulation": {"t_end_s": 2.0}}
+    t = blowout.sweep(base=mf, grid={"tyre.front.tir_file": ["mine.tir", "builtin:pac2002_commonroad.tir"]})
+    assert list(t["status"]) == ["ok", "ok"]
+    assert list(t["tyre.front.tir_file"]) == ["mine.tir", "builtin:pac2002_commonroad.tir"]
+    assert bits(float(t["x_end_m"][0])) == bits(float(t["x_end_m"][1]))
+    r = blowout.run(mf, timeseries=False)
+    assert bits(float(t["x_end_m"][0])) == bits(r.metrics["x_end_m"])
+    g = blowout.sweep(grid={"tyre.front.model": ["magic_formula"], "tyre.front.tir_file": ["mine.tir"],
+                            "simulation.t_end_s": [2.0]})
+    assert list(g["status"]) == ["ok"]
+
+
 def test_sweep_bad_input():
     with pytest.raises(blowout.ScenarioError) as e:
         blowout.sweep(grid={"initial.sped_mps": [20.0]})
