@@ -557,20 +557,47 @@ Sweep parse_sweep_table(const toml::table& root, const std::string& where, const
                      std::to_string(kMaxSweepCases) + ", the most a sweep may have");
 
   // Each value of each axis must make a valid scenario with the base: alone, or else in
-  // one of the first cases that have it (up to kCasesTried of them, in case order: the
-  // other grid axes' values as the cases take them, the other draws at their mean or low
-  // end), so that keys that only go together (a tyre model and its .tir file) can be
-  // varied together. Else the error is the first of those cases': it names the value that
-  // breaks it, this one or another axis's.
+  // one of the first kCasesTried cases that have it, so that keys that only go together
+  // (a tyre model and its .tir file) can be varied together. The cases tried count the
+  // coupled axes (those with a value that is not valid alone) fastest, then the others;
+  // the draws stay at their mean or low end. If none is valid, the error is the first of
+  // those cases': it names the value that breaks it, this one or another axis's.
   constexpr int kCasesTried = 64;
-  auto try_value = [&](const std::string& key, const toml::node& v, const std::string& origin) {
+  // The error of value v of `key` with the base alone, or none.
+  const auto alone_error = [&](const std::string& key, const toml::node& v,
+                               const std::string& origin) -> std::optional<InputError> {
     detail::TomlDoc doc = sw.base;
     detail::set_value(doc, key, v, origin);
     try {
       check_bounds(detail::scenario_from(doc), origin);
-      return;
-    } catch (const InputError&) {
+    } catch (const InputError& e) {
+      return e;
     }
+    return std::nullopt;
+  };
+  std::vector<std::vector<std::optional<InputError>>> grid_alone(sw.grid.size());
+  std::vector<bool> coupled(sw.grid.size(), false);
+  for (std::size_t a = 0; a < sw.grid.size(); ++a)
+    for (std::size_t i = 0; i < sw.grid[a].values.size(); ++i) {
+      grid_alone[a].push_back(
+          alone_error(sw.grid[a].key, *sw.grid[a].values.get(i), grid_origin(sw.grid[a], i)));
+      if (grid_alone[a].back()) coupled[a] = true;
+    }
+  // A case's run bounds, named where the sweep file gave one of their keys, else at the
+  // value tried (a key from the base file has no line left in the copies).
+  const auto case_bounds = [](const detail::TomlDoc& c, const Scenario& sc,
+                              const std::string& origin) {
+    try {
+      check_run_bounds(sc);
+    } catch (const InputError& e) {
+      const std::string m = e.what();
+      for (const std::string& k : {m.substr(0, m.find(" = ")), std::string("simulation.t_end_s")})
+        if (const std::string* o = detail::origin_of(c, k)) throw InputError(*o + ": " + m);
+      throw InputError(origin + ": " + m);
+    }
+  };
+  const auto in_some_case = [&](const std::string& key, const toml::node& v,
+                                const std::string& origin) {
     std::vector<std::size_t> idx(sw.grid.size(), 0);
     std::optional<InputError> first_error;
     for (int tried = 0; tried < kCasesTried; ++tried) {
@@ -586,32 +613,39 @@ Sweep parse_sweep_table(const toml::table& root, const std::string& where, const
                                 shortest(r.a));
       detail::set_value(c, key, v, origin);
       try {
-        detail::check_run_bounds_in(c, detail::scenario_from(c));
+        case_bounds(c, detail::scenario_from(c), origin);
         return;
       } catch (const InputError& e) {
         if (!first_error) first_error = e;
       }
-      // The next case with this value: the other grid axes counted, the last fastest.
+      // The next case: the other axes counted, the coupled ones fastest (the last first),
+      // then the others.
       bool next = false;
-      for (std::size_t a = sw.grid.size(); !next && a-- > 0;) {
-        if (sw.grid[a].key == key) continue;
-        next = ++idx[a] < sw.grid[a].values.size();
-        if (!next) idx[a] = 0;
-      }
+      for (const bool counting_coupled : {true, false})
+        for (std::size_t a = sw.grid.size(); !next && a-- > 0;) {
+          if (sw.grid[a].key == key || coupled[a] != counting_coupled) continue;
+          next = ++idx[a] < sw.grid[a].values.size();
+          if (!next) idx[a] = 0;
+        }
       if (!next) break;
     }
     throw *first_error;
   };
-  for (const auto& ax : sw.grid)
-    for (std::size_t i = 0; i < ax.values.size(); ++i)
-      try_value(ax.key, *ax.values.get(i), grid_origin(ax, i));
+  for (std::size_t a = 0; a < sw.grid.size(); ++a)
+    for (std::size_t i = 0; i < sw.grid[a].values.size(); ++i)
+      if (grid_alone[a][i])
+        in_some_case(sw.grid[a].key, *sw.grid[a].values.get(i), grid_origin(sw.grid[a], i));
   for (const auto& ax : sw.random) {
     const std::string at = ax.where + ": [random] " + ax.key;
+    const auto end = [&](double x, const std::string& origin) {
+      const toml::value<double> v(x);
+      if (alone_error(ax.key, v, origin)) in_some_case(ax.key, v, origin);
+    };
     if (ax.normal) {
-      try_value(ax.key, toml::value<double>(ax.a), at + " mean " + shortest(ax.a));
+      end(ax.a, at + " mean " + shortest(ax.a));
     } else {
-      try_value(ax.key, toml::value<double>(ax.a), at + " low end " + shortest(ax.a));
-      try_value(ax.key, toml::value<double>(ax.b), at + " high end " + shortest(ax.b));
+      end(ax.a, at + " low end " + shortest(ax.a));
+      end(ax.b, at + " high end " + shortest(ax.b));
     }
   }
   sw.hash = fnv1a(identity);

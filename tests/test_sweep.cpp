@@ -220,6 +220,14 @@ TEST(Sweep, ATyreModelAndItsFileVaryTogetherFoundBesideTheSweepFile) {
   EXPECT_NE(orows[1].find("a .tir file is read only by a magic_formula tyre"), std::string::npos)
       << orows[1];
   EXPECT_NE(orows[2].find(",ok,"), std::string::npos) << orows[2];
+  // Nor does a long axis after them (64 speeds): the coupled axes are counted first.
+  std::ofstream(sub / "long.toml")
+      << "[scenario]\nsimulation.t_end_s = 0.2\n[grid]\n\"tyre.front.model\" = [\"brush\", "
+         "\"magic_formula\"]\n\"tyre.front.tir_file\" = [\"mine.tir\"]\n\"initial.speed_mps\" = "
+         "{ from = 15.0, to = 40.0, count = 64 }\n";
+  const Cli l = run_cli("sweep " + (sub / "long.toml").string() + " --out " +
+                        (scratch() / "long").string() + " --shard 1/128");
+  EXPECT_EQ(l.code, 0) << l.err;
   // A missing file is named by its own axis, and looked for where the sweep file is.
   std::ofstream(sub / "missing.toml")
       << "[grid]\n\"tyre.front.model\" = [\"magic_formula\"]\n\"tyre.front.tir_file\" = "
@@ -232,6 +240,22 @@ TEST(Sweep, ATyreModelAndItsFileVaryTogetherFoundBesideTheSweepFile) {
                        (sub / "nosuch.tir").lexically_normal().string() +
                        ": cannot read tyre property file: no such file\n");
   EXPECT_FALSE(fs::exists(scratch() / "missing-tyre"));
+}
+
+TEST(Sweep, ARunBoundBrokenWithTheBasesKeysIsNamedAtTheGridValue) {
+  // The base's keys have no line left in the sweep's copies of it: the value that breaks
+  // the bound is named instead (not "<input>").
+  std::ofstream(scratch() / "long-base.toml")
+      << "[simulation]\nt_end_s = 200000.0\noutput_interval_s = 1.0\n[controller]\ntype = "
+         "\"none\"\nsample_time_s = 0.001\n";
+  const fs::path f = write("long-base-sweep.toml",
+                           "base = \"long-base.toml\"\n[grid]\n\"controller.type\" = [\"smc\"]\n");
+  const Cli r = run_cli("sweep " + f.string() + " --out " + (scratch() / "long-base").string());
+  EXPECT_EQ(r.code, 2);
+  EXPECT_EQ(r.err, "blowout: error: " + f.string() +
+                       ":3:21: [grid] controller.type = \"smc\": controller.sample_time_s = 0.001 "
+                       "with simulation.t_end_s = 2e+05: 2e8 controller samples; at most 1e8 a run "
+                       "(raise controller.sample_time_s or lower simulation.t_end_s)\n");
 }
 
 TEST(Sweep, AFailingCaseIsRecordedAndTheSweepGoesOn) {

@@ -276,8 +276,13 @@ def sweep(base=None, grid=None, random=None, *, samples=None, seed=None, jobs=0,
             with open(path, "w") as f:
                 f.write(_sweep_file_text(base, grid, random, name))
             try:
-                # Relative .tir names in the dicts: from the working directory, as in run().
-                text = _core.sweep_results_csv(path, jobs, _os.getcwd())
+                # Relative .tir names in the dicts: from the working directory, as in run()
+                # (none left: then beside the temporary file, where no name is found).
+                try:
+                    cwd = _os.getcwd()
+                except FileNotFoundError:
+                    cwd = None
+                text = _core.sweep_results_csv(path, jobs, cwd)
             except ScenarioError as e:
                 # The sweep was given in Python: name it so, not by the temporary file
                 # and its lines.
