@@ -623,10 +623,12 @@ std::string findings(const std::string& set, const std::map<std::string, const O
            fate(a) + ".\n";
     }
     std::string limiter;
+    double slip_limit = 0.0;
     for (const char* w : {"fl", "rl"}) {
       const Outcome *s = get(std::string("wet-") + w + "-smc"),
                     *a = get(std::string("wet-") + w + "-smc-abs");
       if (!s || !a) continue;
+      slip_limit = a->s.controller.slip_limit;
       limiter += (limiter.empty() ? "" : "; ") + upper(w) + " " +
                  fmt("%.3f", s->m.max_lateral_deviation_m) + " → " +
                  fmt("%.3f", a->m.max_lateral_deviation_m) + " m (" +
@@ -636,7 +638,8 @@ std::string findings(const std::string& set, const std::map<std::string, const O
     if (!limiter.empty())
       t += "- The slip limiter against the SMC alone, max lateral deviation: " + limiter +
            ". The limiter scales every wheel's brake torque, the driver's and the SMC's, down to "
-           "none as its slip nears 0.1 (docs/controller.md).\n";
+           "none as its slip nears " +
+           fmt("%g", slip_limit) + " (docs/controller.md).\n";
     t += "- A run ends when the speed sqrt(vx^2 + vy^2) falls to v_stop (docs/model.md): a car "
          "that spins and slides sideways with a small vx is still moving, and its run goes on.\n";
   } else if (set == "tyres") {
@@ -715,9 +718,13 @@ std::string findings(const std::string& set, const std::map<std::string, const O
            fmt("%.0f", sm->m.control_effort_Nms) + " N m s (SMC) and " +
            fmt("%.0f", sa->m.control_effort_Nms) + " N m s (SMC + ABS).\n";
     }
+    const Outcome* det = get("know-fl-dry-wheel");
     t += "- The detector compares each wheel's speed with the fastest other wheel's, moved to "
-         "its track by the yaw rate (docs/controller.md); it needs three samples above 1.05. "
-         "The gains sweep scenarios/sweeps/smc-gains.toml draws the deviation and the chatter "
+         "its track by the yaw rate (docs/controller.md)" +
+         (det ? "; it needs " + fmt("%g", det->s.controller.detect_samples) + " samples above " +
+                    fmt("%g", 1.0 + det->s.controller.detect_threshold)
+              : std::string()) +
+         ". The gains sweep scenarios/sweeps/smc-gains.toml draws the deviation and the chatter "
          "over the SMC's gain k and boundary layer Φ (tools/plot_smc_gains.py).\n";
   } else if (set == "friction") {
     for (const char* w : {"fl", "rl"}) {
@@ -761,8 +768,12 @@ std::string findings(const std::string& set, const std::map<std::string, const O
            ".\n";
     }
   } else if (set == "driver") {
-    t += "- The path follower (docs/model.md, the driver) steers along the centre line with its "
-         "defaults (preview 1.0 s, lag 0.2 s); after the blow-out it holds its command for the "
+    const Outcome* d = get(driver_case(kManoeuvres.front(), "1.0", "none"));
+    t += "- The path follower (docs/model.md, the driver) steers along the centre line" +
+         (d ? " (preview " + fmt("%.1f", d->s.driver.preview_time_s) + " s, lag " +
+                  fmt("%.1f", d->s.driver.lag_s) + " s)"
+            : std::string()) +
+         "; after the blow-out it holds its command for the "
          "reaction time, and brakes with the paper's torques 1.0 s after the onset (on the "
          "straight road "
          "at 1.5 s, 0.5 s after it, as in the paper). "

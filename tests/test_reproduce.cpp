@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -372,6 +373,13 @@ TEST(Reproduce, DriverInTheLoopSentencesAgreeWithTheirNumbers) {
       EXPECT_TRUE(figures.count(std::string(m) + g)) << m << g;
   // Every case directory has the road for the figures.
   EXPECT_TRUE(fs::exists(r.out / "cases" / "curve-r1.0-none" / "road.csv"));
+  // The driver's settings in the text are the cases' own.
+  const Scenario curve =
+      load_scenario((r.out / "cases" / "curve-r1.0-none" / "scenario.resolved.toml").string(), {});
+  char settings[96];
+  std::snprintf(settings, sizeof settings, "(preview %.1f s, lag %.1f s)",
+                curve.driver.preview_time_s, curve.driver.lag_s);
+  EXPECT_NE(r.md.find(settings), std::string::npos) << settings;
 
   const std::string& md = r.md;
   const std::size_t section = md.find("\n## Beyond the paper: a driver in the loop");
@@ -395,6 +403,25 @@ TEST(Reproduce, DriverInTheLoopSentencesAgreeWithTheirNumbers) {
                                     : "it does not grow steadily with the reaction time";
     EXPECT_NE(md.find(claim, section), std::string::npos) << m;
   }
+  fs::remove_all(r.out);
+}
+
+TEST(Reproduce, KnowSectionStatesItsCasesSettings) {
+  // The detector's rule and the wet road's friction, as the cases have them.
+  SectionRun r;
+  run_section("know", {}, r);
+  const Scenario wheel = load_scenario(
+      (r.out / "cases" / "know-fl-dry-wheel" / "scenario.resolved.toml").string(), {});
+  const Scenario wet = load_scenario(
+      (r.out / "cases" / "know-fl-wet-known" / "scenario.resolved.toml").string(), {});
+  char text[128];
+  std::snprintf(text, sizeof text, "it needs %g samples above %g", wheel.controller.detect_samples,
+                1.0 + wheel.controller.detect_threshold);
+  EXPECT_NE(r.md.find(text), std::string::npos) << text;
+  std::snprintf(text, sizeof text, "- Wet here: the road's friction factor %g (",
+                wet.road.friction_factor);
+  EXPECT_NE(r.md.find(text), std::string::npos) << text;
+  EXPECT_LT(wet.road.friction_factor, 1.0);
   fs::remove_all(r.out);
 }
 
