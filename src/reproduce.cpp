@@ -417,6 +417,11 @@ bool opposite_signs(double a, double b, const char* f) {
   return pa * pb < 0.0;
 }
 
+// Where a lateral offset lies against the burst wheel w (y > 0 is left).
+std::string burst_side(int w, double offset) {
+  return (offset > 0.0) == is_left(w) ? "towards the burst side" : "away from the burst side";
+}
+
 // ", and the car ends on the other side of the centre line (2.07 m towards the burst
 // side → 10.80 m away from the burst side)" when the final lateral offsets, as printed,
 // are of opposite signs.
@@ -425,9 +430,7 @@ std::string other_side_clause(const Outcome& base, const Outcome& o) {
   if (!opposite_signs(a, b, "%.2f")) return "";
   const auto side = [](const Outcome& c, double end) {
     const int w = c.s.blowout.wheel;
-    if (w == kNoWheel) return std::string(end > 0.0 ? "left" : "right");
-    return std::string((end > 0.0) == is_left(w) ? "towards the burst side"
-                                                 : "away from the burst side");
+    return w == kNoWheel ? std::string(end > 0.0 ? "left" : "right") : burst_side(w, end);
   };
   return ", and the car ends on the other side of the centre line (" + fmt("%.2f", std::abs(a)) +
          " m " + side(base, a) + " → " + fmt("%.2f", std::abs(b)) + " m " + side(o, b) + ")";
@@ -498,8 +501,7 @@ std::string side_of_burst(const Outcome& o) {
   const int w = o.s.blowout.wheel;
   const double end = o.m.lateral_offset_end_m, most = o.m.max_lateral_deviation_m;
   if (w == kNoWheel || end == 0.0) return "aside";
-  const std::string side =
-      (end > 0.0) == is_left(w) ? "towards the burst side" : "away from the burst side";
+  const std::string side = burst_side(w, end);
   // The side of the largest offset is known when the car ends there; else say where.
   if (std::abs(std::abs(end) - most) <= 1e-9 * std::max(1.0, most)) return side;
   return "aside (it ends " + fmt("%.2f", std::abs(end)) + " m " + side + ")";

@@ -313,18 +313,19 @@ void resolve_tyre(const detail::TomlDoc& doc, const Loader& loader, const std::s
   const std::string key = sec + ".tir_file";
   const toml::node* file_node = loader.find(key);
   if (!reads_tir_file(t.model)) {
-    // The models that read one, by their names: "magic_formula".
-    std::string readers, first;
-    for (const auto& c : kTyreModelChoices)
-      if (reads_tir_file(c.value)) {
-        readers += (readers.empty() ? "" : " or ") + std::string(c.name);
-        if (first.empty()) first = c.name;
-      }
-    if (file_node && !t.tir_file.empty())
+    if (file_node && !t.tir_file.empty()) {
+      // The models that read one, by their names: "magic_formula".
+      std::string readers, first;
+      for (const auto& c : kTyreModelChoices)
+        if (reads_tir_file(c.value)) {
+          readers += (readers.empty() ? "" : " or ") + std::string(c.name);
+          if (first.empty()) first = c.name;
+        }
       loader.fail(key, *file_node,
                   "a .tir file is read only by a " + readers + " tyre, and " + sec +
                       ".model is \"" + std::string(name_of(kTyreModelChoices, t.model)) +
                       "\" (set " + sec + ".model = \"" + first + "\")");
+    }
     t.tir_file.clear();
     t.mf.reset();
     return;
@@ -1129,13 +1130,13 @@ Scenario scenario_from(const TomlDoc& doc) {
   return s;
 }
 
-void check_run_bounds_in(const TomlDoc& doc, const Scenario& s) {
+void check_run_bounds_in(const TomlDoc& doc, const Scenario& s, const std::string* fallback) {
   try {
     check_run_bounds(s);
   } catch (const InputError& e) {
     // Named where the user gave one of the two keys: a --set first (the interval's, then
     // the end time's), else the file's line or the origin of the key itself (a dict's
-    // keys), in the same order.
+    // keys), in the same order; else at the fallback.
     const std::string m = e.what();
     const std::string keys[] = {m.substr(0, m.find(" = ")), "simulation.t_end_s"};
     for (const std::string& k : keys)
@@ -1143,7 +1144,9 @@ void check_run_bounds_in(const TomlDoc& doc, const Scenario& s) {
         throw InputError(*origin + ": " + m);
     for (const std::string& k : keys)
       if (const toml::node* n = node_at(doc.root, k))
-        throw InputError(location(doc, k, *n) + ": " + m);
+        if (!fallback || origin_of(doc, k) || n->source().path)
+          throw InputError(location(doc, k, *n) + ": " + m);
+    if (fallback) throw InputError(*fallback + ": " + m);
     throw;
   }
 }

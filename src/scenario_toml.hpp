@@ -47,7 +47,10 @@ Scenario scenario_from(const TomlDoc& doc);
 // check_run_bounds (limits.hpp) with the message located where the document gave the key
 // (a --set first, then another origin, then the file's line): what load_run_scenario
 // checks.
-void check_run_bounds_in(const TomlDoc& doc, const Scenario& s);
+// fallback (when not null): where the error is named when neither key has a place of
+// its own in doc (a sweep's copy of a base file keeps no lines).
+void check_run_bounds_in(const TomlDoc& doc, const Scenario& s,
+                         const std::string* fallback = nullptr);
 
 // Where a node sits ("file:line:col"), or its recorded origin (that of the key, of the
 // table it is in, or of a key inside it).

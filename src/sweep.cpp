@@ -242,6 +242,10 @@ std::string grid_origin(const GridAxis& ax, std::size_t i) {
 }
 
 constexpr const char* kTyreFileKeys[] = {"tyre.front.tir_file", "tyre.rear.tir_file"};
+bool is_tyre_file_key(std::string_view key) {
+  return std::find(std::begin(kTyreFileKeys), std::end(kTyreFileKeys), key) !=
+         std::end(kTyreFileKeys);
+}
 
 // A tyre file named relative to the file that names it is found beside that file. The
 // node's source (which the scenario loader reads for that) does not survive the copies
@@ -432,8 +436,7 @@ Sweep parse_sweep_table(const toml::table& root, const std::string& where, const
     apply_table(sw.base, *n->as_table(), "");
     // One named in the sweep file ([scenario], [grid]) is found beside the sweep file.
     for (const auto& [key, node] : detail::scenario_entries(*n->as_table()))
-      if (std::find(std::begin(kTyreFileKeys), std::end(kTyreFileKeys), key) !=
-          std::end(kTyreFileKeys))
+      if (is_tyre_file_key(key))
         if (toml::node* f = sw.base.root.at_path(key).node()) resolve_tyre_file(*f, dir);
   }
   // The base must be valid on its own.
@@ -480,8 +483,7 @@ Sweep parse_sweep_table(const toml::table& root, const std::string& where, const
             "[grid] \"" + ax.key +
                 "\": expected a list of values [a, b, ...] or a range { from = , to = , count = }");
       }
-      if (std::find(std::begin(kTyreFileKeys), std::end(kTyreFileKeys), ax.key) !=
-          std::end(kTyreFileKeys)) {
+      if (is_tyre_file_key(ax.key)) {
         ax.given = ax.values;
         for (toml::node& v : ax.values) resolve_tyre_file(v, dir);
       }
@@ -563,39 +565,34 @@ Sweep parse_sweep_table(const toml::table& root, const std::string& where, const
   // the draws stay at their mean or low end. If none is valid, the error is the first of
   // those cases': it names the value that breaks it, this one or another axis's.
   constexpr int kCasesTried = 64;
-  // The error of value v of `key` with the base alone, or none.
-  const auto alone_error = [&](const std::string& key, const toml::node& v,
-                               const std::string& origin) -> std::optional<InputError> {
+  // Whether value v of `key` makes a valid scenario with the base alone.
+  const auto valid_alone = [&](const std::string& key, const toml::node& v,
+                               const std::string& origin) {
     detail::TomlDoc doc = sw.base;
     detail::set_value(doc, key, v, origin);
     try {
       check_bounds(detail::scenario_from(doc), origin);
-    } catch (const InputError& e) {
-      return e;
+    } catch (const InputError&) {
+      return false;
     }
-    return std::nullopt;
+    return true;
   };
-  std::vector<std::vector<std::optional<InputError>>> grid_alone(sw.grid.size());
+  // Where a draw's checked value came from: "FILE:L:C: [random] KEY mean 0.9".
+  const auto random_origin = [](const RandomAxis& r, bool low, double x) {
+    return r.where + ": [random] " + r.key +
+           (r.normal ? " mean "
+            : low    ? " low end "
+                     : " high end ") +
+           shortest(x);
+  };
+  std::vector<std::vector<bool>> grid_valid(sw.grid.size());
   std::vector<bool> coupled(sw.grid.size(), false);
   for (std::size_t a = 0; a < sw.grid.size(); ++a)
     for (std::size_t i = 0; i < sw.grid[a].values.size(); ++i) {
-      grid_alone[a].push_back(
-          alone_error(sw.grid[a].key, *sw.grid[a].values.get(i), grid_origin(sw.grid[a], i)));
-      if (grid_alone[a].back()) coupled[a] = true;
+      grid_valid[a].push_back(
+          valid_alone(sw.grid[a].key, *sw.grid[a].values.get(i), grid_origin(sw.grid[a], i)));
+      if (!grid_valid[a].back()) coupled[a] = true;
     }
-  // A case's run bounds, named where the sweep file gave one of their keys, else at the
-  // value tried (a key from the base file has no line left in the copies).
-  const auto case_bounds = [](const detail::TomlDoc& c, const Scenario& sc,
-                              const std::string& origin) {
-    try {
-      check_run_bounds(sc);
-    } catch (const InputError& e) {
-      const std::string m = e.what();
-      for (const std::string& k : {m.substr(0, m.find(" = ")), std::string("simulation.t_end_s")})
-        if (const std::string* o = detail::origin_of(c, k)) throw InputError(*o + ": " + m);
-      throw InputError(origin + ": " + m);
-    }
-  };
   const auto in_some_case = [&](const std::string& key, const toml::node& v,
                                 const std::string& origin) {
     std::vector<std::size_t> idx(sw.grid.size(), 0);
@@ -608,12 +605,12 @@ Sweep parse_sweep_table(const toml::table& root, const std::string& where, const
                             grid_origin(sw.grid[a], idx[a]));
       for (const auto& r : sw.random)
         if (r.key != key)
-          detail::set_value(c, r.key, toml::value<double>(r.a),
-                            r.where + ": [random] " + r.key + (r.normal ? " mean " : " low end ") +
-                                shortest(r.a));
+          detail::set_value(c, r.key, toml::value<double>(r.a), random_origin(r, true, r.a));
       detail::set_value(c, key, v, origin);
       try {
-        case_bounds(c, detail::scenario_from(c), origin);
+        // A run bound broken with the base's keys (no line left in the copies): named
+        // at the value tried.
+        detail::check_run_bounds_in(c, detail::scenario_from(c), &origin);
         return;
       } catch (const InputError& e) {
         if (!first_error) first_error = e;
@@ -633,21 +630,16 @@ Sweep parse_sweep_table(const toml::table& root, const std::string& where, const
   };
   for (std::size_t a = 0; a < sw.grid.size(); ++a)
     for (std::size_t i = 0; i < sw.grid[a].values.size(); ++i)
-      if (grid_alone[a][i])
+      if (!grid_valid[a][i])
         in_some_case(sw.grid[a].key, *sw.grid[a].values.get(i), grid_origin(sw.grid[a], i));
-  for (const auto& ax : sw.random) {
-    const std::string at = ax.where + ": [random] " + ax.key;
-    const auto end = [&](double x, const std::string& origin) {
+  for (const auto& ax : sw.random)
+    for (const bool low : {true, false}) {
+      if (!low && ax.normal) break;  // a normal draw: its mean only
+      const double x = low ? ax.a : ax.b;
       const toml::value<double> v(x);
-      if (alone_error(ax.key, v, origin)) in_some_case(ax.key, v, origin);
-    };
-    if (ax.normal) {
-      end(ax.a, at + " mean " + shortest(ax.a));
-    } else {
-      end(ax.a, at + " low end " + shortest(ax.a));
-      end(ax.b, at + " high end " + shortest(ax.b));
+      const std::string origin = random_origin(ax, low, x);
+      if (!valid_alone(ax.key, v, origin)) in_some_case(ax.key, v, origin);
     }
-  }
   sw.hash = fnv1a(identity);
   return sw;
 }

@@ -511,19 +511,18 @@ class Parser {
                        std::initializer_list<Factor> den, const char* direction) const {
     double log_b = 0.0;
     const Factor* worst = nullptr;
-    double worst_log = -1.0;  // the largest |log| of a factor that raises B
+    double worst_log = -1.0;  // the largest log of a factor's share in B
+    bool large = false;       // the worst is in num (too large), else in den (too small)
     for (const auto* list : {&num, &den}) {
       const double sign = list == &num ? 1.0 : -1.0;
       for (const Factor& f : *list) {
         if (f.value == 0.0) return;
         const double l = sign * std::log(std::abs(f.value));
         log_b += l;
-        if (l > worst_log) worst_log = l, worst = &f;
+        if (l > worst_log) worst_log = l, worst = &f, large = list == &num;
       }
     }
     if (log_b < std::log(std::numeric_limits<double>::max())) return;
-    const bool large = std::find_if(num.begin(), num.end(),
-                                    [&](const Factor& f) { return &f == worst; }) != num.end();
     const auto at = seen_.find(std::string(mf_section_name(worst->section)) + "/" + worst->key);
     throw InputError(origin_ + (at == seen_.end() ? "" : ":" + std::to_string(at->second)) + ": " +
                      worst->key + " = " + detail::shortest(worst->value) + " is too " +

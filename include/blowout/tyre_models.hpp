@@ -106,15 +106,12 @@ inline AxleTyre make_axle_tyre(const TyreParams& tyre, const BlowoutParams& blow
 
 // Whether the model m reads a .tir file (tyre.*.tir_file).
 inline bool reads_tir_file(TyreModel m) {
-  bool reads = false;
-  [&]<std::size_t... I>(std::index_sequence<I...>) {
-    ((std::variant_alternative_t<I, AxleTyre>::kModel == m
-          ? void(reads = std::variant_alternative_t<I, AxleTyre>::kReadsTirFile)
-          : void()),
-     ...);
+  static constexpr auto reads = []<std::size_t... I>(std::index_sequence<I...>) {
+    return std::array<bool, sizeof...(I)>{
+        std::variant_alternative_t<I, AxleTyre>::kReadsTirFile...};
   }
   (std::make_index_sequence<std::variant_size_v<AxleTyre>>());
-  return reads;
+  return reads[detail::tyre_alternative(m)];  // every TyreModel has one (checked above)
 }
 
 // The axle tyre's name for titles ("brush", "Magic Formula").
