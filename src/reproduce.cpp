@@ -564,10 +564,16 @@ std::string setting_line(const std::vector<const Outcome*>& cases) {
 }
 
 // What each set shows, in sentences built from the results.
-std::string findings(const std::string& set, const std::map<std::string, const Outcome*>& by_id) {
+// A section's setting bullets read their cases' scenarios, run or not (--only).
+std::string findings(const std::string& set, const std::map<std::string, const Outcome*>& by_id,
+                     const std::map<std::string, Scenario>& scenarios) {
   auto get = [&](const std::string& id) -> const Outcome* {
     auto it = by_id.find(id);
     return it != by_id.end() && it->second->ok ? it->second : nullptr;
+  };
+  auto scenario = [&](const std::string& id) -> const Scenario* {
+    auto it = scenarios.find(id);
+    return it != scenarios.end() ? &it->second : nullptr;
   };
   std::string t;
   if (set == "paper") {
@@ -653,8 +659,8 @@ std::string findings(const std::string& set, const std::map<std::string, const O
       return front == rear ? g(front) + u + (on_both ? " on both axles" : "")
                            : g(front) + u + " front, " + g(rear) + u + " rear";
     };
-    if (const Outcome* mf = get("bmw-fl-mf-none")) {
-      const TyreParams &f = mf->s.tyre_front, &r = mf->s.tyre_rear;
+    if (const Scenario* mf = scenario("bmw-fl-mf-none")) {
+      const TyreParams &f = mf->tyre_front, &r = mf->tyre_rear;
       t += "- Magic Formula against brush tyres: the BMW 320i preset (its body, rolling radius " +
            axles(f.rolling_radius_m, r.rolling_radius_m, "m") + " and rolling resistance " +
            axles(f.rolling_resistance, r.rolling_resistance) + ") with its PAC2002 tyres (" +
@@ -662,28 +668,28 @@ std::string findings(const std::string& set, const std::map<std::string, const O
            "), then with brush tyres at the paper's values; the paper's blow-out (the "
            "contact-length ratio acts on the brush tyre only).\n";
     }
-    const Outcome *lit = get("lit-fl-none"), *paper = get("fl-brake-none");
+    const Scenario *lit = scenario("lit-fl-none"), *paper = scenario("fl-brake-none");
     if (lit && paper) {
-      const double fr = lit->s.tyre_front.rolling_resistance;
-      const BlowoutParams &bl = lit->s.blowout, &bp = paper->s.blowout;
+      const double fr = lit->tyre_front.rolling_resistance;
+      const BlowoutParams &bl = lit->blowout, &bp = paper->blowout;
       t += "- Flat-tyre drag against the paper's blow-out: the paper car with rolling resistance " +
-           axles(fr, lit->s.tyre_rear.rolling_resistance) +
+           axles(fr, lit->tyre_rear.rolling_resistance) +
            " (so the intact tyres' drag is part of each change below), the burst tyre's ramping "
            "to " +
            g(bl.ratio_rolling_resistance) + " times (" +
            axles(fr * bl.ratio_rolling_resistance,
-                 lit->s.tyre_rear.rolling_resistance * bl.ratio_rolling_resistance, "", false) +
+                 lit->tyre_rear.rolling_resistance * bl.ratio_rolling_resistance, "", false) +
            "; published measurements put a flat tyre's at about 30 times the inflated one's) "
            "and its friction ratio " +
            g(bl.ratio_friction) + ", against the paper's cases (rolling resistance " +
-           axles(paper->s.tyre_front.rolling_resistance, paper->s.tyre_rear.rolling_resistance) +
+           axles(paper->tyre_front.rolling_resistance, paper->tyre_rear.rolling_resistance) +
            ", friction ratio " + g(bp.ratio_friction) +
            "); the other blow-out ratios are the "
            "paper's.\n";
     }
   } else if (set == "know") {
-    if (const Outcome* wet = get("know-fl-wet-known"))
-      t += "- Wet here: the road's friction factor " + fmt("%g", wet->s.road.friction_factor) +
+    if (const Scenario* wet = scenario("know-fl-wet-known"))
+      t += "- Wet here: the road's friction factor " + fmt("%g", wet->road.friction_factor) +
            " (road.friction_factor, on every tyre's friction; the wet section above lowers "
            "the tyres' friction instead).\n";
     for (const char* w : {"fl", "fr", "rl", "rr"}) {
@@ -1002,10 +1008,12 @@ int reproduce(const ReproOptions& opt, std::ostream& progress) {
   for (const auto& c : all)
     if (opt.only.empty() || std::find(opt.only.begin(), opt.only.end(), c.id) != opt.only.end())
       chosen.push_back(&c);
+  std::map<std::string, Scenario> scenarios;  // every case's, for the sections' settings
+  for (const auto& c : all) scenarios.emplace(c.id, load_scenario(c.base, c.overrides));
   std::vector<Outcome> outcomes(chosen.size());
   for (std::size_t k = 0; k < chosen.size(); ++k) {
     outcomes[k].c = chosen[k];
-    outcomes[k].s = load_scenario(chosen[k]->base, chosen[k]->overrides);
+    outcomes[k].s = scenarios.at(chosen[k]->id);
     outcomes[k].s.name = chosen[k]->id;
   }
   if (opt.plots) check_plotting(opt);
@@ -1149,7 +1157,7 @@ int reproduce(const ReproOptions& opt, std::ostream& progress) {
       if (o.c->section == set) rows += table_row(o), in_set.push_back(&o);
     if (rows.empty()) continue;
     std::string sec = "\n## " + set_titles().at(set) + "\n\n" + setting_line(in_set) + "\n\n";
-    const std::string what = findings(set, by_id) + sentences_md[set];
+    const std::string what = findings(set, by_id, scenarios) + sentences_md[set];
     if (!what.empty()) sec += what + "\n";
     sec += table_header() + rows;
     if (!comparisons_md[set].empty())

@@ -425,6 +425,31 @@ TEST(Reproduce, KnowSectionStatesItsCasesSettings) {
   fs::remove_all(r.out);
 }
 
+TEST(Reproduce, SectionSettingsStayWithOnlySomeOfTheirCases) {
+  // The tyre and know sections describe their setting from the cases' scenarios: with
+  // --only, cases that do not run still give it.
+  SectionRun r;
+  run_section("none", {"bmw-rl-mf-smc", "know-rr-wet-wheel"}, r);
+  ASSERT_EQ(r.cases.size(), 2u);
+  const auto scenario_of = [](const std::string& id) {
+    for (const auto& c : reproduction_cases())
+      if (c.id == id) return load_scenario(c.base, c.overrides);
+    ADD_FAILURE() << "no case " << id;
+    return Scenario{};
+  };
+  const Scenario lit = scenario_of("lit-fl-none"), wet = scenario_of("know-fl-wet-known");
+  EXPECT_NE(r.md.find("- Magic Formula against brush tyres: the BMW 320i preset"),
+            std::string::npos);
+  char text[128];
+  std::snprintf(text, sizeof text, "the burst tyre's ramping to %g times",
+                lit.blowout.ratio_rolling_resistance);
+  EXPECT_NE(r.md.find(text), std::string::npos) << text;
+  std::snprintf(text, sizeof text, "- Wet here: the road's friction factor %g (",
+                wet.road.friction_factor);
+  EXPECT_NE(r.md.find(text), std::string::npos) << text;
+  fs::remove_all(r.out);
+}
+
 TEST(Reproduce, WetRoadSentencesSayWhatTheirCarsDid) {
   // Each wet case's fate in words (spins or not, leaves its lane or not, how far, whether
   // it stopped) agrees with its own metrics.
