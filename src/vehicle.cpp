@@ -48,11 +48,16 @@ void spin_jacobian(const Model& md, const Inputs& in, const StateVec& x, const T
     const double sum = in.Tdriver[i] + tctl;
     const double cmd = brake_command(md, sum);
     const double cmd_d = sum > 0.0 && sum < md.Tmax ? 1.0 : 0.0;
+    // The factor on the limited command: the ABS's (held) or the slip limiter's.
     double lim = 1.0, lim_d = 0.0;
-    if (md.slip_limit > 0.0) {
-      lim = slip_limiter(md, sx);
-      const double v = (md.slip_limit - sx) / slip_limiter_band(md);
-      lim_d = v > 0.0 && v < 1.0 ? -1.0 / slip_limiter_band(md) : 0.0;
+    if (md.brake_factor) {
+      if (md.abs) {
+        lim = in.brake_factor[i];
+      } else {
+        lim = slip_limiter(md, sx);
+        const double v = (md.slip_limit - sx) / slip_limiter_band(md);
+        lim_d = v > 0.0 && v < 1.0 ? -1.0 / slip_limiter_band(md) : 0.0;
+      }
     }
     const double omega = x[st::Omega + i];
     const double lock = std::clamp(omega * md.inv_omega_eps, -1.0, 1.0);
@@ -131,6 +136,8 @@ Model::Model(const Scenario& s)
   act_tau = s.controller.type == ControllerType::None ? 0.0 : s.controller.actuator_time_constant_s;
   inv_act_tau = act_tau > 0.0 ? 1.0 / act_tau : 0.0;
   slip_limit = s.controller.slip_limit;
+  abs = s.controller.abs;
+  brake_factor = abs || slip_limit > 0.0;  // never both (the scenario refuses it)
 
   // The nominal linear model: two tyres an axle at their static loads.
   const auto [cf, mu_f] = std::visit(
@@ -512,12 +519,13 @@ void finish_derivative(const Model& md, const Inputs& in, const StateVec& x, con
   dxdt[st::Path] = ts.body[6];
   dxdt[st::Delta] = 0.0;  // the driver's, when it steers (the simulator sets it)
 
-  // Brake torques: driver + control, limited, scaled by the slip limiter when one is set.
+  // Brake torques: driver + control, limited, times the ABS's factor or the slip
+  // limiter's when one is set.
   PerWheel<double> tb, tctl;
   for (int i = 0; i < kWheels; ++i) {
     tctl[i] = md.act_tau > 0.0 ? x[st::Act + i] : in.Tcontrol[i];
     tb[i] = brake_command(md, in.Tdriver[i] + tctl[i]);
-    if (md.slip_limit > 0.0) tb[i] *= slip_limiter(md, ts.sx[i]);
+    if (md.brake_factor) tb[i] *= md.abs ? in.brake_factor[i] : slip_limiter(md, ts.sx[i]);
   }
 
   // Wheel spins, eq (7) with the rolling resistance: the torques opposing the spin fade

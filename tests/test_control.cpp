@@ -241,6 +241,25 @@ TEST(Abs, KeepsTheCarSteerableWithEitherTyreModel) {
   }
 }
 
+TEST(Abs, ReleasesItsShareOfTheTorqueTheBrakeCanApply) {
+  // Driver torque 3000 N m against a brake limited to 1000 N m: the command is 1000 N m,
+  // and a released wheel gets 0.3 of it, 300 N m (not min(0.3 x 3000, 1000) = 900).
+  Scenario s = wet_lock(false, true, false);
+  s.vehicle.brake_torque_max_Nm = 1000.0;
+  s.brake.front_Nm = s.brake.rear_Nm = 3000.0;
+  const RunResult r = simulate(s);
+  int released = 0, applied = 0;
+  for (const Sample& smp : r.samples)
+    for (int i = 0; i < kWheels; ++i) {
+      if (smp.t < s.brake.start_s + s.brake.ramp_s) continue;
+      const double f = smp.hold.brake_factor[i];
+      EXPECT_NEAR(smp.d.Tb[i], f * 1000.0, 1e-9) << smp.t << " " << kWheelNames[i];
+      (f < 1.0 ? released : applied) += 1;
+    }
+  EXPECT_GT(released, 10);
+  EXPECT_GT(applied, 10);
+}
+
 // The refinements of the law (controller.abs_release_repeat, abs_reapply_step,
 // abs_reapply_speed_mps), as docs/controller.md measures them.
 Scenario refined(Scenario s) {

@@ -54,15 +54,11 @@ class OpenLoopInputs {
     return in;
   }
   // The same under the controllers' hold: each wheel's control torque as its brake
-  // applies it (at most T_max, Hold::Tapplied), and with the ABS on, each wheel's driver
-  // and control torque scaled by its factor (docs/controller.md).
+  // applies it (at most T_max, Hold::Tapplied), and with the ABS on, each wheel's factor
+  // on its limited brake torque (docs/controller.md).
   Inputs at(double t, const Hold& hold, double brake_start) const {
     Inputs in = at(t, hold.Tapplied, brake_start);
-    if (hold.abs)
-      for (int i = 0; i < kWheels; ++i) {
-        in.Tdriver[i] *= hold.brake_factor[i];
-        in.Tcontrol[i] *= hold.brake_factor[i];
-      }
+    if (hold.abs) in.brake_factor = hold.brake_factor;
     return in;
   }
   // Times where an input has a kink (the integrator must not step across them).

@@ -51,6 +51,9 @@ struct Inputs {
   double blowout_progress = 0.0;  // 0..1, the burst tyre's parameter ramp
   PerWheel<double> Tdriver{};     // N m, the driver's brake torque per wheel
   PerWheel<double> Tcontrol{};    // N m, commanded control torque (held between samples)
+  // The ABS's factor on each wheel's brake torque once driver + control is limited to
+  // T_max: 1, or the release factor while the wheel is released.
+  PerWheel<double> brake_factor{1.0, 1.0, 1.0, 1.0};
 };
 
 // Everything the derivative computes along the way, for outputs and controllers.
@@ -86,6 +89,8 @@ class Model {
   AxleTyre front, rear;                      // the tyre model of each axle
   int burst_wheel;                           // the wheel whose tyre follows the blow-out ramp
   bool rolling_resistance;                   // some tyre has a rolling resistance
+  bool abs;                                  // the ABS: Inputs::brake_factor is read
+  bool brake_factor;                         // the ABS or the slip limiter scales the brakes
   double drag;                               // N/(m/s)^2, 0.5 rho CdA
   double inv_m, inv_Iz, inv_Iw;              // reciprocals: the derivative multiplies
   double v_eps, omega_eps, inv_omega_eps, load_tol, act_tau, inv_act_tau, slip_limit;
