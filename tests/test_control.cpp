@@ -145,6 +145,31 @@ TEST(Detection, NeverFiresInHealthyManoeuvres) {
   expect_no_detection(step, "0.2 rad steer step at 80 km/h");
 }
 
+TEST(Detection, FindsTheBurstWheelWhileTwoOthersAreLocked) {
+  // 9 m/s, the rear wheels locked by 3000 N m from 0.3 s, FL bursts at 0.8 s. The car
+  // still moves at about 7 m/s (FR turns freely): the detector counts while the fastest
+  // other wheel is above 5 m/s, however many wheels lock, and fires three samples after
+  // FL's ratio first exceeds 1.05.
+  const Scenario s = load_scenario(
+      "", {"initial.speed_mps=9", "blowout.onset_s=0.8", "driver.brake.start_s=0.3",
+           "driver.brake.ramp_s=0", "driver.brake.front_Nm=0", "driver.brake.rear_Nm=3000",
+           "controller.type=smc", "controller.detection=wheel_speed", "simulation.t_end_s=3"});
+  const RunResult r = simulate(s);
+  ASSERT_TRUE(r.metrics.detection_time_s.has_value());
+  EXPECT_EQ(std::string(r.metrics.detected_wheel), "FL");
+  double first_above = -1.0;
+  for (const Sample& smp : r.samples) {
+    if (smp.t > 0.8 && smp.t < 1.4) {
+      EXPECT_LT(std::max(smp.x[st::Omega + kRL], smp.x[st::Omega + kRR]), 1.0)
+          << "the rear wheels are locked at " << smp.t;
+      EXPECT_GT(std::hypot(smp.x[st::Vx], smp.x[st::Vy]), 5.0) << smp.t;
+    }
+    if (first_above < 0.0 && smp.ctrl.q_max > 1.05) first_above = smp.t;
+  }
+  ASSERT_GT(first_above, 0.8);
+  EXPECT_NEAR(*r.metrics.detection_time_s, first_above + 2 * s.controller.sample_time_s, 1e-9);
+}
+
 TEST(Detection, FrontRightMirrorsFrontLeftExactly) {
   const RunResult fl = simulate(detecting(kFL, false, true));
   const RunResult fr = simulate(detecting(kFR, false, true));

@@ -18,19 +18,17 @@ struct Detection {
 };
 
 // The wheel-speed ratio of each wheel: its speed over the fastest of the other three,
-// moved to its track position by the yaw rate. Also the denominators' largest value.
+// moved to its track position by the yaw rate. Also those denominators, when asked.
 inline PerWheel<double> wheel_speed_ratios(const Measurement& m, const NominalCar& car,
-                                           double* fastest_other = nullptr) {
+                                           PerWheel<double>* fastest_other = nullptr) {
   PerWheel<double> q{};
-  double top = 0.0;
   for (int i = 0; i < kWheels; ++i) {
     double den = -std::numeric_limits<double>::infinity();
     for (int j = 0; j < kWheels; ++j)
       if (j != i) den = std::max(den, m.omega[j] * car.R0[j] + m.r * (car.yw[j] - car.yw[i]));
-    top = std::max(top, den);
+    if (fastest_other) (*fastest_other)[i] = den;
     q[i] = den > 1e-9 ? m.omega[i] * car.R0[i] / den : 0.0;
   }
-  if (fastest_other) *fastest_other = top;
   return q;
 }
 
@@ -51,25 +49,28 @@ struct KnownOnsetDetector {
 };
 
 // From the wheel speeds: a wheel whose ratio q_i exceeds 1 + threshold for `samples`
-// consecutive samples while the car moves (speed estimate above 5 m/s, the fastest other
-// wheel above 1 m/s) is declared burst. Locking wheels never look fast; the yaw-rate
-// term removes the speed difference across the track in a curve.
+// consecutive samples while the car moves faster than 5 m/s is declared burst. The
+// car's speed there is the ratio's denominator, the fastest other wheel (moved to the
+// wheel's track): a braked wheel turns no faster than the ground beneath it, so with
+// one burst wheel that is a lower bound of the car's speed however many others lock.
+// Locking wheels never look fast; the yaw-rate term removes the speed difference
+// across the track in a curve.
 struct WheelSpeedDetector {
   double threshold = 0.05;
   int samples = 3;
   PerWheel<int> count{};
   Detection d{};
 
-  static constexpr double kMinSpeed_mps = 5.0, kMinWheelSpeed_mps = 1.0;
+  static constexpr double kMinSpeed_mps = 5.0;
 
   const Detection& update(const Measurement& m, const NominalCar& car) {
-    double fastest = 0.0;
+    PerWheel<double> fastest{};
     const PerWheel<double> q = wheel_speed_ratios(m, car, &fastest);
     d.q_max = *std::max_element(q.begin(), q.end());
     if (d.fired()) return d;
-    const bool counts = m.speed > kMinSpeed_mps && fastest > kMinWheelSpeed_mps;
     int best = kNoWheel;
     for (int i = 0; i < kWheels; ++i) {
+      const bool counts = fastest[i] > kMinSpeed_mps;
       count[i] = counts && q[i] > 1.0 + threshold ? count[i] + 1 : 0;
       if (count[i] >= samples && (best == kNoWheel || q[i] > q[best])) best = i;
     }
