@@ -33,14 +33,13 @@ bool path_exists(const fs::path& p) {
   return ::lstat(p.c_str(), &st) == 0;
 }
 
-// Removes the temporary directories beside tmp (same name up to its process id) that a
-// process which no longer runs left behind (killed before it could clean up).
-void remove_stale(const fs::path& tmp) {
-  const std::string name = tmp.filename().string();
-  const std::string prefix = name.substr(0, name.rfind('.') + 1);
+// Removes the temporary directories in dir named prefix + a process id that a process
+// which no longer runs left behind (killed before it could clean up).
+void remove_stale(const fs::path& dir, const std::string& prefix) {
   std::error_code ec;
   std::vector<fs::path> stale;
-  for (fs::directory_iterator it(tmp.parent_path(), ec), end; !ec && it != end; it.increment(ec)) {
+  for (fs::directory_iterator it(dir.empty() ? fs::path(".") : dir, ec), end; !ec && it != end;
+       it.increment(ec)) {
     const std::string n = it->path().filename().string();
     if (n.size() <= prefix.size() || n.compare(0, prefix.size(), prefix) != 0) continue;
     const std::string digits = n.substr(prefix.size());
@@ -61,7 +60,7 @@ StagedDir::StagedDir(fs::path target, bool stale) : target_(std::move(target)) {
   existed_ = path_exists(target_);
   if (existed_ && !is_dir(target_))
     throw InputError(target_.string() + ": cannot write output: it exists and is not a directory");
-  const std::string tag = ".blowout-tmp." + std::to_string(::getpid());
+  const std::string tag_prefix = ".blowout-tmp.", tag = tag_prefix + std::to_string(::getpid());
   if (existed_) {
     tmp_ = target_ / tag;
   } else {
@@ -82,7 +81,12 @@ StagedDir::StagedDir(fs::path target, bool stale) : target_(std::move(target)) {
     }
     tmp_ = target_.parent_path() / (target_.filename().string() + tag);
   }
-  if (stale) remove_stale(tmp_);
+  // A killed run left its staging beside the target when the target did not exist yet,
+  // inside it when it did: both are looked for.
+  if (stale) {
+    remove_stale(target_.parent_path(), target_.filename().string() + tag_prefix);
+    if (existed_) remove_stale(target_, tag_prefix);
+  }
   if (::mkdir(tmp_.c_str(), 0777) != 0) {
     const int e = errno;
     cleanup();

@@ -215,6 +215,24 @@ TEST(OutputFailure, ARunRemovesWhatAKilledRunOfTheSameTargetLeftBehind) {
                                               "timeseries.csv"}));
 }
 
+TEST(OutputFailure, ARelativeTargetFindsWhatAKilledRunLeftBesideIt) {
+  // --out NAME in the working directory; the killed run's staging is beside NAME, and
+  // NAME exists by now (a later run made it): it is still found.
+  const fs::path dir = scratch() / "relative-stale";
+  fs::create_directories(dir / "kd");
+  const std::string dead = std::to_string(dead_pid());
+  fs::create_directories(dir / ("kd.blowout-tmp." + dead) / "partial");
+  fs::create_directories(dir / ("fresh.blowout-tmp." + dead) / "partial");
+  for (const char* target : {"kd", "fresh"}) {
+    const std::string cmd = "cd " + dir.string() + " && " + BLOWOUT_EXE + " run -q --out " +
+                            target + " >/dev/null 2>&1 </dev/null";
+    ASSERT_EQ(std::system(cmd.c_str()), 0) << target;
+    EXPECT_FALSE(fs::exists(dir / (std::string(target) + ".blowout-tmp." + dead))) << target;
+    EXPECT_TRUE(fs::exists(dir / target / "summary.json")) << target;
+  }
+  fs::remove_all(dir);
+}
+
 TEST(OutputFailure, RunOnAFullDiskLeavesNeitherFilesNorTheDirectoriesItMade) {
   SmallDisk disk("64k");
   if (!disk.mounted()) GTEST_SKIP() << "needs root to mount a small tmpfs";
