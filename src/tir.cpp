@@ -290,9 +290,21 @@ class Parser {
         section_.compare(section_.size() - 6, 6, "_RANGE") == 0)
       kind_ = Kind::Ignored;  // LONG_SLIP_RANGE, VERTICAL_FORCE_RANGE, ...
     if (kind_ == Kind::Units) saw_units_ = true;
-    if (kind_ == Kind::Unknown)
+    if (kind_ == Kind::Unknown) {
+      const std::string hint = detail::did_you_mean(section_, known_sections());
+      if (!hint.empty()) unknown_.push_back({section_, line_, hint});
       warn(where() + ": unknown section " + section_tag() +
-           ", not an MF-Tyre/ADAMS section; its contents are ignored");
+           ", not an MF-Tyre/ADAMS section; its contents are ignored" + hint);
+    }
+  }
+
+  static std::span<const std::string> known_sections() {
+    static const std::vector<std::string> names = [] {
+      std::vector<std::string> v;
+      for (const SectionInfo& info : kSections) v.emplace_back(info.name);
+      return v;
+    }();
+    return names;
   }
 
   void warn(std::string w) {
@@ -467,8 +479,16 @@ class Parser {
           }
         });
     if (!missing.empty()) {
-      throw InputError(origin_ + ": missing required coefficient " + missing + " in [" +
-                       mf_section_name(missing_section) + "]");
+      // A misspelt header is the likely cause when an unknown section resembles this one.
+      const std::string wanted = mf_section_name(missing_section);
+      for (const Unknown& u : unknown_)
+        if (!detail::did_you_mean(u.name, std::span(&wanted, 1)).empty())
+          throw InputError(origin_ + ":" + std::to_string(u.line) + ": unknown section [" +
+                           detail::shown(u.name) + "], not an MF-Tyre/ADAMS section" + u.hint +
+                           " (the file has no [" + wanted + "], and its required coefficient " +
+                           missing + " is missing)");
+      throw InputError(origin_ + ": missing required coefficient " + missing + " in [" + wanted +
+                       "]");
     }
     // The shapes' stiffness factors at the nominal load, B = K / (C D) (Fz cancels): finite, or the
     // forces are not (with a shape factor of 1e-310, say). C D = 0 is a tyre without force
@@ -542,6 +562,12 @@ class Parser {
   MfSection fields_ = MfSection::Dimension;
   std::map<std::string, int> seen_;  // "SECTION/KEY" -> line
   std::string mf6_;                  // the MF 6.x keys met, for the warning
+  struct Unknown {
+    std::string name;
+    int line;
+    std::string hint;  // the did-you-mean of a known section
+  };
+  std::vector<Unknown> unknown_;  // unknown sections that resemble a known one
 };
 
 }  // namespace

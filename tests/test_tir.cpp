@@ -179,11 +179,14 @@ TEST(Tir, CrlfAndComments) {
 
 TEST(Tir, Warnings) {
   std::vector<std::string> warnings;
-  parse_tir(kValid + "[FANCY_STUFF]\nX = 1\n", "w.tir", &warnings);
-  ASSERT_EQ(warnings.size(), 1u);
+  parse_tir(kValid + "[FANCY_STUFF]\nX = 1\n[INERTA]\nMASS = 9\n", "w.tir", &warnings);
+  ASSERT_EQ(warnings.size(), 2u);
   EXPECT_EQ(warnings[0],
             "w.tir:35: unknown section [FANCY_STUFF], not an MF-Tyre/ADAMS section; its contents "
             "are ignored");
+  EXPECT_EQ(warnings[1],
+            "w.tir:37: unknown section [INERTA], not an MF-Tyre/ADAMS section; its contents are "
+            "ignored; did you mean 'INERTIA'?");
   warnings.clear();
   parse_tir(with_line(25, "PPX1 = -0.3\nPPX2 = 0") + "[LATERAL_COEFFICIENTS]\nPPY1 = 0.5\n",
             "w.tir", &warnings);
@@ -311,6 +314,11 @@ TEST(Tir, Errors) {
             "bad.tir: missing required coefficient UNLOADED_RADIUS in [DIMENSION]");
   EXPECT_EQ(error_of(with_line(24, "")),
             "bad.tir: missing required coefficient PKX1 in [LONGITUDINAL_COEFFICIENTS]");
+  // A misspelt header: the section it meant is missing, and the error is at the header.
+  EXPECT_EQ(error_of(with_line(26, "[LATERAL_COEFFICENTS]")),
+            "bad.tir:26: unknown section [LATERAL_COEFFICENTS], not an MF-Tyre/ADAMS section; "
+            "did you mean 'LATERAL_COEFFICIENTS'? (the file has no [LATERAL_COEFFICIENTS], and "
+            "its required coefficient PCY1 is missing)");
   // In the wrong section, a coefficient is missing from its own.
   EXPECT_EQ(error_of(with_line(24, "") + "[LATERAL_COEFFICIENTS]\nPKX1 = 22\n"),
             "bad.tir:35: unknown key PKX1 in [LATERAL_COEFFICIENTS]; PKX1 belongs in "
