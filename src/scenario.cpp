@@ -1217,9 +1217,10 @@ std::vector<std::string> scenario_warnings(const Scenario& s) {
     w.push_back("blowout.onset_s = " + plain(s.blowout.onset_s) +
                 " s is at or after simulation.t_end_s = " + plain(s.simulation.t_end_s) +
                 " s: the tyre does not burst in the run");
-  double steer = std::abs(s.steer.angle_rad);
-  for (const auto& p : s.steer.points) steer = std::max(steer, std::abs(p.second));
-  if (steer > 1.0)
+  double steer = s.steer.angle_rad;  // the largest in magnitude, with its sign
+  for (const auto& p : s.steer.points)
+    if (std::abs(p.second) > std::abs(steer)) steer = p.second;
+  if (std::abs(steer) > 1.0)
     w.push_back("driver.steer: a steer angle of " + plain(steer) + " rad (" +
                 plain(steer * 180.0 / 3.141592653589793) +
                 " deg) is beyond +-1 rad; steer angles are in radians");

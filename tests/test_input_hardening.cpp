@@ -255,7 +255,7 @@ TEST(Messages, LegalButSurelyNotMeantRunsWarn) {
             "27.7778 m/s: the run ends at its start\n"
             "blowout: warning: blowout.onset_s = 15 s is at or after simulation.t_end_s = 15 s: "
             "the tyre does not burst in the run\n"
-            "blowout: warning: driver.steer: a steer angle of 2 rad (114.592 deg) is beyond +-1 "
+            "blowout: warning: driver.steer: a steer angle of -2 rad (-114.592 deg) is beyond +-1 "
             "rad; steer angles are in radians\n");
   const fs::path p = write("p.toml", "[driver.steer]\npoints = [[0.0, 0.0], [1.0, 1.5]]\n");
   const Cli s = run_cli("check " + q(p));

@@ -192,7 +192,7 @@ TEST(ScenarioWarnings, OnlyRunsSurelyNotMeant) {
   EXPECT_EQ(w[0],
             "blowout.onset_s = 15 s is at or after simulation.t_end_s = 15 s: the tyre "
             "does not burst in the run");
-  EXPECT_EQ(w[1].rfind("driver.steer: a steer angle of 1.0001 rad", 0), 0u) << w[1];
+  EXPECT_EQ(w[1].rfind("driver.steer: a steer angle of -1.0001 rad", 0), 0u) << w[1];
 }
 
 TEST(ScenarioText, TerminalSafeEscapesEveryControlCharacter) {
