@@ -38,11 +38,52 @@ KEYS = list(_core.scenario_keys())
 
 _BARE_KEY = _re.compile(r"^[A-Za-z0-9_-]+$")
 
+#: A scenario is a few dicts and lists deep; a deeper value (or one that holds itself)
+#: is refused, as _core refuses it in a dict: levels counted from the scenario's own dict
+#: (1), so {"road.points": v} holds v at the level of scenario["road"]["points"] (3).
+_MAX_LEVELS = 64
+_ALLOWED = "(allowed: a number, a string, a boolean, a list or a dict)"
 
-def _toml_key(k):
+
+def _error(message):
+    """A ScenarioError with message as the command line prints it (on one line, control
+    characters as \\uXXXX), as _core's are."""
+    return ScenarioError(_core.terminal_safe(message.encode("utf-8", "backslashreplace")))
+
+
+def _too_deep(where, level):
+    if level > _MAX_LEVELS:
+        raise _error("%s: nested too deeply (more than %d levels of dicts and lists)"
+                     % (where, _MAX_LEVELS))
+
+
+def _text(s, where, what="value"):
+    """s, a str, if it encodes as UTF-8 (a scenario's text); a lone surrogate (as
+    os.fsdecode makes of a byte that is not UTF-8) is refused at where, as _core does."""
+    try:
+        s.encode("utf-8")
+    except UnicodeEncodeError:
+        c = next(c for c in s if 0xD800 <= ord(c) <= 0xDFFF)
+        raise _error("%s: cannot be a scenario %s: a str with a lone surrogate, U+%04X "
+                     "(allowed: a str that encodes as UTF-8)" % (where, what, ord(c))) from None
+    return s
+
+
+def _key(k, where):
+    """A dict's key k (checked: a str, UTF-8) at where, the dict's location."""
     if not isinstance(k, str):
-        raise ScenarioError("keys are strings, got %r" % (k,))
+        raise _error("%s: keys are strings, got %r" % (where, k))
+    return _text(k, where, "key")
+
+
+def _toml_key(k, where):
+    k = _key(k, where)
     return k if _BARE_KEY.match(k) else _json.dumps(k, ensure_ascii=False)
+
+
+def _at(where, k):
+    """The location of a dict's value: overrides["vehicle.mass_kg"], base["road"]["points"][1]."""
+    return "%s[%d]" % (where, k) if isinstance(k, int) else '%s["%s"]' % (where, k)
 
 
 def _plain(v):
@@ -52,24 +93,37 @@ def _plain(v):
     return v
 
 
-def _toml_value(v):
-    """A Python value as TOML text (numbers exactly: repr is the shortest round trip)."""
+def _toml_value(v, where="value", level=1):
+    """A Python value as TOML text (numbers exactly: repr is the shortest round trip).
+    where: its location, for the messages; level: the level of the dicts and lists that
+    hold it, itself included if it is one (the scenario's dict is 1)."""
     v = _plain(v)
     if isinstance(v, bool):
         return "true" if v else "false"
     if isinstance(v, int):
+        # As _core says it in a dict: str() of an int of more than 4300 digits raises.
+        if v.bit_length() > 256:
+            raise _error("%s: an integer of %d bits is not representable in 64 bits"
+                                % (where, v.bit_length()))
         return str(int(v))
     if isinstance(v, float):
         v = float(v)
         return repr(v) if _math.isfinite(v) else ("nan" if v != v else ("inf" if v > 0 else "-inf"))
     if isinstance(v, str):
-        return _json.dumps(v, ensure_ascii=False)
+        return _json.dumps(_text(v, where), ensure_ascii=False)
     if isinstance(v, dict):
-        return "{ " + ", ".join("%s = %s" % (_toml_key(k), _toml_value(x)) for k, x in v.items()) + " }"
+        _too_deep(where, level)
+        return "{ " + ", ".join("%s = %s" % (_toml_key(k, where), _toml_value(x, _at(where, k), level + 1))
+                                for k, x in v.items()) + " }"
     if isinstance(v, (list, tuple, _np.ndarray)):
-        return "[" + ", ".join(_toml_value(x) for x in v) + "]"
-    raise ScenarioError("%r: cannot be a scenario value (allowed: a number, a string, a boolean, "
-                        "a list or a dict)" % (v,))
+        _too_deep(where, level)
+        return "[" + ", ".join(_toml_value(x, _at(where, i), level + 1) for i, x in enumerate(v)) + "]"
+    raise _error("%s: cannot be a scenario value: a %s %s" % (where, type(v).__name__, _ALLOWED))
+
+
+def _levels(dotted):
+    """The level of the value of a dotted key ("road.points": 3, in scenario["road"])."""
+    return dotted.count(".") + 2
 
 
 def _sets(overrides):
@@ -79,7 +133,12 @@ def _sets(overrides):
         return []
     if not isinstance(overrides, dict):
         raise TypeError("overrides: expected a dict {\"section.key\": value}, got %r" % (overrides,))
-    return ["%s=%s" % (k, v if isinstance(v, str) else _toml_value(v)) for k, v in overrides.items()]
+    sets = []
+    for k, v in overrides.items():
+        key, at = _key(k, "overrides"), _at("overrides", k)
+        sets.append("%s=%s" % (key, _text(v, at) if isinstance(v, str)
+                               else _toml_value(v, at, _levels(key))))
+    return sets
 
 
 def _source(scenario):
@@ -161,18 +220,20 @@ def run(scenario=None, overrides=None, *, timeseries=True):
 
 
 def _sweep_file_text(base, grid, random, name):
-    lines = ["name = %s" % _toml_value(name)]
+    lines = ["name = %s" % _toml_value(name, "name", 1)]
     if isinstance(base, dict):
         flat = []
 
-        def walk(d, prefix):
+        def walk(d, prefix, where):
             for k, v in d.items():
+                key, at = prefix + [_toml_key(k, where)], _at(where, k)
                 if isinstance(v, dict):
-                    walk(v, prefix + [_toml_key(k)])
+                    _too_deep(at, len(key) + 1)
+                    walk(v, key, at)
                 else:
-                    flat.append("%s = %s" % (".".join(prefix + [_toml_key(k)]), _toml_value(v)))
+                    flat.append("%s = %s" % (".".join(key), _toml_value(v, at, len(key) + 1)))
 
-        walk(base, [])
+        walk(base, [], "base")
         scenario_lines = ["", "[scenario]"] + flat
     else:
         if base is not None:
@@ -185,7 +246,7 @@ def _sweep_file_text(base, grid, random, name):
                     "%s: a sweep's base needs a UTF-8 file name (a sweep file is UTF-8 text); "
                     "give the scenario as a dict instead (blowout.load(path))"
                     % _core.terminal_safe(_os.fsencode(base))) from None
-            lines.append("base = %s" % _toml_value(path))
+            lines.append("base = %s" % _toml_value(path, "base", 1))
         scenario_lines = []
     lines += scenario_lines
     for section, table in (("grid", grid), ("random", random)):
@@ -193,7 +254,11 @@ def _sweep_file_text(base, grid, random, name):
             if not isinstance(table, dict):
                 raise TypeError("%s: expected a dict {\"section.key\": ...}, got %r" % (section, table))
             lines += ["", "[%s]" % section]
-            lines += ["%s = %s" % (_json.dumps(k), _toml_value(v)) for k, v in table.items()]
+            # A value's alternatives (a list, or {"from": ...}) hold values of the key's
+            # level.
+            lines += ["%s = %s" % (_json.dumps(_key(k, section), ensure_ascii=False),
+                                   _toml_value(v, _at(section, k), _levels(k) - 1))
+                      for k, v in table.items()]
     return "\n".join(lines) + "\n"
 
 
@@ -273,7 +338,7 @@ def sweep(base=None, grid=None, random=None, *, samples=None, seed=None, jobs=0,
             base = _source(base)
         with _tempfile.TemporaryDirectory(prefix="blowout-sweep-") as tmp:
             path = _os.path.join(tmp, "sweep.toml")
-            with open(path, "w") as f:
+            with open(path, "w", encoding="utf-8") as f:
                 f.write(_sweep_file_text(base, grid, random, name))
             try:
                 # Relative .tir names in the dicts: from the working directory, as in run()

@@ -10,6 +10,7 @@
 #include <chrono>
 #include <cmath>
 #include <condition_variable>
+#include <cstdio>
 #include <exception>
 #include <memory>
 #include <mutex>
@@ -36,6 +37,8 @@ namespace {
 struct Where {
   const Where* parent = nullptr;
   std::string key;
+  // How many dicts and lists hold the value here, the scenario's dict the first (1).
+  int level = parent ? parent->level + 1 : 1;
   std::string str() const {
     if (!parent) return key;
     // Appends (GCC 12 warns falsely on "[\"" + key + ..., PR 105329).
@@ -47,6 +50,39 @@ struct Where {
 
 // A dict the loader refuses is converted again with every value's location.
 struct Retry {};
+
+// A scenario is a few dicts and lists deep; a deeper one (or one that holds itself) is
+// refused before the conversion's recursion could overflow the stack. As
+// blowout._MAX_LEVELS.
+constexpr int kMaxLevels = 64;
+
+// A dict or list at where: refused when it is deeper than kMaxLevels.
+void check_level(const Where& where, bool located) {
+  if (where.level <= kMaxLevels) return;
+  if (!located) throw Retry{};
+  throw InputError(where.str() + ": nested too deeply (more than " + std::to_string(kMaxLevels) +
+                   " levels of dicts and lists)");
+}
+
+// A str as UTF-8; one that has none (a lone surrogate, as os.fsdecode makes of a byte
+// that is not UTF-8) is refused at where, as a value or as a key ("key").
+std::string utf8(const py::handle& s, const Where& where, bool located, const char* what) {
+  Py_ssize_t size = 0;
+  const char* data = PyUnicode_AsUTF8AndSize(s.ptr(), &size);
+  if (data) return std::string(data, static_cast<std::size_t>(size));
+  PyErr_Clear();
+  if (!located) throw Retry{};
+  Py_UCS4 c = 0;
+  for (Py_ssize_t i = 0, n = PyUnicode_GetLength(s.ptr()); i < n; ++i) {
+    c = PyUnicode_ReadChar(s.ptr(), i);
+    if (c >= 0xD800 && c <= 0xDFFF) break;
+  }
+  char code[8];
+  std::snprintf(code, sizeof code, "U+%04X", static_cast<unsigned>(c));
+  throw InputError(where.str() + ": cannot be a scenario " + what +
+                   ": a str with a lone surrogate, " + code +
+                   " (allowed: a str that encodes as UTF-8)");
+}
 
 toml::array to_array(const py::handle& seq, const Where& where, bool located);
 
@@ -88,20 +124,22 @@ void insert_value(toml::table& t, const std::string& key, const py::handle& v, c
   } else if (py::isinstance<py::float_>(v)) {
     t.insert_or_assign(key, v.cast<double>());
   } else if (py::isinstance<py::str>(v)) {
-    t.insert_or_assign(key, v.cast<std::string>());
+    t.insert_or_assign(key, utf8(v, where, located, "value"));
   } else if (is_numpy_scalar(v)) {
     insert_value(t, key, v.attr("item")(), where, located);
   } else if (py::isinstance<py::list>(v) || py::isinstance<py::tuple>(v) ||
              py::isinstance<py::array>(v)) {
+    check_level(where, located);
     t.insert_or_assign(key, to_array(v, where, located));
   } else if (py::isinstance<py::dict>(v)) {  // a table inside an array
+    check_level(where, located);
     toml::table sub;
     for (const auto& [k, x] : v.cast<py::dict>()) {
       if (!py::isinstance<py::str>(k)) {
         if (!located) throw Retry{};
         throw InputError(where.str() + ": keys are strings, got " + std::string(py::repr(k)));
       }
-      const std::string name = k.cast<std::string>();
+      const std::string name = utf8(k, where, located, "key");
       insert_value(sub, name, x, Where{&where, name}, located);
     }
     t.insert_or_assign(key, std::move(sub));
@@ -137,7 +175,7 @@ void add_dict(detail::TomlDoc& doc, toml::table& t, const py::dict& d, const std
       if (!located) throw Retry{};
       throw InputError(where.str() + ": keys are strings, got " + std::string(py::repr(k)));
     }
-    const std::string key = k.cast<std::string>();
+    const std::string key = utf8(k, where, located, "key");
     const Where at{&where, key};
     if (key.find('.') != std::string::npos) {
       // {"vehicle.mass_kg": 1} is not mass_kg in vehicle: refused, with the dict's ways.
@@ -157,6 +195,7 @@ void add_dict(detail::TomlDoc& doc, toml::table& t, const py::dict& d, const std
       doc.origins[full] = at.str();
     }
     if (py::isinstance<py::dict>(v)) {
+      check_level(at, located);
       toml::node& sub = t.insert_or_assign(key, toml::table{}).first->second;
       add_dict(doc, *sub.as_table(), v.cast<py::dict>(), full, at, located);
     } else {
@@ -171,9 +210,11 @@ void add_dict(detail::TomlDoc& doc, toml::table& t, const py::dict& d, const std
 std::string file_name(const py::handle& name, const char* what) {
   std::string path = py::module_::import("os").attr("fsencode")(name).cast<std::string>();
   if (path.empty()) throw InputError(std::string(what) + ": empty path");
-  // A command line cannot hold a NUL, and the system would read the name up to it.
+  // A command line cannot hold a NUL, and the system would read the name up to it. The
+  // name is shown here (the NUL as \u0000): a message is read up to its first NUL.
   if (path.find('\0') != std::string::npos)
-    throw InputError(path + ": cannot read " + what + ": the name has a NUL character");
+    throw InputError(terminal_safe(path) + ": cannot read " + what +
+                     ": the name has a NUL character");
   return path;
 }
 
@@ -429,9 +470,8 @@ PYBIND11_MODULE(_core, m) {
         std::optional<std::filesystem::path> dir;
         if (!relative_to.is_none()) dir = file_name(relative_to, "folder");
         std::atomic<bool> stop{false};
-        return interruptible(stop, [&] {
-          return sweep_results_csv(path, jobs, &stop, dir ? &*dir : nullptr);
-        });
+        return interruptible(
+            stop, [&] { return sweep_results_csv(path, jobs, &stop, dir ? &*dir : nullptr); });
       },
       py::arg("file"), py::arg("jobs") = 0, py::arg("relative_to") = py::none(),
       "a sweep file's results.csv text, writing nothing; Ctrl-C stops it (KeyboardInterrupt); "

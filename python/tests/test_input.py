@@ -226,3 +226,107 @@ def test_ctrl_c_stops_a_sweep_at_once(tmp_path):
     assert out == "KeyboardInterrupt\n"
     assert waited < 1.5, waited
     assert os.listdir(tmp_path) == []
+
+
+# --- values nested too deeply -----------------------------------------------------------
+
+TOO_DEEP = ": nested too deeply (more than 64 levels of dicts and lists)"
+
+
+def test_values_nested_too_deeply_are_refused_at_their_keys():
+    # A list that holds itself, or dicts and lists thousands deep: refused where the 65th
+    # level starts (the scenario's dict the first), not a crash nor a RecursionError.
+    a = []
+    a.append(a)
+    deep_list = []
+    for _ in range(30000):
+        deep_list = [deep_list]
+    deep_dict = {}
+    for _ in range(30000):
+        deep_dict = {"a": deep_dict}
+    points = '["road"]["points"]' + "[0]" * 62
+    for v in (a, deep_list):
+        for f in (blowout.run, blowout.load):
+            assert error(f, {"road": {"type": "points", "points": v}}) == "scenario" + points + TOO_DEEP
+            assert error(f, None, {"road.type": "points", "road.points": v}) == (
+                'overrides["road.points"]' + "[0]" * 62 + TOO_DEEP)
+            assert error(f, None, {"road": {"type": "points", "points": v}}) == (
+                "overrides" + points + TOO_DEEP)
+        assert error(blowout.sweep, {"road": {"points": v}}, grid={"initial.speed_mps": [20.0]}) == (
+            "base" + points + TOO_DEEP)
+        # A grid's values are values of its key's level: [v] holds v at the level of
+        # scenario["road"]["points"].
+        assert error(blowout.sweep, grid={"road.points": [v]}) == (
+            'grid["road.points"][0]' + "[0]" * 62 + TOO_DEEP)
+    assert error(blowout.run, deep_dict) == "scenario" + '["a"]' * 64 + TOO_DEEP
+    assert error(blowout.run, None, deep_dict) == "overrides" + '["a"]' * 64 + TOO_DEEP
+    assert error(blowout.run, None, {"a": [deep_dict]}) == (
+        'overrides["a"][0]' + '["a"]' * 62 + TOO_DEEP)
+    assert error(blowout.sweep, deep_dict) == "base" + '["a"]' * 64 + TOO_DEEP
+    # 64 levels are converted: the loader's own message.
+    v = 0.0
+    for _ in range(62):
+        v = [v]
+    msg = error(blowout.run, {"road": {"type": "points", "points": v}})
+    assert msg.startswith('scenario["road"]["points"]') and TOO_DEEP not in msg
+    msg = error(blowout.run, None, {"road.type": "points", "road.points": v})
+    assert msg.startswith("--set 'road.points=[[[[") and TOO_DEEP not in msg
+
+
+# --- values Python cannot give the loader -----------------------------------------------
+
+SURROGATE = "cannot be a scenario %s: a str with a lone surrogate, U+DCFF (allowed: a str that encodes as UTF-8)"
+NONE = "cannot be a scenario value: a NoneType (allowed: a number, a string, a boolean, a list or a dict)"
+
+
+def test_values_python_cannot_give_are_refused_at_their_keys():
+    value, key = SURROGATE % "value", SURROGATE % "key"
+    for f in (blowout.run, blowout.load):
+        # A lone surrogate (os.fsdecode's for a byte that is not UTF-8), in a value or a key.
+        assert error(f, {"name": "\udcff"}) == 'scenario["name"]: ' + value
+        assert error(f, {"road": {"points": [[0, 0], ["a\udcff", 1]]}}) == (
+            'scenario["road"]["points"][1][0]: ' + value)
+        assert error(f, {"vehicle": {"\udcff": 1}}) == 'scenario["vehicle"]: ' + key
+        assert error(f, {"\udcff": 1}) == "scenario: " + key
+        assert error(f, None, {"name": "\udcff"}) == 'overrides["name"]: ' + value
+        assert error(f, None, {"driver.steer.points": [["\udcff", 0]]}) == (
+            'overrides["driver.steer.points"][0][0]: ' + value)
+        assert error(f, None, {"\udcff": 1}) == "overrides: " + key
+        assert error(f, None, {"vehicle": {"\udcff": 1}}) == 'overrides["vehicle"]: ' + key
+        # None.
+        assert error(f, {"vehicle": {"mass_kg": None}}) == 'scenario["vehicle"]["mass_kg"]: ' + NONE
+        assert error(f, None, {"vehicle.mass_kg": None}) == 'overrides["vehicle.mass_kg"]: ' + NONE
+        assert error(f, None, {"vehicle": {"mass_kg": None}}) == (
+            'overrides["vehicle"]["mass_kg"]: ' + NONE)
+        assert error(f, None, {1: 2}) == "overrides: keys are strings, got 1"
+        # An integer whose digits str() refuses: its size, as in a dict.
+        big = 'an integer of 16610 bits is not representable in 64 bits'
+        assert error(f, {"vehicle": {"mass_kg": 10**5000}}) == 'scenario["vehicle"]["mass_kg"]: ' + big
+        assert error(f, None, {"vehicle.mass_kg": 10**5000}) == 'overrides["vehicle.mass_kg"]: ' + big
+        assert error(f, None, {"road.points": [[0, 10**5000]]}) == (
+            'overrides["road.points"][0][1]: ' + big)
+    # A sweep's dicts.
+    grid = {"initial.speed_mps": [20.0]}
+    assert error(blowout.sweep, {"name": "\udcff"}, grid=grid) == 'base["name"]: ' + value
+    assert error(blowout.sweep, {"\udcff": 1}, grid=grid) == "base: " + key
+    assert error(blowout.sweep, grid={"name": ["\udcff"]}) == 'grid["name"][0]: ' + value
+    assert error(blowout.sweep, grid={"\udcff": [1]}) == "grid: " + key
+    assert error(blowout.sweep, grid={"vehicle.mass_kg": [None]}) == 'grid["vehicle.mass_kg"][0]: ' + NONE
+    assert error(blowout.sweep, grid={"vehicle.mass_kg": None}) == 'grid["vehicle.mass_kg"]: ' + NONE
+    assert error(blowout.sweep, grid={"vehicle.mass_kg": [10**5000]}) == (
+        'grid["vehicle.mass_kg"][0]: an integer of 16610 bits is not representable in 64 bits')
+    assert error(blowout.sweep, random={"blowout.onset_s": {"uniform": [None, 1]}}, samples=2) == (
+        'random["blowout.onset_s"]["uniform"][0]: ' + NONE)
+    assert error(blowout.sweep, grid=grid, name="\udcff") == "name: " + value
+    # A control character in a key is shown, as the command line shows it.
+    assert error(blowout.run, None, {"vehicle": {"mass_kg": {"a\nb": None}}}) == (
+        'overrides["vehicle"]["mass_kg"]["a\\u000ab"]: ' + NONE)
+
+
+def test_a_file_name_with_a_nul_is_shown_whole():
+    msg = "a\\u0000b.toml: cannot read scenario file: the name has a NUL character"
+    for name in ("a\0b.toml", b"a\0b.toml", pathlib.Path("a\0b.toml")):
+        assert error(blowout.run, name) == error(blowout.load, name) == msg
+    assert error(blowout.sweep, file="a\0b.toml") == (
+        "a\\u0000b.toml: cannot read sweep file: the name has a NUL character")
+
