@@ -128,16 +128,25 @@ def _levels(dotted):
 
 def _sets(overrides):
     """Overrides {"section.key": value} as --set expressions: a string goes as written
-    (the same rules as --set: a TOML value, a bare word a string), anything else as TOML."""
+    (the same rules as --set: a TOML value, a bare word a string), anything else as TOML.
+    A dict is merged key by key: {"controller": {"gain_k": 3}} is {"controller.gain_k": 3}."""
     if not overrides:
         return []
     if not isinstance(overrides, dict):
         raise TypeError("overrides: expected a dict {\"section.key\": value}, got %r" % (overrides,))
     sets = []
-    for k, v in overrides.items():
-        key, at = _key(k, "overrides"), _at("overrides", k)
-        sets.append("%s=%s" % (key, _text(v, at) if isinstance(v, str)
-                               else _toml_value(v, at, _levels(key))))
+
+    def add(d, prefix, where):
+        for k, v in d.items():
+            key, at = prefix + _key(k, where), _at(where, k)
+            if isinstance(v, dict):
+                _too_deep(at, _levels(key))
+                add(v, key + ".", at)
+            else:
+                sets.append("%s=%s" % (key, _text(v, at) if isinstance(v, str)
+                                       else _toml_value(v, at, _levels(key))))
+
+    add(overrides, "", "overrides")
     return sets
 
 

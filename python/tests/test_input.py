@@ -145,16 +145,43 @@ def test_file_names_with_control_characters_or_not_utf8(tmp_path):
 
 # --- overrides given as tables ----------------------------------------------------------
 
-def test_an_override_given_as_a_table_is_named_as_the_set_it_is(tmp_path):
+def test_an_override_given_as_a_table_is_named_as_its_dotted_keys(tmp_path):
     f = tmp_path / "v.toml"
     f.write_text("[vehicle]\nmass_kg = 1500\n")
-    msg = cli_error("run", f, "--set", "vehicle={ mass_kg = -3 }")
-    assert msg == "--set 'vehicle={ mass_kg = -3 }': vehicle.mass_kg: must be > 0 (kg), got -3"
+    msg = cli_error("run", f, "--set", "vehicle.mass_kg=-3")
+    assert msg == "--set 'vehicle.mass_kg=-3': vehicle.mass_kg: must be > 0 (kg), got -3"
     assert error(blowout.run, f, {"vehicle": {"mass_kg": -3}}) == msg
     assert error(blowout.run, {"vehicle": {"mass_kg": 1500}}, {"vehicle": {"mass_kg": -3}}) == msg
     # The dict's own value, still at its keys.
     assert error(blowout.run, {"vehicle": {"mass_kg": -3}}, {"initial.speed_mps": 20}) == (
         'scenario["vehicle"]["mass_kg"]: vehicle.mass_kg: must be > 0 (kg), got -3')
+
+
+def test_an_override_given_as_a_table_merges_key_by_key(tmp_path):
+    f = tmp_path / "tbl.toml"
+    f.write_text('[controller]\ntype = "smc"\ngain_k = 3.0\n[driver.steer]\n'
+                 'points = [[0.0, 0.0], [1.0, 0.01], [2.0, 0.02]]\n')
+    for scenario in (f, blowout.load(f)):
+        s = blowout.load(scenario, {"controller": {"boundary_layer": 0.05}})
+        assert s["controller"]["type"] == "smc" and s["controller"]["gain_k"] == 3.0
+        assert s["controller"]["boundary_layer"] == 0.05
+        assert s == blowout.load(scenario, {"controller.boundary_layer": 0.05})
+        # Deeper tables too; a list is one value, replaced whole.
+        s = blowout.load(scenario, {"driver": {"steer": {"points": [[0.0, 0.0], [5.0, 0.03]]}},
+                                    "tyre": {"front": {"friction": 0.8}}})
+        assert s["driver"]["steer"]["points"] == [[0.0, 0.0], [5.0, 0.03]]
+        assert s == blowout.load(scenario, {"driver.steer.points": [[0.0, 0.0], [5.0, 0.03]],
+                                            "tyre.front.friction": 0.8})
+        # An empty table sets nothing.
+        assert blowout.load(scenario, {"controller": {}}) == blowout.load(scenario)
+    r = blowout.run(f, {"controller": {"boundary_layer": 0.05}}, timeseries=False)
+    assert r.metrics == blowout.run(f, {"controller.boundary_layer": 0.05}, timeseries=False).metrics
+    # The command line's --set of a table replaces it, as before.
+    code, out, err = cli("run", f, "--set", "controller={ boundary_layer = 0.05 }",
+                         "--out", tmp_path / "out")
+    assert code == 0, err
+    resolved = (tmp_path / "out" / "scenario.resolved.toml").read_text()
+    assert 'type = "none"' in resolved.split("[controller]")[1].split("[")[0]
 
 
 # --- sweep()'s keywords -----------------------------------------------------------------
