@@ -281,8 +281,12 @@ def _jobs(jobs):
                         % (_core.MAX_JOBS, v if isinstance(v, (int, float)) else repr(v)))
 
 
-def _results_array(text):
+def _results_array(text, renamed=None):
+    """results.csv's text as a structured array; renamed: a function applied to each
+    cell (the temporary sweep file's name in a failed case's error made `sweep`)."""
     rows = list(_csv.reader(_io.StringIO(text)))
+    if renamed is not None:
+        rows = [[renamed(c) for c in r] for r in rows]
     header, rows = rows[0], rows[1:]
     kinds = dict(_core.metric_kinds())
     fields, columns = [], []
@@ -313,6 +317,12 @@ def _results_array(text):
     return out
 
 
+def _renamed(path, text):
+    """text with the temporary sweep file path (and its line and column) named `sweep`."""
+    names = {path, _core.terminal_safe(_os.fsencode(path))}  # as a message shows it
+    return _re.sub("(%s)(:\\d+:\\d+)?" % "|".join(map(_re.escape, names)), "sweep", text)
+
+
 def sweep(base=None, grid=None, random=None, *, samples=None, seed=None, jobs=0, name="sweep",
           file=None, dataframe=False):
     """Runs a parameter sweep without writing any file and returns its results table (the
@@ -335,6 +345,7 @@ def sweep(base=None, grid=None, random=None, *, samples=None, seed=None, jobs=0,
             raise TypeError("sweep: file= expected a sweep file path (str, bytes or os.PathLike), "
                             "got %r" % type(file).__name__)
         text = _core.sweep_results_csv(file, jobs)
+        renamed = None
     else:
         random = dict(random or {})
         # As written, not converted: the sweep file's rules decide (samples = 2.7 and
@@ -359,10 +370,12 @@ def sweep(base=None, grid=None, random=None, *, samples=None, seed=None, jobs=0,
                 text = _core.sweep_results_csv(path, jobs, cwd)
             except ScenarioError as e:
                 # The sweep was given in Python: name it so, not by the temporary file
-                # and its lines.
-                raise ScenarioError(_re.sub(_re.escape(path) + r"(:\d+:\d+)?", "sweep",
-                                            str(e))) from None
-    table = _results_array(text)
+                # and its lines; so too in a failed case's error.
+                raise ScenarioError(_renamed(path, str(e))) from None
+        renamed = None
+        if "blowout-sweep-" in text:
+            renamed = lambda cell: _renamed(path, cell) if "blowout-sweep-" in cell else cell  # noqa: E731
+    table = _results_array(text, renamed)
     if dataframe:
         try:
             import pandas

@@ -357,3 +357,23 @@ def test_a_file_name_with_a_nul_is_shown_whole():
     assert error(blowout.sweep, file="a\0b.toml") == (
         "a\\u0000b.toml: cannot read sweep file: the name has a NUL character")
 
+
+# --- a sweep given as dicts: its temporary file named nowhere ---------------------------
+
+def test_a_failed_cases_error_names_the_sweep_not_its_temporary_file(tmp_path):
+    t = blowout.sweep(grid={"tyre.front.model": ["brush", "magic_formula"],
+                            "tyre.front.tir_file": ["builtin:pac2002_commonroad.tir"]}, jobs=1)
+    assert list(t["status"]) == ["failed", "ok"]
+    assert t["error"][0] == (
+        'sweep: [grid] tyre.front.tir_file = "builtin:pac2002_commonroad.tir": tyre.front.tir_file: '
+        'a .tir file is read only by a magic_formula tyre, and tyre.front.model is "brush" '
+        '(set tyre.front.model = "magic_formula")')
+    assert t["error"][1] == ""
+    # The same case in a sweep file names the file and its line, as blowout sweep does.
+    f = tmp_path / "s.toml"
+    f.write_text('[grid]\n"tyre.front.model" = ["brush", "magic_formula"]\n'
+                 '"tyre.front.tir_file" = ["builtin:pac2002_commonroad.tir"]\n')
+    assert blowout.sweep(file=f, jobs=1)["error"][0].startswith(str(f) + ":3:")
+    for name in t.dtype.names:
+        if t.dtype[name].kind == "U":
+            assert not any("blowout-sweep-" in c for c in t[name]), name
