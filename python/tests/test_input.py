@@ -377,3 +377,20 @@ def test_a_failed_cases_error_names_the_sweep_not_its_temporary_file(tmp_path):
     for name in t.dtype.names:
         if t.dtype[name].kind == "U":
             assert not any("blowout-sweep-" in c for c in t[name]), name
+
+
+# --- a preset or a tyre model from defaults() -------------------------------------------
+
+def test_a_preset_or_tyre_model_is_given_as_an_override_not_in_a_defaults_dict():
+    # As docs/python.md says: defaults() spells out every key, and those win over the preset.
+    s = blowout.defaults()
+    s["vehicle"]["preset"] = "bmw_320i"
+    assert blowout.load(s)["vehicle"]["mass_kg"] == blowout.defaults()["vehicle"]["mass_kg"]
+    assert blowout.load(None, {"vehicle.preset": "bmw_320i"})["vehicle"]["mass_kg"] == 1093.2952334674046
+    mf = {"tyre.front.model": "magic_formula", "tyre.front.tir_file": "builtin:pac2002_commonroad.tir"}
+    assert blowout.load(None, mf)["tyre"]["front"]["model"] == "magic_formula"
+    s = blowout.defaults()
+    s["tyre"]["front"].update(model="magic_formula", tir_file="builtin:pac2002_commonroad.tir")
+    assert error(blowout.run, s).startswith(
+        'scenario["tyre"]["front"]["half_contact_length_m"]: tyre.front.half_contact_length_m: '
+        'read only by a brush tyre, and tyre.front.model is "magic_formula"')
