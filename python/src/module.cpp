@@ -358,13 +358,16 @@ class TablePool {
     Pool& p = pool();
     {
       const std::lock_guard lock(p.m);
-      if (p.free.size() < kKept) return p.free.push_back(d);
+      if (p.free.size() < kKept && d[-1] <= kKeptValues) return p.free.push_back(d);
     }
     delete[](d - 1);
   }
 
  private:
+  // At most four tables, none larger than 1 Mi values (8 MiB, a run of about 16,000
+  // samples): the memory of a long run goes back to the system with its array.
   static constexpr std::size_t kKept = 4;
+  static constexpr double kKeptValues = 1 << 20;
   struct Pool {
     std::mutex m;
     std::vector<double*> free;
@@ -379,6 +382,7 @@ class TablePool {
 // and the scenario as run (its resolved text is written only when asked for). The
 // samples are recorded into the memory of this thread's previous run (RunOptions::
 // storage; docs/performance.md, the Python module).
+constexpr std::size_t kKeptSamples = 1 << 14;  // a longer run's samples are not kept
 py::tuple run(const py::object& scenario, const std::vector<std::string>& sets, bool record) {
   Scenario s = load(scenario, sets);         // the document freed before the run
   thread_local std::vector<Sample> storage;  // the samples' memory, kept between runs
@@ -403,6 +407,7 @@ py::tuple run(const py::object& scenario, const std::vector<std::string>& sets, 
     ts = py::array_t<double>({timeseries_column_count(), r.samples.size()}, table, owner);
   }
   storage = std::move(r.samples);
+  if (storage.capacity() > kKeptSamples) std::vector<Sample>().swap(storage);  // a long run's
   return py::make_tuple(metrics_dict(r.metrics), ts,
                         py::cast(std::move(s), py::return_value_policy::move));
 }

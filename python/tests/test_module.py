@@ -387,3 +387,26 @@ def test_a_results_timeseries_is_its_own_after_later_runs():
     again = blowout.run(None, {"blowout.wheel": "RL"})
     assert np.array_equal(again.timeseries["y_m"], y_a)
     assert again.timeseries["t_s"].shape == a.timeseries["t_s"].shape
+
+
+def _rss_bytes():
+    with open("/proc/self/statm") as f:
+        return int(f.read().split()[1]) * os.sysconf("SC_PAGE_SIZE")
+
+
+def test_a_long_runs_memory_goes_back_with_its_result():
+    # 68,000 samples (a paper run recorded every 0.1 ms): its table and samples are not
+    # kept for the next run once the result is freed (a paper run's would be).
+    import gc
+
+    blowout.run(None, {"simulation.output_interval_s": 0.01})
+    gc.collect()
+    before = _rss_bytes()
+    r = blowout.run(None, {"simulation.output_interval_s": 1e-4})
+    assert r.timeseries["t_s"].size > 60000
+    during = _rss_bytes()
+    assert during - before > 25e6  # the table, 60 columns x 68,000 samples
+    del r
+    gc.collect()
+    after = _rss_bytes()
+    assert after - before < 10e6, (before, during, after)
