@@ -613,7 +613,12 @@ void check_known_keys(const detail::TomlDoc& doc, const toml::table& tbl, const 
       if (best_d > 0 && sibling_d <= limit) best = sibling, best_d = sibling_d;
     }
     std::string msg = where_of() + ": unknown key '" + detail::shown(key) + "'";
-    if (best_d <= limit) {
+    if (path.empty() && (word == "base" || word == "grid" || word == "random")) {
+      // A sweep file given where a scenario is expected.
+      msg += "; '" + std::string(word) +
+             "' is a sweep file's key, and a scenario has none (a sweep file runs with "
+             "`blowout sweep`; a sweep's base is a scenario)";
+    } else if (best_d <= limit) {
       msg += "; did you mean '" + best + "'?";
     } else {
       msg += "; valid keys" +

@@ -143,6 +143,15 @@ INSTANTIATE_TEST_SUITE_P(
             "FILE:1:9: malformed TOML: Error while parsing table header: expected ']', saw '\\n'"},
         BadInput{"unknown_section", "[vehical]\nmass_kg = 1\n", "run FILE",
                  "FILE:1:2: unknown key 'vehical'; did you mean 'vehicle'?"},
+        BadInput{"sweep_file", "base = \"x.toml\"\n[grid]\n\"initial.speed_mps\" = [20]\n",
+                 "check FILE",
+                 "FILE:1:1: unknown key 'base'; 'base' is a sweep file's key, and a scenario has "
+                 "none (a sweep file runs with `blowout sweep`; a sweep's base is a "
+                 "scenario)"},
+        BadInput{"sweep_grid", "[grid]\n\"initial.speed_mps\" = [20]\n", "run FILE",
+                 "FILE:1:2: unknown key 'grid'; 'grid' is a sweep file's key, and a scenario has "
+                 "none (a sweep file runs with `blowout sweep`; a sweep's base is a "
+                 "scenario)"},
         BadInput{
             "unknown_key", "[tyre.front]\nfrictoin = 0.5\n", "run FILE",
             "FILE:2:1: unknown key 'tyre.front.frictoin'; did you mean 'tyre.front.friction'?"},
