@@ -439,9 +439,6 @@ Sweep parse_sweep_table(const toml::table& root, const std::string& where, const
       if (is_tyre_file_key(key))
         if (toml::node* f = sw.base.root.at_path(key).node()) resolve_tyre_file(*f, dir);
   }
-  // The base must be valid on its own.
-  check_bounds(detail::scenario_from(sw.base), where + ": the base scenario");
-
   // The shape of every axis first (cheap), then the count, then every value.
   if (const toml::node* n = root.get("grid")) {
     if (!n->is_table()) bad(*n, "[grid]: expected a table of \"section.key\" = values");
@@ -593,8 +590,10 @@ Sweep parse_sweep_table(const toml::table& root, const std::string& where, const
           valid_alone(sw.grid[a].key, *sw.grid[a].values.get(i), grid_origin(sw.grid[a], i)));
       if (!grid_valid[a].back()) coupled[a] = true;
     }
-  const auto in_some_case = [&](const std::string& key, const toml::node& v,
-                                const std::string& origin) {
+  // The first error of the first kCasesTried cases that have value v of `key` (v null:
+  // any case, for the base), or nothing when one of them is valid.
+  const auto error_in_cases = [&](const std::string& key, const toml::node* v,
+                                  const std::string& origin) -> std::optional<InputError> {
     std::vector<std::size_t> idx(sw.grid.size(), 0);
     std::optional<InputError> first_error;
     for (int tried = 0; tried < kCasesTried; ++tried) {
@@ -606,12 +605,12 @@ Sweep parse_sweep_table(const toml::table& root, const std::string& where, const
       for (const auto& r : sw.random)
         if (r.key != key)
           detail::set_value(c, r.key, toml::value<double>(r.a), random_origin(r, true, r.a));
-      detail::set_value(c, key, v, origin);
+      if (v) detail::set_value(c, key, *v, origin);
       try {
         // A run bound broken with the base's keys (no line left in the copies): named
         // at the value tried.
         detail::check_run_bounds_in(c, detail::scenario_from(c), &origin);
-        return;
+        return std::nullopt;
       } catch (const InputError& e) {
         if (!first_error) first_error = e;
       }
@@ -626,8 +625,20 @@ Sweep parse_sweep_table(const toml::table& root, const std::string& where, const
         }
       if (!next) break;
     }
-    throw *first_error;
+    return first_error;
   };
+  const auto in_some_case = [&](const std::string& key, const toml::node& v,
+                                const std::string& origin) {
+    if (auto e = error_in_cases(key, &v, origin)) throw *e;
+  };
+  // The base with the [scenario] keys likewise: valid alone, or else in one of the first
+  // kCasesTried cases (road.start_m = 500 in [scenario] with speeds of 40 and 50 m/s in
+  // [grid]); if none is valid, the error is its own (at the [scenario] key's line).
+  try {
+    check_bounds(detail::scenario_from(sw.base), where + ": the base scenario");
+  } catch (const InputError&) {
+    if (error_in_cases("", nullptr, where + ": the base scenario")) throw;
+  }
   for (std::size_t a = 0; a < sw.grid.size(); ++a)
     for (std::size_t i = 0; i < sw.grid[a].values.size(); ++i)
       if (!grid_valid[a][i])

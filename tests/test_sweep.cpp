@@ -258,6 +258,46 @@ TEST(Sweep, ARunBoundBrokenWithTheBasesKeysIsNamedAtTheGridValue) {
                        "(raise controller.sample_time_s or lower simulation.t_end_s)\n");
 }
 
+TEST(Sweep, AScenarioKeyNotValidWithTheBaseAlonePassesWhenACaseIsValid) {
+  // Each [scenario] key below is refused with the base alone (its speed of 27.78 m/s, its
+  // brush tyre, its open-loop driver, its 2.5 m lane) but valid in every case of its grid:
+  // the sweep runs, every case ok.
+  const std::string sweeps[] = {
+      "[scenario]\nsimulation.t_end_s = 0.2\nroad.type = \"arc\"\nroad.radius_m = 300\n"
+      "road.start_m = 7\n[grid]\n\"initial.speed_mps\" = [40, 50]\n",
+      "[scenario]\nsimulation.t_end_s = 0.2\ntyre.front.tir_file = "
+      "\"builtin:pac2002_commonroad.tir\"\n[grid]\n\"tyre.front.model\" = [\"magic_formula\"]\n",
+      "[scenario]\nsimulation.t_end_s = 0.2\ndriver.reaction_time_s = 0.5\n[grid]\n"
+      "\"driver.model\" = [\"path_follower\"]\n",
+      "[scenario]\nsimulation.t_end_s = 0.2\nvehicle.width_m = 4\n[grid]\n"
+      "\"road.lane_width_m\" = [5, 6]\n",
+  };
+  int n = 0;
+  for (const std::string& text : sweeps) {
+    const std::string name = "scenario-in-cases-" + std::to_string(n++);
+    const fs::path f = write(name + ".toml", text), out = scratch() / name;
+    const Cli r = run_cli("sweep " + f.string() + " --out " + out.string());
+    ASSERT_EQ(r.code, 0) << text << r.err;
+    const auto rows = lines(slurp(out / "results.csv"));
+    ASSERT_GE(rows.size(), 2u) << text;
+    for (std::size_t k = 1; k < rows.size(); ++k)
+      EXPECT_NE(rows[k].find(",ok,"), std::string::npos) << text << rows[k];
+  }
+  // Valid in no case (30 m/s for 0.2 s is 6 m): the error of the base alone, at the
+  // [scenario] key's line; nothing written.
+  const fs::path f = write("scenario-in-no-case.toml",
+                           "[scenario]\nsimulation.t_end_s = 0.2\nroad.type = \"arc\"\n"
+                           "road.start_m = 7\n[grid]\n\"initial.speed_mps\" = [20, 30]\n");
+  const fs::path out = scratch() / "scenario-in-no-case";
+  const Cli r = run_cli("sweep " + f.string() + " --out " + out.string());
+  EXPECT_EQ(r.code, 2);
+  EXPECT_EQ(r.err, "blowout: error: " + f.string() +
+                       ":4:16: road.start_m: the transition ends at 7 m, beyond the 5.55556 m the "
+                       "car can cover in this run (initial.speed_mps x simulation.t_end_s); "
+                       "allowed: start_m + transition_m <= 5.55556 m\n");
+  EXPECT_FALSE(fs::exists(out));
+}
+
 TEST(Sweep, AFailingCaseIsRecordedAndTheSweepGoesOn) {
   const fs::path f = write("failing.toml", R"([scenario]
 simulation.t_end_s = 2.0
