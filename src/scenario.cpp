@@ -61,11 +61,14 @@ struct KeyCollector {
   std::set<std::string, std::less<>> strings;  // the leaves whose values are strings
   // The name without its unit (mass_kg: mass), for the leaves with a unit.
   std::map<std::string, std::string, std::less<>> stems;
+  // The ranges of the leaves that take whole numbers (counts).
+  std::map<std::string, Range, std::less<>> whole;
   std::string full(std::string_view k) const {
     return sec.empty() ? std::string(k) : sec + "." + std::string(k);
   }
-  void leaf(std::string_view k, std::string_view unit) {
+  void leaf(std::string_view k, std::string_view unit, Range range) {
     leaves.push_back(full(k));
+    if (range.whole) whole.emplace(full(k), range);
     const std::size_t u = k.rfind('_');
     if (!unit.empty() && unit != "-" && u != std::string_view::npos && u > 0)
       stems[full(k)] = std::string(k.substr(0, u));
@@ -79,18 +82,18 @@ struct KeyCollector {
     }
   }
   template <class T>
-  void real(std::string_view k, T&, Range, std::string_view unit, std::string_view) {
-    leaf(k, unit);
+  void real(std::string_view k, T&, Range range, std::string_view unit, std::string_view) {
+    leaf(k, unit, range);
   }
   template <class T>
-  void optional_real(std::string_view k, T&, double, Range, std::string_view unit,
+  void optional_real(std::string_view k, T&, double, Range range, std::string_view unit,
                      std::string_view) {
-    leaf(k, unit);
+    leaf(k, unit, range);
   }
   template <class T>
-  void brush_real(bool, std::string_view, std::string_view k, T&, Range, std::string_view unit,
-                  std::string_view) {
-    leaf(k, unit);
+  void brush_real(bool, std::string_view, std::string_view k, T&, Range range,
+                  std::string_view unit, std::string_view) {
+    leaf(k, unit, range);
   }
   template <class T>
   void text(std::string_view k, T&, std::string_view) {
@@ -680,6 +683,12 @@ const toml::node* node_at(const toml::table& root, std::string_view key) {
     if (!(t = n->as_table())) return nullptr;
     key.remove_prefix(dot + 1);
   }
+}
+
+const Range* whole_number_range(std::string_view key) {
+  const auto& whole = schema().whole;
+  const auto it = whole.find(key);
+  return it == whole.end() ? nullptr : &it->second;
 }
 
 const std::string* origin_of(const TomlDoc& doc, std::string_view key) {

@@ -52,6 +52,10 @@ Scenario scenario_from(const TomlDoc& doc);
 void check_run_bounds_in(const TomlDoc& doc, const Scenario& s,
                          const std::string* fallback = nullptr);
 
+// The range of a key that takes only whole numbers (a count, such as
+// controller.detect_samples), or null.
+const Range* whole_number_range(std::string_view key);
+
 // Where a node sits ("file:line:col"), or its recorded origin (that of the key, of the
 // table it is in, or of a key inside it).
 // The node of a dotted key (tables only, no [index]); null when the document lacks it.

@@ -530,6 +530,12 @@ Sweep parse_sweep_table(const toml::table& root, const std::string& where, const
                       ", " + shortest(ax.b) + "]");
       if (ax.normal && !(ax.b > 0))
         bad(node, "[random] \"" + key + "\": normal needs sd > 0, got " + shortest(ax.b));
+      // A draw gives fractions: a count (whole numbers only) would fail in every case.
+      if (const Range* whole = detail::whole_number_range(key))
+        bad(node, "[random] \"" + key + "\": takes whole numbers only (" + whole->describe() +
+                      "), and a " + dist +
+                      " draw gives fractions; draws are allowed over keys that take any number "
+                      "in a range (vary this one in [grid], e.g. [1, 2, 3])");
       for (const auto& g : sw.grid)
         if (g.key == key)
           bad(node, "[random] \"" + key + "\": the key is already varied in [grid]");

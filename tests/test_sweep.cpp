@@ -755,6 +755,20 @@ INSTANTIATE_TEST_SUITE_P(
                  "[random]\nsamples = 2\n\"tyre.front.friction\" = { uniform = [-1.0, 1.0] }\n", "",
                  "FILE:3:25: [random] tyre.front.friction low end -1: tyre.front.friction: must "
                  "be > 0 (-), got -1"},
+        // A draw over a count gives fractions: refused, not 200 failed cases.
+        BadSweep{"uniform_whole",
+                 "[random]\nsamples = 2\n\"controller.detect_samples\" = { uniform = [1, 5] }\n",
+                 "",
+                 "FILE:3:31: [random] \"controller.detect_samples\": takes whole numbers only (a "
+                 "whole number in [1, 1000]), and a uniform draw gives fractions; draws are "
+                 "allowed over keys that take any number in a range (vary this one in [grid], "
+                 "e.g. [1, 2, 3])"},
+        BadSweep{"normal_whole",
+                 "[random]\nsamples = 2\ncontroller.detect_samples = { normal = [4, 1] }\n", "",
+                 "FILE:3:29: [random] \"controller.detect_samples\": takes whole numbers only (a "
+                 "whole number in [1, 1000]), and a normal draw gives fractions; draws are "
+                 "allowed over keys that take any number in a range (vary this one in [grid], "
+                 "e.g. [1, 2, 3])"},
         BadSweep{"grid_interval", "[grid]\n\"simulation.output_interval_s\" = [0.01, 5e-10]\n", "",
                  "FILE:2:34: [grid] simulation.output_interval_s = 5e-10: "
                  "simulation.output_interval_s: must be >= 1e-06 (s), got 5e-10"},
