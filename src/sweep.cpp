@@ -1358,6 +1358,16 @@ SweepReport run_sweep(const SweepOptions& opt, std::ostream& progress) {
   return rep;
 }
 
+// Whether two paths name one directory: by their files (any spelling, a symlink), else
+// (one of them missing) by their resolved names.
+bool same_directory(const fs::path& a, const fs::path& b) {
+  std::error_code ec, ea, eb;
+  if (fs::equivalent(a, b, ec)) return true;
+  const fs::path ca = fs::weakly_canonical(fs::absolute(a, ea), ea),
+                 cb = fs::weakly_canonical(fs::absolute(b, eb), eb);
+  return !ea && !eb && ca == cb;
+}
+
 long merge_sweeps(const std::vector<fs::path>& shards, const fs::path& out) {
   if (shards.empty()) throw InputError("merge: no shard directories given");
   if (out.empty()) throw InputError("--out: empty path; give an output directory");
@@ -1367,6 +1377,10 @@ long merge_sweeps(const std::vector<fs::path>& shards, const fs::path& out) {
   for (std::size_t s = 0; s < shards.size(); ++s) {
     const fs::path& dir = shards[s];
     if (dir.empty()) throw InputError("merge: empty path given as a shard directory");
+    // The merge would replace the shard's files with the merged ones.
+    if (same_directory(out, dir))
+      throw InputError(out.string() + ": --out is the shard directory " + dir.string() +
+                       " (the merge would overwrite it); choose an --out that is not a shard");
     const Manifest m =
         read_manifest(dir / "sweep.json", " (is " + dir.string() + " a sweep's output?)");
     if (s == 0) {

@@ -118,6 +118,44 @@ TEST(Sweep, ShardsCoverEveryCaseOnceAndMergeBackToTheWhole) {
   EXPECT_NE(twice.err.find("shard 1/5 given twice"), std::string::npos) << twice.err;
 }
 
+TEST(Sweep, MergeRefusesAnOutputThatIsOneOfTheShards) {
+  // --out one of the shards, by its name, another spelling or a symlink: refused, the
+  // shard left as it was (it was overwritten with the merge, shard 1/1).
+  const fs::path f = write("into-shard.toml",
+                           "[scenario]\nsimulation.t_end_s = 0.2\n[grid]\n"
+                           "\"initial.speed_mps\" = [20.0, 25.0, 30.0]\n");
+  std::string dirs;
+  for (int i = 1; i <= 3; ++i) {
+    const fs::path d = scratch() / ("into-shard" + std::to_string(i));
+    ASSERT_EQ(run_cli("sweep " + f.string() + " --out " + d.string() + " --shard " +
+                      std::to_string(i) + "/3")
+                  .code,
+              0);
+    dirs += " " + d.string();
+  }
+  const fs::path one = scratch() / "into-shard1", two = scratch() / "into-shard2";
+  const fs::path link = scratch() / "into-shard-link";
+  fs::remove(link);
+  fs::create_directory_symlink(one, link);
+  const std::string manifest = slurp(one / "sweep.json"), csv = slurp(one / "results.csv");
+  for (const fs::path& out : {one, one / ".", link, two / ".." / "into-shard1"}) {
+    const Cli r = run_cli("merge --out " + out.string() + dirs);
+    EXPECT_EQ(r.code, 2) << out;
+    EXPECT_EQ(r.err, "blowout: error: " + out.string() + ": --out is the shard directory " +
+                         one.string() +
+                         " (the merge would overwrite it); choose an --out that is not a shard\n");
+    EXPECT_EQ(r.out, "");
+    EXPECT_EQ(slurp(one / "sweep.json"), manifest) << out;
+    EXPECT_EQ(slurp(one / "results.csv"), csv) << out;
+  }
+  // The last shard too; and another directory merges.
+  const Cli last = run_cli("merge --out " + (scratch() / "into-shard3").string() + dirs);
+  EXPECT_EQ(last.code, 2);
+  EXPECT_NE(last.err.find(": --out is the shard directory "), std::string::npos) << last.err;
+  fs::remove_all(scratch() / "into-shard-merged");
+  EXPECT_EQ(run_cli("merge --out " + (scratch() / "into-shard-merged").string() + dirs).code, 0);
+}
+
 TEST(Sweep, ResumeAfterAKillGivesTheUninterruptedResults) {
   // Enough cases that the kill lands mid-sweep: 400 full paper runs on one thread.
   const std::string text =
