@@ -709,6 +709,7 @@ const std::string* origin_of(const TomlDoc& doc, std::string_view key) {
 
 std::string location(const TomlDoc& doc, std::string_view key, const toml::node& node) {
   if (const std::string* o = origin_of(doc, key)) return *o;
+  if (!node.source().path && !doc.fallback_origin.empty()) return doc.fallback_origin;
   return location_of(node.source());
 }
 

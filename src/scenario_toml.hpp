@@ -19,6 +19,9 @@ struct TomlDoc {
   toml::table root;
   std::map<std::string, std::string, std::less<>> origins;  // dotted key -> location
   std::string default_name = "paper-default";
+  // When not empty: where a key is named whose node has neither an origin nor a place in
+  // a file (a sweep's copy of its base file: toml++ copies no source), not "<input>".
+  std::string fallback_origin;
 };
 
 // Parses a TOML file (`what` names it in messages); a file that cannot be read

@@ -612,6 +612,8 @@ Sweep parse_sweep_table(const toml::table& root, const std::string& where, const
         if (r.key != key)
           detail::set_value(c, r.key, toml::value<double>(r.a), random_origin(r, true, r.a));
       if (v) detail::set_value(c, key, *v, origin);
+      // A key of the base file (no line left in the copies) is named at the value tried.
+      c.fallback_origin = origin;
       try {
         // A run bound broken with the base's keys (no line left in the copies): named
         // at the value tried.

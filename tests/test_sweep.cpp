@@ -336,6 +336,32 @@ TEST(Sweep, AScenarioKeyNotValidWithTheBaseAlonePassesWhenACaseIsValid) {
   EXPECT_FALSE(fs::exists(out));
 }
 
+TEST(Sweep, AnErrorOfTheBasesKeysIsNamedAtTheSweepsValue) {
+  // The curve's road (base file keys, no line left in the sweep's copies) is too long for
+  // 5 m/s: named at the grid value or the draw that breaks it (not "<input>").
+  const std::string base =
+      "base = \"" + (kSource / "scenarios/manoeuvres/curve-400m.toml").string() + "\"\n";
+  const std::string why =
+      ": road.transition_m: the transition ends at 100 m, beyond the 75 m the car can cover in "
+      "this run (initial.speed_mps x simulation.t_end_s); allowed: start_m + transition_m <= "
+      "75 m\n";
+  const fs::path g =
+      write("curve-grid.toml", base + "[grid]\n\"initial.speed_mps\" = [5, 10, 20, 30]\n");
+  const Cli rg = run_cli("sweep " + g.string() + " --out " + (scratch() / "curve-grid").string());
+  EXPECT_EQ(rg.code, 2);
+  EXPECT_EQ(rg.err, "blowout: error: " + g.string() + ":3:23: [grid] initial.speed_mps = 5" + why);
+  EXPECT_FALSE(fs::exists(scratch() / "curve-grid"));
+  const fs::path d =
+      write("curve-draw.toml", base +
+                                   "[random]\nsamples = 2\n"
+                                   "\"initial.speed_mps\" = { uniform = [5, 30] }\n");
+  const Cli rd = run_cli("sweep " + d.string() + " --out " + (scratch() / "curve-draw").string());
+  EXPECT_EQ(rd.code, 2);
+  EXPECT_EQ(rd.err,
+            "blowout: error: " + d.string() + ":4:23: [random] initial.speed_mps low end 5" + why);
+  EXPECT_FALSE(fs::exists(scratch() / "curve-draw"));
+}
+
 TEST(Sweep, AFailingCaseIsRecordedAndTheSweepGoesOn) {
   const fs::path f = write("failing.toml", R"([scenario]
 simulation.t_end_s = 2.0
