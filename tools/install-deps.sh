@@ -9,7 +9,7 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev libsundials-dev
   libeigen3-dev
   clang-14 libclang-rt-14-dev
-  python3-numpy python3-matplotlib python3-scipy python3-pytest
+  python3-numpy python3-matplotlib python3-scipy python3-pytest python3-pandas
   python3-dev pybind11-dev
 )
 

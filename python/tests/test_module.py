@@ -348,19 +348,32 @@ def test_sweep_random_draws_and_a_failed_case():
 
 # --- pandas ----------------------------------------------------------------------------
 
-def test_to_pandas():
-    r = blowout.run(None, {"simulation.t_end_s": 2.0})
+def test_without_pandas_the_dataframes_say_so():
     try:
         import pandas  # noqa: F401
+        pytest.skip("pandas is installed")
     except ImportError:
-        with pytest.raises(ImportError, match="needs pandas"):
-            r.to_pandas()
-        with pytest.raises(ImportError, match="needs pandas"):
-            blowout.sweep(grid={"blowout.wheel": ["FL"]}, dataframe=True)
-        return
+        pass
+    r = blowout.run(None, {"simulation.t_end_s": 2.0})
+    with pytest.raises(ImportError, match="needs pandas"):
+        r.to_pandas()
+    with pytest.raises(ImportError, match="needs pandas"):
+        blowout.sweep(grid={"blowout.wheel": ["FL"]}, dataframe=True)
+
+
+def test_to_pandas():
+    pytest.importorskip("pandas")
+    r = blowout.run(None, {"simulation.t_end_s": 2.0})
     df = r.to_pandas()
     assert list(df.columns) == blowout.COLUMNS
     assert np.array_equal(df["y_m"].to_numpy(), r.timeseries["y_m"])
+    grid = {"blowout.wheel": ["FL", "RL"], "simulation.t_end_s": [2.0]}
+    table = blowout.sweep(grid=grid)
+    frame = blowout.sweep(grid=grid, dataframe=True)
+    assert list(frame.columns) == list(table.dtype.names)
+    assert list(frame["blowout.wheel"]) == ["FL", "RL"]
+    assert np.array_equal(frame["max_lateral_deviation_m"].to_numpy(),
+                          table["max_lateral_deviation_m"])
 
 
 def test_the_first_example_of_python_md_gives_the_number_it_quotes():
