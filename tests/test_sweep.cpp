@@ -35,6 +35,58 @@ seed = 42
 
 }  // namespace
 
+TEST(Sweep, RandomDrawsHaveTheirDistributions) {
+  // 4000 short cases: the uniform draws fill [20, 30] evenly (mean 25, each tenth of the
+  // range about a tenth of the draws), the normal ones have their mean and deviation.
+  const fs::path f = write("draws.toml", R"([scenario]
+simulation.t_end_s = 0.01
+blowout.wheel = "none"
+[random]
+samples = 4000
+seed = 5
+"initial.speed_mps" = { uniform = [20.0, 30.0] }
+"vehicle.mass_kg" = { normal = [1500.0, 50.0] }
+)");
+  const fs::path out = scratch() / "draws";
+  const Cli r = run_cli("sweep " + f.string() + " --out " + out.string() + " --jobs 2");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto rows = lines(slurp(out / "results.csv"));
+  ASSERT_EQ(rows.size(), 4001u);
+  const auto split_csv = [](const std::string& row) {  // these rows quote no cell
+    std::vector<std::string> cells;
+    std::stringstream in(row);
+    for (std::string c; std::getline(in, c, ',');) cells.push_back(c);
+    return cells;
+  };
+  const auto header = split_csv(rows[0]);
+  const auto col = [&](const std::string& name) {
+    return std::find(header.begin(), header.end(), name) - header.begin();
+  };
+  const auto iu = col("initial.speed_mps"), in = col("vehicle.mass_kg");
+  ASSERT_LT(static_cast<std::size_t>(iu), header.size());
+  ASSERT_LT(static_cast<std::size_t>(in), header.size());
+  const double n = 4000.0;
+  double su = 0.0, sn = 0.0, sn2 = 0.0;
+  std::array<int, 10> tenths{};
+  for (std::size_t k = 1; k < rows.size(); ++k) {
+    const auto cells = split_csv(rows[k]);
+    const double u = std::stod(cells[iu]), m = std::stod(cells[in]);
+    ASSERT_GT(u, 20.0);
+    ASSERT_LT(u, 30.0);
+    ++tenths[static_cast<std::size_t>((u - 20.0) / 1.0)];
+    su += u;
+    sn += m;
+    sn2 += m * m;
+  }
+  // Standard errors: uniform 10 / sqrt(12 n) = 0.046, normal 50 / sqrt(n) = 0.79; 4 of them.
+  EXPECT_NEAR(su / n, 25.0, 4 * 0.046);
+  for (int c : tenths) EXPECT_NEAR(c, n / 10, 4 * std::sqrt(n * 0.1 * 0.9)) << c;
+  const double mean = sn / n, sd = std::sqrt(sn2 / n - mean * mean);
+  EXPECT_NEAR(mean, 1500.0, 4 * 0.79);
+  EXPECT_NEAR(sd, 50.0, 4 * 50.0 / std::sqrt(2 * n));
+  fs::remove_all(out);
+}
+
 TEST(Sweep, ResultsHaveOneRowACaseWithTheVariedKeysAndMetrics) {
   const fs::path f = write("small.toml", kSmall), out = scratch() / "small";
   const Cli r = run_cli("sweep " + f.string() + " --out " + out.string() + " --save-timeseries");
