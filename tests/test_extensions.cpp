@@ -12,6 +12,7 @@
 #include "blowout/presets.hpp"
 #include "blowout/scenario.hpp"
 #include "blowout/simulator.hpp"
+#include "blowout/vehicle.hpp"
 #include "test_cases.hpp"
 
 using namespace blowout;
@@ -60,6 +61,29 @@ TEST(RollingResistanceAndDrag, StraightCoastDeceleratesAsTheirSum) {
     EXPECT_EQ(r.metrics.y_end_m, 0.0);  // a symmetric car runs straight
     EXPECT_EQ(r.metrics.psi_end_rad, 0.0);
   }
+}
+
+TEST(RollingResistanceAndDrag, DragOpposesTheVelocityInBothDirections) {
+  // At vx = 25, vy = 0.3 m/s (the tyres in their linear range, where the forces do not
+  // depend on the loads), drag adds -0.5 rho CdA v (vx, vy) / m to (ax, ay).
+  const Scenario s0 = load_scenario("", {}), s = load_scenario("", {"vehicle.drag_area_m2=0.7"});
+  const Model m0(s0), m1(s);
+  StateVec x = initial_state(m0, 25.0);
+  x[st::Vy] = 0.3;
+  const auto accelerations = [&](const Model& md) {
+    Data data;
+    StateVec dxdt;
+    Diagnostics d;
+    derivative(md, Inputs{}, x, data, dxdt, &d);
+    return std::pair{d.ax, d.ay};
+  };
+  const auto [ax0, ay0] = accelerations(m0);
+  const auto [ax1, ay1] = accelerations(m1);
+  const double k =
+      0.5 * s.vehicle.air_density_kgpm3 * 0.7 * std::hypot(25.0, 0.3) / s.vehicle.mass_kg;
+  EXPECT_NEAR(ax1 - ax0, -k * 25.0, 1e-12);
+  EXPECT_NEAR(ay1 - ay0, -k * 0.3, 1e-12);
+  EXPECT_NE(ay0, 0.0);  // the tyres' own lateral force, the same in both
 }
 
 TEST(RollingResistanceAndDrag, NoSpeedGainWithoutDriveTorque) {
