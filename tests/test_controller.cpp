@@ -206,11 +206,50 @@ TEST(SlipLimiter, KeepsEveryBrakedWheelBelowTheLimitOnAWetRoad) {
   EXPECT_GT(max_off, 0.5);
   s.controller.slip_limit = 0.1;
   const RunResult r = simulate(s);
+  int within_band = 0;
   for (const Sample& smp : r.samples)
-    for (int i = 0; i < kWheels; ++i)
+    for (int i = 0; i < kWheels; ++i) {
       if (smp.d.Tb[i] > 0.0 || smp.d.Tdriver[i] > 0.0) {
         EXPECT_LE(smp.d.sx[i], 0.1 * 1.02) << smp.t << " wheel " << i;
       }
+      // The law: the limited command, in full up to 0.8 of the limit, none at the limit,
+      // linear between.
+      const double command =
+          std::clamp(smp.d.Tdriver[i] + smp.d.Tcontrol[i], 0.0, s.vehicle.brake_torque_max_Nm);
+      const double f = std::clamp((0.1 - smp.d.sx[i]) / 0.02, 0.0, 1.0);
+      EXPECT_NEAR(smp.d.Tb[i], command * f, 1e-9 * command) << smp.t << " wheel " << i;
+      within_band += f > 0.0 && f < 1.0 && command > 0.0;
+    }
+  EXPECT_GT(within_band, 50);
+}
+
+TEST(Abs, ReleasesOnceOrAtEverySampleAboveTheThreshold) {
+  // Slip above `high` for three samples, then below `low`: the first-generation law holds
+  // the release factor; with `repeat` the factor falls by it at each sample. Reapplied in
+  // full (reapply_step 1) below `low`.
+  for (const bool repeat : {false, true}) {
+    Abs abs;
+    abs.repeat = repeat;
+    Measurement m;
+    m.R = {0.3, 0.3, 0.3, 0.3};
+    m.omega = {80.0, 80.0, 80.0, 80.0};
+    m.sx = {0.3, 0.1, 0.0, 0.3};
+    PerWheel<double> f{};
+    const std::array<double, 3> want =
+        repeat ? std::array{0.3, 0.09, 0.027} : std::array{0.3, 0.3, 0.3};
+    for (double w : want) {
+      abs.update(m, f);
+      EXPECT_NEAR(f[kFL], w, 1e-15) << repeat;
+      EXPECT_NEAR(f[kRR], w, 1e-15) << repeat;
+      EXPECT_EQ(f[kFR], 1.0);  // between the thresholds from full: held
+      EXPECT_EQ(f[kRL], 1.0);
+    }
+    m.sx[kFL] = 0.1;   // between the thresholds: held
+    m.sx[kRR] = 0.01;  // below low: reapplied
+    abs.update(m, f);
+    EXPECT_NEAR(f[kFL], want.back(), 1e-15);
+    EXPECT_EQ(f[kRR], 1.0);
+  }
 }
 
 TEST(Actuator, AppliedTorqueFollowsTheCommandWithAFirstOrderLag) {
