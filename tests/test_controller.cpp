@@ -122,6 +122,54 @@ TEST(Smc, DemandFollowsTheLawOfSectionNine) {
   EXPECT_EQ(hold.Tcontrol[kRL], 0.0);
 }
 
+TEST(Smc, TwoSamplesWithSteerFollowTheLawsIntegralAndFeedForward) {
+  // Two samples 10 ms apart with a steer angle that grows: r_d, its backward difference,
+  // the integral E and the surface s = e + lambda E all non-zero, by hand. The PID on the
+  // same samples: -(kp e + ki E + kd e_dot).
+  for (const ControllerType type : {ControllerType::Smc, ControllerType::Pid}) {
+    Scenario s = paper(kFL, type);
+    s.controller.lambda = 2.0;
+    s.controller.pid_kd_Nms2 = 3000.0;
+    const Model md(s);
+    Controller c(md, s.controller, s.blowout);
+    StateVec x = initial_state(md, s.initial.speed_mps);
+    x[st::R] = 0.01;
+    x[st::Vy] = -0.05;
+    const double v = x[st::Vx], Ts = s.controller.sample_time_s;
+    const std::array<double, 2> delta = {0.001, 0.0015}, t = {1.2, 1.2 + Ts};
+    double E = 0.0, rd_prev = 0.0, e_prev = 0.0;
+    for (int k = 0; k < 2; ++k) {
+      Diagnostics d;
+      d.delta = delta[k];
+      d.Fz = {4000.0, 4000.0, 3500.0, 3500.0};
+      d.R = {0.3, 0.3, 0.3, 0.3};
+      Hold hold;
+      const ControlSignals sig = c.update(t[k], x, d, hold);
+      const double rd = c.reference_yaw_rate(v, delta[k]), e = x[st::R] - rd;
+      E += e * Ts;
+      const double rd_dot = k ? (rd - rd_prev) / Ts : 0.0, e_dot = k ? (e - e_prev) / Ts : 0.0;
+      rd_prev = rd;
+      e_prev = e;
+      double dM;
+      if (type == ControllerType::Smc) {
+        const double surface = e + 2.0 * E;
+        ASSERT_LT(std::abs(surface), 0.02) << "inside the boundary layer";
+        const double Cf = 4 * 2.5e6 * 0.01, Cr = 4 * 3.25e6 * 0.01;
+        const double Mhat = 1.2 * Cf * (delta[k] - (x[st::Vy] + 1.2 * 0.01) / v) -
+                            1.4 * Cr * (-(x[st::Vy] - 1.4 * 0.01) / v);
+        dM = 2500 * rd_dot - Mhat - 2500 * 2.0 * surface / 0.02;
+        EXPECT_NEAR(sig.s, surface, 1e-15) << k;
+      } else {
+        dM = -(250000.0 * e + 500000.0 * E + 3000.0 * e_dot);
+        EXPECT_NEAR(sig.s, e, 1e-15) << k;
+      }
+      EXPECT_NEAR(sig.r_ref, rd, 1e-15) << k;
+      EXPECT_NEAR(sig.dM, dM, 1e-9 * std::abs(dM)) << static_cast<int>(type) << " " << k;
+      if (k == 1) EXPECT_GT(std::abs(rd_dot * 2500), 0.1 * std::abs(dM));  // it matters
+    }
+  }
+}
+
 TEST(Controller, ReferenceYawRateIsTheBicycleModelWithTheFrictionBound) {
   const Scenario s;
   const Model md(s);
