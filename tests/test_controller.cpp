@@ -3,7 +3,9 @@
 
 #include <cmath>
 
+#include "blowout/control/allocation.hpp"
 #include "blowout/controller.hpp"
+#include "blowout/scenario.hpp"
 #include "blowout/simulator.hpp"
 #include "test_cases.hpp"
 
@@ -167,6 +169,32 @@ TEST(Smc, TwoSamplesWithSteerFollowTheLawsIntegralAndFeedForward) {
       EXPECT_NEAR(sig.dM, dM, 1e-9 * std::abs(dM)) << static_cast<int>(type) << " " << k;
       if (k == 1) EXPECT_GT(std::abs(rd_dot * 2500), 0.1 * std::abs(dM));  // it matters
     }
+  }
+}
+
+TEST(Allocation, TheBrakeForcesMakeTheDemandedYawMomentOnEitherTrack) {
+  // The BMW 320i's tracks differ (1.387 m front, 1.364 m rear), the wheels are steered by
+  // 0.1 rad: the braking forces T / R of the side asked for, shared by load, make exactly
+  // the yaw moment |dM| about the CG, the front one through its lever (Tf / 2) cos(delta).
+  const Scenario s = load_scenario("", {"vehicle.preset=bmw_320i"});
+  ASSERT_NE(s.vehicle.track_front_m, s.vehicle.track_rear_m);
+  const Model md(s);
+  const NominalCar car(md);
+  Measurement m;
+  m.delta = 0.1;
+  m.Fz = {3900.0, 4100.0, 2900.0, 3300.0};
+  m.R = {0.31, 0.32, 0.33, 0.34};
+  for (const double dM : {-3000.0, 2000.0}) {
+    PerWheel<double> T{};
+    allocate(Allocation::BothSides, kNoWheel, dM, m, car, T);
+    const bool left = dM > 0.0;
+    const int f = left ? kFL : kFR, r = left ? kRL : kRR;
+    EXPECT_EQ(T[left ? kFR : kFL] + T[left ? kRR : kRL], 0.0);
+    const double Ff = T[f] / m.R[f], Fr = T[r] / m.R[r];
+    EXPECT_NEAR(Ff / Fr, m.Fz[f] / m.Fz[r], 1e-12);
+    const double moment =
+        Ff * s.vehicle.track_front_m / 2 * std::cos(0.1) + Fr * s.vehicle.track_rear_m / 2;
+    EXPECT_NEAR(moment, std::abs(dM), 1e-9 * std::abs(dM)) << dM;
   }
 }
 
