@@ -13,12 +13,16 @@
 #include <functional>
 #include <map>
 #include <nlohmann/json.hpp>
+#include <numbers>
+#include <optional>
 #include <set>
+#include <sstream>
 #include <thread>
 #include <vector>
 
 #include "blowout/limits.hpp"
 #include "blowout/output.hpp"
+#include "blowout/scenario.hpp"
 #include "blowout/simulator.hpp"
 #include "blowout/version.hpp"
 #include "cli_helpers.hpp"
@@ -194,6 +198,61 @@ static pid_t dead_pid() {
   if (pid == 0) ::_exit(0);
   ::waitpid(pid, nullptr, 0);
   return pid;
+}
+
+TEST(Output, TheTimeseriesAndTheLaneAndSpinMetricsAreTheRunsOwn) {
+  // timeseries.csv against the samples of simulate() (its columns to their 10 digits),
+  // and the lane exit and spin metrics against the samples, recomputed here: a narrower
+  // lane for a wider car, and a wet run that spins.
+  using namespace blowout;
+  const std::vector<std::vector<std::string>> cases = {
+      {"road.lane_width_m=3.0", "vehicle.width_m=2.2"},
+      {"road.friction_factor=0.5", "simulation.t_end_s=8"}};
+  for (const auto& sets : cases) {
+    const Scenario s = load_scenario("", sets);
+    const RunResult r = simulate(s);
+    const double half = 0.5 * (s.road.lane_width_m - s.vehicle.width_m);
+    std::optional<double> exit;
+    double max_psi = 0.0;
+    for (const Sample& smp : r.samples) {
+      if (!exit && std::abs(smp.road.e_y) > half) exit = smp.t;
+      max_psi = std::max(max_psi, std::abs(smp.road.e_psi));
+    }
+    ASSERT_TRUE(exit.has_value()) << sets[0];
+    EXPECT_EQ(r.metrics.lane_exit_time_s, exit) << sets[0];
+    EXPECT_EQ(r.metrics.spun, max_psi > std::numbers::pi / 2) << sets[0];
+    std::string args = "run -q --out " + (scratch() / "own").string();
+    for (const auto& kv : sets) args += " --set " + kv;
+    ASSERT_EQ(run_cli(args).code, 0);
+    const auto rows = lines(slurp(scratch() / "own" / "timeseries.csv"));
+    ASSERT_EQ(rows.size(), r.samples.size() + 1);
+    std::vector<std::string> header;
+    {
+      std::stringstream in(rows[0]);
+      for (std::string c; std::getline(in, c, ',');) header.push_back(c);
+    }
+    const auto at = [&](const std::string& row, const std::string& name) {
+      const auto k = std::find(header.begin(), header.end(), name) - header.begin();
+      std::stringstream in(row);
+      std::string c;
+      for (long i = 0; i <= k; ++i) std::getline(in, c, ',');
+      return std::stod(c);
+    };
+    for (std::size_t k = 0; k < r.samples.size(); k += 37) {
+      const Sample& smp = r.samples[k];
+      const std::string& row = rows[k + 1];
+      const auto near = [](double a, double b) {
+        return std::abs(a - b) <= 1e-9 * (std::abs(b) + 1e-3);
+      };
+      EXPECT_TRUE(near(at(row, "t_s"), smp.t)) << k;
+      EXPECT_TRUE(near(at(row, "y_m"), smp.x[st::Y])) << k;
+      EXPECT_TRUE(near(at(row, "psi_rad"), smp.x[st::Psi])) << k;
+      EXPECT_TRUE(near(at(row, "Fy_fl_N"), smp.d.Fy[kFL])) << k;
+      EXPECT_TRUE(near(at(row, "Fx_rr_N"), smp.d.Fx[kRR])) << k;
+      EXPECT_TRUE(near(at(row, "lateral_offset_m"), smp.road.e_y)) << k;
+    }
+    fs::remove_all(scratch() / "own");
+  }
 }
 
 TEST(OutputFailure, ARunRemovesWhatAKilledRunOfTheSameTargetLeftBehind) {
