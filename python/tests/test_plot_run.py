@@ -41,8 +41,11 @@ def test_plot_overlays_several_runs(tmp_path):
 
 
 def test_plot_draws_the_lane_of_road_csv(tmp_path):
-    # A run directory with a road (as a road with a path writes it): its edges are drawn.
+    # A run directory with a road (as a road with a path writes it): its edges are drawn,
+    # so the figure changes with the road (the same run on its own straight road first).
     d = make_run(tmp_path, "fl-brake-smc", "simulation.t_end_s=3")
+    code, _, err = cli("plot", d, "--out", tmp_path / "straight.png")
+    assert code == 0, err
     s = np.linspace(0.0, 120.0, 50)
     k = 1.0 / 400.0
     x, y, h = np.sin(k * s) / k, (1 - np.cos(k * s)) / k, k * s
@@ -54,6 +57,11 @@ def test_plot_draws_the_lane_of_road_csv(tmp_path):
     code, _, err = cli("plot", d, "--out", tmp_path / "road.png")
     assert code == 0, err
     assert is_png(tmp_path / "road.png")
+    import matplotlib.image
+    curve = matplotlib.image.imread(tmp_path / "road.png")
+    straight = matplotlib.image.imread(tmp_path / "straight.png")
+    assert curve.shape == straight.shape
+    assert np.abs(curve - straight).max() > 0.1  # whole pixels differ: the drawn lane
 
 
 def test_plot_bad_dirs_are_one_line_and_exit_2(tmp_path):
