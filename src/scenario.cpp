@@ -1145,13 +1145,13 @@ Scenario scenario_from(const TomlDoc& doc) {
   return s;
 }
 
-void check_run_bounds_in(const TomlDoc& doc, const Scenario& s, const std::string* fallback) {
+void check_run_bounds_in(const TomlDoc& doc, const Scenario& s) {
   try {
     check_run_bounds(s);
   } catch (const InputError& e) {
     // Named where the user gave one of the two keys: a --set first (the interval's, then
     // the end time's), else the file's line or the origin of the key itself (a dict's
-    // keys), in the same order; else at the fallback.
+    // keys), in the same order; else at the document's fallback origin.
     const std::string m = e.what();
     const std::string keys[] = {m.substr(0, m.find(" = ")), "simulation.t_end_s"};
     for (const std::string& k : keys)
@@ -1159,9 +1159,9 @@ void check_run_bounds_in(const TomlDoc& doc, const Scenario& s, const std::strin
         throw InputError(*origin + ": " + m);
     for (const std::string& k : keys)
       if (const toml::node* n = node_at(doc.root, k))
-        if (!fallback || origin_of(doc, k) || n->source().path)
+        if (doc.fallback_origin.empty() || origin_of(doc, k) || n->source().path)
           throw InputError(location(doc, k, *n) + ": " + m);
-    if (fallback) throw InputError(*fallback + ": " + m);
+    if (!doc.fallback_origin.empty()) throw InputError(doc.fallback_origin + ": " + m);
     throw;
   }
 }

@@ -50,10 +50,9 @@ Scenario scenario_from(const TomlDoc& doc);
 // check_run_bounds (limits.hpp) with the message located where the document gave the key
 // (a --set first, then another origin, then the file's line): what load_run_scenario
 // checks.
-// fallback (when not null): where the error is named when neither key has a place of
-// its own in doc (a sweep's copy of a base file keeps no lines).
-void check_run_bounds_in(const TomlDoc& doc, const Scenario& s,
-                         const std::string* fallback = nullptr);
+// When neither key has a place of its own in doc (a sweep's copy of a base file keeps no
+// lines), the error is named at doc.fallback_origin, if it has one.
+void check_run_bounds_in(const TomlDoc& doc, const Scenario& s);
 
 // The range of a key that takes only whole numbers (a count, such as
 // controller.detect_samples), or null.

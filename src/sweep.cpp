@@ -612,12 +612,11 @@ Sweep parse_sweep_table(const toml::table& root, const std::string& where, const
         if (r.key != key)
           detail::set_value(c, r.key, toml::value<double>(r.a), random_origin(r, true, r.a));
       if (v) detail::set_value(c, key, *v, origin);
-      // A key of the base file (no line left in the copies) is named at the value tried.
+      // A key of the base file (no line left in the copies), a run bound's included, is
+      // named at the value tried.
       c.fallback_origin = origin;
       try {
-        // A run bound broken with the base's keys (no line left in the copies): named
-        // at the value tried.
-        detail::check_run_bounds_in(c, detail::scenario_from(c), &origin);
+        detail::check_run_bounds_in(c, detail::scenario_from(c));
         return std::nullopt;
       } catch (const InputError& e) {
         if (!first_error) first_error = e;

@@ -378,11 +378,13 @@ class TablePool {
   }
 };
 
+// A thread keeps the samples' memory of a run of at most this many samples for its next.
+constexpr std::size_t kKeptSamples = 1 << 14;
+
 // What a run gives Python: the metrics, the timeseries (columns x samples, or None),
 // and the scenario as run (its resolved text is written only when asked for). The
 // samples are recorded into the memory of this thread's previous run (RunOptions::
 // storage; docs/performance.md, the Python module).
-constexpr std::size_t kKeptSamples = 1 << 14;  // a longer run's samples are not kept
 py::tuple run(const py::object& scenario, const std::vector<std::string>& sets, bool record) {
   Scenario s = load(scenario, sets);         // the document freed before the run
   thread_local std::vector<Sample> storage;  // the samples' memory, kept between runs
@@ -407,7 +409,7 @@ py::tuple run(const py::object& scenario, const std::vector<std::string>& sets, 
     ts = py::array_t<double>({timeseries_column_count(), r.samples.size()}, table, owner);
   }
   storage = std::move(r.samples);
-  if (storage.capacity() > kKeptSamples) std::vector<Sample>().swap(storage);  // a long run's
+  if (storage.capacity() > kKeptSamples) std::vector<Sample>().swap(storage);
   return py::make_tuple(metrics_dict(r.metrics), ts,
                         py::cast(std::move(s), py::return_value_policy::move));
 }
