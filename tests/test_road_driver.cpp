@@ -71,7 +71,10 @@ TEST(Road, ANonFinitePositionHasNoPose) {
   }
   const PathCoords c = road.project(std::numeric_limits<double>::quiet_NaN(), 0.0, 0.0, 100.0);
   EXPECT_TRUE(std::isnan(c.e_y));
-  EXPECT_NEAR(road.at(300.0).theta, road.heading(300.0), 0.0);  // finite positions as before
+  // Finite positions as before: on the arc, the clothoid's half plus the arc's share.
+  const RoadPose on_arc = road.at(300.0);
+  EXPECT_NEAR(on_arc.theta, (300.0 - 50.0 - 50.0 / 2) / 400.0, 1e-13);
+  EXPECT_TRUE(std::isfinite(on_arc.x) && std::isfinite(on_arc.y));
 }
 
 TEST(Road, ArcPointsLieOnTheirCircle) {
@@ -335,6 +338,36 @@ TEST(EndOfRun, ASpinningCarRunsUntilItsSpeedIsSmall) {
     if (smp.x[st::Vx] <= 0.5 && std::hypot(smp.x[st::Vx], smp.x[st::Vy]) > 2.0)
       vx_small_while_moving = true;
   EXPECT_TRUE(vx_small_while_moving);
+}
+
+TEST(EndOfRun, SpunMeansTurnedMoreThanAQuarterTurnFromTheRoad) {
+  // Two wet FL cases without control at low speed that stop part way through their
+  // turn: the first turns to about 108 degrees from the road and is spun, the second to
+  // about 82 degrees and is not. Each turns one way and stops there, so its largest
+  // heading error is its last one, between the thresholds a spin could be drawn at.
+  struct Case {
+    double friction, speed_mps;
+    bool spun;
+  };
+  for (const Case c : {Case{0.52, 17.0, true}, Case{0.50, 15.0, false}}) {
+    Scenario s = test::paper(kFL, ControllerType::None);
+    s.road.friction_factor = c.friction;
+    s.initial.speed_mps = c.speed_mps;
+    const RunResult r = simulate(s);
+    ASSERT_TRUE(r.metrics.stopped) << c.friction;
+    double peak = 0.0;
+    for (const Sample& smp : r.samples) peak = std::max(peak, std::abs(smp.road.e_psi));
+    const double deg = peak * 180.0 / std::numbers::pi;
+    if (c.spun) {
+      EXPECT_GT(deg, 100.0) << c.friction;
+      EXPECT_LT(deg, 120.0) << c.friction;
+    } else {
+      EXPECT_GT(deg, 75.0) << c.friction;
+      EXPECT_LT(deg, 88.0) << c.friction;
+    }
+    EXPECT_NEAR(std::abs(r.metrics.heading_error_end_rad), peak, 1e-12) << c.friction;
+    EXPECT_EQ(r.metrics.spun, c.spun) << c.friction;
+  }
 }
 
 TEST(EndOfRun, NoDryPaperCaseSpins) {
