@@ -170,6 +170,19 @@ def load(path, overrides=None):
     return _tomllib.loads(_core.resolved_toml(_source(path), _sets(overrides)))
 
 
+def _flag(value, where):
+    """A bool argument, where naming it ("run: timeseries="): True or False (a numpy bool
+    as its value). Anything else is refused: "no", 0 or None would otherwise count as
+    true or false by their truth value, whatever was meant."""
+    if value is True or value is False:
+        return value
+    v = _plain(value)
+    if isinstance(v, bool):
+        return v
+    raise TypeError("%s expected a bool (True or False), got %r (%s)"
+                    % (where, value, type(value).__name__))
+
+
 class Result:
     """One run: .metrics (dict, the names of summary.json), .timeseries (dict of numpy
     arrays keyed by the timeseries.csv columns; empty with timeseries=False), .scenario
@@ -221,10 +234,12 @@ class Result:
 def run(scenario=None, overrides=None, *, timeseries=True):
     """Runs one scenario: a dict (as from defaults() or load()), a file path, or None (the
     paper configuration); overrides {"section.key": value} apply after it, as --set does.
-    timeseries=False records nothing (faster; .timeseries is then empty).
+    timeseries=False records nothing (faster; .timeseries is then empty); it is a bool
+    (anything else: TypeError).
     Bad input raises ScenarioError with the command line's message; a run that fails
     numerically raises SimulationError."""
-    metrics, table, ran = _core.run(_source(scenario), _sets(overrides), bool(timeseries))
+    metrics, table, ran = _core.run(_source(scenario), _sets(overrides),
+                                    _flag(timeseries, "run: timeseries="))
     return Result(metrics, table, ran)
 
 
@@ -338,6 +353,7 @@ def sweep(base=None, grid=None, random=None, *, samples=None, seed=None, jobs=0,
     jobs: 0 (all cores) to 256 threads, as the command line's --jobs.
     Ctrl-C stops the sweep (the running cases finish) and raises KeyboardInterrupt."""
     jobs = _jobs(jobs)
+    dataframe = _flag(dataframe, "sweep: dataframe=")
     if file is not None:
         if base is not None or grid or random or samples is not None or seed is not None:
             raise TypeError("sweep: file= replaces base, grid, random, samples and seed")

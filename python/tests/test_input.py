@@ -392,3 +392,27 @@ def test_a_preset_or_tyre_model_is_given_as_an_override_not_in_a_defaults_dict()
     assert error(blowout.run, s).startswith(
         'scenario["tyre"]["front"]["half_contact_length_m"]: tyre.front.half_contact_length_m: '
         'read only by a brush tyre, and tyre.front.model is "magic_formula"')
+
+
+# --- bool flags ------------------------------------------------------------------------
+
+@pytest.mark.parametrize("value", ["no", "False", 0, 1, None, [], 0.0, np.array([True])])
+def test_a_flag_that_is_not_a_bool_is_refused_naming_it(value):
+    # Taken by its truth value, "no" recorded the timeseries and 0 did not.
+    with pytest.raises(TypeError) as e:
+        blowout.run(None, {"simulation.t_end_s": 0.5}, timeseries=value)
+    assert str(e.value) == "run: timeseries= expected a bool (True or False), got %r (%s)" % (
+        value, type(value).__name__)
+    with pytest.raises(TypeError) as e:
+        blowout.sweep(grid={"simulation.t_end_s": [0.5]}, dataframe=value)
+    assert str(e.value).startswith("sweep: dataframe= expected a bool (True or False), got ")
+
+
+def test_a_flag_takes_a_bool_or_a_numpy_bool():
+    # As jobs= takes a numpy integer and a scenario a numpy scalar.
+    for value, recorded in ((True, True), (False, False), (np.True_, True), (np.False_, False),
+                            (np.array(True), True)):
+        r = blowout.run(None, {"simulation.t_end_s": 0.5}, timeseries=value)
+        assert bool(r.timeseries) == recorded, value
+    t = blowout.sweep(grid={"simulation.t_end_s": [0.5]}, dataframe=np.False_)
+    assert isinstance(t, np.ndarray)
