@@ -217,7 +217,12 @@ class Result:
         return self._scenario
 
     def to_pandas(self):
-        """The timeseries as a pandas DataFrame (one column per timeseries.csv column)."""
+        """The timeseries as a pandas DataFrame (one column per timeseries.csv column).
+        A run made with timeseries=False has none: ValueError."""
+        if self._table is None:
+            raise ValueError("blowout: Result.to_pandas(): this run was made with "
+                             "timeseries=False, so it recorded no timeseries; run it again "
+                             "with timeseries=True (the default) to get one")
         try:
             import pandas
         except ImportError as e:

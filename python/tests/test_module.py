@@ -423,3 +423,13 @@ def test_a_long_runs_memory_goes_back_with_its_result():
     gc.collect()
     after = _rss_bytes()
     assert after - before < 10e6, (before, during, after)
+
+
+def test_to_pandas_of_a_run_without_the_timeseries_says_so():
+    # It gave an empty DataFrame, as if the run had recorded nothing.
+    r = blowout.run(None, {"simulation.t_end_s": 0.5}, timeseries=False)
+    assert r.timeseries == {}
+    with pytest.raises(ValueError, match=r"made with timeseries=False, so it recorded no "
+                                         r"timeseries; run it again with timeseries=True"):
+        r.to_pandas()
+
