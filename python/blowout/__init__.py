@@ -186,9 +186,14 @@ def _flag(value, where):
 class Result:
     """One run: .metrics (dict, the names of summary.json), .timeseries (dict of numpy
     arrays keyed by the timeseries.csv columns; empty with timeseries=False), .scenario
-    (the resolved scenario, nested dicts), .resolved_toml (its text)."""
+    (the resolved scenario, nested dicts), .resolved_toml (its text).
 
-    __slots__ = ("metrics", "_table", "_timeseries", "_run", "_resolved", "_scenario")
+    A Result pickles (multiprocessing, concurrent.futures.ProcessPoolExecutor, copy):
+    its metrics, timeseries and resolved scenario go, not the library's scenario object,
+    which the unpickled one does without."""
+
+    # _name: the scenario's name, set only in an unpickled Result (whose _run is None).
+    __slots__ = ("metrics", "_table", "_timeseries", "_run", "_resolved", "_scenario", "_name")
 
     def __init__(self, metrics, table, scenario):
         self.metrics = metrics
@@ -231,9 +236,28 @@ class Result:
                               "numpy arrays") from e
         return pandas.DataFrame(self.timeseries)
 
+    @property
+    def _scenario_name(self):
+        return self._run.name if self._run is not None else self._name
+
+    def __getstate__(self):
+        # The columns go with the table: an unpickled Result names its rows as they were.
+        return {"metrics": self.metrics, "name": self._scenario_name,
+                "resolved_toml": self.resolved_toml, "table": self._table,
+                "columns": None if self._table is None else COLUMNS}
+
+    def __setstate__(self, state):
+        self.metrics = state["metrics"]
+        self._table = state["table"]
+        self._timeseries = None if self._table is None else dict(zip(state["columns"], self._table))
+        self._run = None
+        self._name = state["name"]
+        self._resolved = state["resolved_toml"]
+        self._scenario = None
+
     def __repr__(self):
         return "<blowout.Result %s: max_lateral_deviation_m=%.4g>" % (
-            self._run.name, self.metrics["max_lateral_deviation_m"])
+            self._scenario_name, self.metrics["max_lateral_deviation_m"])
 
 
 def run(scenario=None, overrides=None, *, timeseries=True):

@@ -433,3 +433,48 @@ def test_to_pandas_of_a_run_without_the_timeseries_says_so():
                                          r"timeseries; run it again with timeseries=True"):
         r.to_pandas()
 
+
+# --- pickling: multiprocessing ---------------------------------------------------------
+
+def assert_same_result(a, b):
+    assert list(a.metrics) == list(b.metrics) == blowout.METRICS
+    assert {k: bits(v) for k, v in a.metrics.items()} == {k: bits(v) for k, v in b.metrics.items()}
+    assert list(a.timeseries) == list(b.timeseries)
+    for c in a.timeseries:
+        assert a.timeseries[c].tobytes() == b.timeseries[c].tobytes(), c
+    assert a.resolved_toml == b.resolved_toml
+    assert a.scenario == b.scenario
+    assert repr(a) == repr(b)
+
+
+@pytest.mark.parametrize("timeseries", [True, False])
+def test_a_result_pickles_and_copies_whole(timeseries):
+    import copy
+    import pickle
+    r = blowout.run(None, {"blowout.wheel": "RL", "controller.type": "smc",
+                           "simulation.t_end_s": 3.0}, timeseries=timeseries)
+    assert len(r.timeseries) == (len(blowout.COLUMNS) if timeseries else 0)
+    for protocol in range(pickle.HIGHEST_PROTOCOL + 1):
+        q = pickle.loads(pickle.dumps(r, protocol))
+        assert_same_result(q, r)
+        assert_same_result(pickle.loads(pickle.dumps(q, protocol)), r)  # and again
+    assert_same_result(copy.deepcopy(r), r)
+    assert_same_result(copy.copy(r), r)
+    if not timeseries:
+        with pytest.raises(ValueError, match="timeseries=False"):
+            pickle.loads(pickle.dumps(r)).to_pandas()
+
+
+def test_runs_in_a_process_pool_are_the_serial_runs():
+    import multiprocessing
+    from concurrent.futures import ProcessPoolExecutor
+    cases = [{"blowout.wheel": w, "controller.type": "smc", "simulation.t_end_s": 2.0}
+             for w in ("FL", "RR")]
+    # spawn: each worker imports blowout afresh, as on macOS and Windows.
+    with ProcessPoolExecutor(2, mp_context=multiprocessing.get_context("spawn")) as pool:
+        results = list(pool.map(blowout.run, [None] * len(cases), cases))
+        with pytest.raises(blowout.ScenarioError, match="vehicle.mass_kg: must be > 0"):
+            pool.submit(blowout.run, None, {"vehicle.mass_kg": -1}).result()
+    for case, r in zip(cases, results):
+        assert_same_result(r, blowout.run(None, case))
+    assert results[0].metrics != results[1].metrics
