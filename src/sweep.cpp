@@ -713,12 +713,13 @@ struct CaseRow {
   long k = -1;
   bool ok = false;
   std::string text;
+  std::optional<SweepCaseRun> run;  // kept when asked for (RunCasesOptions::keep_runs)
 };
 
 // Runs case k. A case that fails (an invalid draw, a numerical failure) is a row with
 // status "failed"; a failure to write its outputs (cases_dir) or to allocate is not a
-// result of the case and is thrown.
-CaseRow run_case(const Sweep& sw, long k, const fs::path* cases_dir) {
+// result of the case and is thrown. keep: the run (recorded) goes into the row.
+CaseRow run_case(const Sweep& sw, long k, const fs::path* cases_dir, bool keep) {
   CaseRow row;
   row.k = k;
   row.text = std::to_string(k);
@@ -730,7 +731,7 @@ CaseRow run_case(const Sweep& sw, long k, const fs::path* cases_dir) {
     const detail::TomlDoc doc = case_doc(sw, k, &cells);
     s = detail::scenario_from(doc);
     s->name = sw.name + "#" + std::to_string(k);
-    r = simulate(*s, {.record = cases_dir != nullptr});
+    r = simulate(*s, {.record = cases_dir != nullptr || keep});
     metrics = metrics_cells(r.metrics);
     row.ok = true;
   } catch (const std::bad_alloc&) {
@@ -746,6 +747,7 @@ CaseRow run_case(const Sweep& sw, long k, const fs::path* cases_dir) {
     dir.write([&](const fs::path& d) { write_run_outputs(d, *s, r); });
     dir.commit();
   }
+  if (row.ok && keep) row.run = SweepCaseRun{k, std::move(*s), std::move(r)};
   for (const auto& c : cells) add(row.text, csv_field(c));
   // A case that failed before its values were drawn still gets its columns.
   for (std::size_t c = cells.size(); c < sw.columns().size(); ++c) row.text += ",";
@@ -764,6 +766,7 @@ struct CaseSet {
 struct RunCasesOptions {
   int jobs = 1;
   const fs::path* cases_dir = nullptr;      // write each case's outputs here
+  bool keep_runs = false;                   // each row keeps its case's run (recorded)
   const std::atomic<bool>* stop = nullptr;  // set: hand out no more cases
   std::ostream* warnings = nullptr;         // threads that could not be started
 };
@@ -819,7 +822,7 @@ int run_cases(const Sweep& sw, const CaseSet& set, const RunCasesOptions& opt,
         i = next_i++;
       }
       try {
-        CaseRow row = run_case(sw, set.first + i * set.stride, opt.cases_dir);
+        CaseRow row = run_case(sw, set.first + i * set.stride, opt.cases_dir, opt.keep_runs);
         const std::lock_guard lock(mu);
         pending.emplace(i, std::move(row));
         if (!emit_failed) {
@@ -1476,7 +1479,7 @@ long merge_sweeps(const std::vector<fs::path>& shards, const fs::path& out) {
 namespace blowout {
 
 std::string sweep_results_csv(const fs::path& file, int jobs, const std::atomic<bool>* stop,
-                              const fs::path* relative_to) {
+                              const fs::path* relative_to, std::vector<SweepCaseRun>* runs) {
   const Sweep sw = parse_sweep(file, relative_to);
   // The CLI's runner, its rows collected in case order instead of written.
   std::string text = header(sw) + "\n";
@@ -1485,9 +1488,11 @@ std::string sweep_results_csv(const fs::path& file, int jobs, const std::atomic<
                      : static_cast<int>(std::clamp(std::thread::hardware_concurrency(), 1u,
                                                    static_cast<unsigned>(kMaxJobs)));
   ro.stop = stop;
+  ro.keep_runs = runs != nullptr;
   run_cases(sw, CaseSet{0, 1, sw.total, nullptr}, ro, [&](CaseRow&& row) {
     text += row.text;
     text += '\n';
+    if (row.run) runs->push_back(std::move(*row.run));
   });
   return text;
 }

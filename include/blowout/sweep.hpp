@@ -7,6 +7,9 @@
 #include <string>
 #include <vector>
 
+#include "blowout/scenario.hpp"
+#include "blowout/simulator.hpp"
+
 namespace blowout {
 
 struct SweepOptions {
@@ -59,8 +62,16 @@ long merge_sweeps(const std::vector<std::filesystem::path>& shards,
 // of the cases that ran (the caller drops it). Relative paths in the file (a base, a .tir
 // file) are found beside it, or in *relative_to when given (a sweep built from Python
 // dicts: the working directory, as a run's).
+// runs: when given, every case that ran is recorded (its timeseries) and appended to
+// it, in case order: a failed case has none.
+struct SweepCaseRun {
+  long k = -1;        // the case
+  Scenario scenario;  // as run (named NAME#k)
+  RunResult result;   // with its samples
+};
 std::string sweep_results_csv(const std::filesystem::path& file, int jobs,
                               const std::atomic<bool>* stop = nullptr,
-                              const std::filesystem::path* relative_to = nullptr);
+                              const std::filesystem::path* relative_to = nullptr,
+                              std::vector<SweepCaseRun>* runs = nullptr);
 
 }  // namespace blowout

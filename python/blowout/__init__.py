@@ -368,7 +368,7 @@ def _renamed(path, text):
 
 
 def sweep(base=None, grid=None, random=None, *, samples=None, seed=None, jobs=0, name="sweep",
-          file=None, dataframe=False):
+          file=None, dataframe=False, timeseries=False):
     """Runs a parameter sweep without writing any file and returns its results table (the
     rows and columns of results.csv) as a numpy structured array, or a pandas DataFrame with
     dataframe=True.
@@ -380,16 +380,19 @@ def sweep(base=None, grid=None, random=None, *, samples=None, seed=None, jobs=0,
     file: a sweep file instead (exactly `blowout sweep FILE`).
     Failed cases have status "failed" and their message in error.
     jobs: 0 (all cores) to 256 threads, as the command line's --jobs.
+    timeseries=True: returns (table, runs), runs[i] the Result of the table's row i, with
+    its timeseries (None for a failed case); every case's timeseries is held in memory.
     Ctrl-C stops the sweep (the running cases finish) and raises KeyboardInterrupt."""
     jobs = _jobs(jobs)
     dataframe = _flag(dataframe, "sweep: dataframe=")
+    record = _flag(timeseries, "sweep: timeseries=")
     if file is not None:
         if base is not None or grid or random or samples is not None or seed is not None:
             raise TypeError("sweep: file= replaces base, grid, random, samples and seed")
         if not isinstance(file, (str, bytes, _os.PathLike)):
             raise TypeError("sweep: file= expected a sweep file path (str, bytes or os.PathLike), "
                             "got %r" % type(file).__name__)
-        text = _core.sweep_results_csv(file, jobs)
+        text = _core.sweep_results_csv(file, jobs, None, record)
         renamed = None
     else:
         random = dict(random or {})
@@ -412,20 +415,26 @@ def sweep(base=None, grid=None, random=None, *, samples=None, seed=None, jobs=0,
                     cwd = _os.getcwd()
                 except FileNotFoundError:
                     cwd = None
-                text = _core.sweep_results_csv(path, jobs, cwd)
+                text = _core.sweep_results_csv(path, jobs, cwd, record)
             except ScenarioError as e:
                 # The sweep was given in Python: name it so, not by the temporary file
                 # and its lines; so too in a failed case's error.
                 raise ScenarioError(_renamed(path, str(e))) from None
         renamed = None
-        if "blowout-sweep-" in text:
+        if "blowout-sweep-" in (text[0] if record else text):
             renamed = lambda cell: _renamed(path, cell) if "blowout-sweep-" in cell else cell  # noqa: E731
+    runs = None
+    if record:
+        text, ran = text
+        by_case = {k: Result(metrics, ts, scenario) for k, metrics, ts, scenario in ran}
     table = _results_array(text, renamed)
+    if record:
+        runs = [by_case.get(int(k)) for k in table["case"]]
     if dataframe:
         try:
             import pandas
         except ImportError as e:
             raise ImportError("blowout.sweep(dataframe=True) needs pandas, which is not installed "
                               "(Debian: apt-get install python3-pandas)") from e
-        return pandas.DataFrame(table)
-    return table
+        table = pandas.DataFrame(table)
+    return table if runs is None else (table, runs)

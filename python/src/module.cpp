@@ -472,17 +472,36 @@ PYBIND11_MODULE(_core, m) {
       "the benchmark's reference: simulate() n times on the loaded scenario, in C++; the seconds");
   m.def(
       "sweep_results_csv",
-      [](const py::object& file, int jobs, const py::object& relative_to) {
+      [](const py::object& file, int jobs, const py::object& relative_to,
+         bool record) -> py::object {
         const std::filesystem::path path = file_name(file, "sweep file");
         std::optional<std::filesystem::path> dir;
         if (!relative_to.is_none()) dir = file_name(relative_to, "folder");
         std::atomic<bool> stop{false};
-        return interruptible(
-            stop, [&] { return sweep_results_csv(path, jobs, &stop, dir ? &*dir : nullptr); });
+        std::vector<SweepCaseRun> runs;
+        std::string text = interruptible(stop, [&] {
+          return sweep_results_csv(path, jobs, &stop, dir ? &*dir : nullptr,
+                                   record ? &runs : nullptr);
+        });
+        if (!record) return py::str(text);
+        // Each case's run as run() gives it: (case, metrics, columns x samples, Scenario).
+        py::list out;
+        for (SweepCaseRun& c : runs) {
+          const std::vector<Sample>& samples = c.result.samples;
+          py::array_t<double> table({timeseries_column_count(), samples.size()});
+          timeseries_table(samples, table.mutable_data());
+          out.append(
+              py::make_tuple(c.k, metrics_dict(c.result.metrics), table,
+                             py::cast(std::move(c.scenario), py::return_value_policy::move)));
+          c.result.samples = {};  // freed as it goes
+        }
+        return py::make_tuple(text, out);
       },
       py::arg("file"), py::arg("jobs") = 0, py::arg("relative_to") = py::none(),
+      py::arg("record") = false,
       "a sweep file's results.csv text, writing nothing; Ctrl-C stops it (KeyboardInterrupt); "
-      "relative_to: where its relative paths are found (default: beside it)");
+      "relative_to: where its relative paths are found (default: beside it); record: "
+      "(text, [(case, metrics, columns x samples, Scenario) of each case that ran])");
   m.def(
       "terminal_safe", [](const py::bytes& text) { return terminal_safe(std::string(text)); },
       py::arg("text"), "text as the command line prints it: control characters as \\uXXXX");

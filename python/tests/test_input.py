@@ -406,6 +406,8 @@ def test_a_flag_that_is_not_a_bool_is_refused_naming_it(value):
     with pytest.raises(TypeError) as e:
         blowout.sweep(grid={"simulation.t_end_s": [0.5]}, dataframe=value)
     assert str(e.value).startswith("sweep: dataframe= expected a bool (True or False), got ")
+    with pytest.raises(TypeError, match=r"^sweep: timeseries= expected a bool \(True or False\)"):
+        blowout.sweep(grid={"simulation.t_end_s": [0.5]}, timeseries=value)
 
 
 def test_a_flag_takes_a_bool_or_a_numpy_bool():

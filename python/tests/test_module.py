@@ -478,3 +478,39 @@ def test_runs_in_a_process_pool_are_the_serial_runs():
     for case, r in zip(cases, results):
         assert_same_result(r, blowout.run(None, case))
     assert results[0].metrics != results[1].metrics
+
+
+# --- a sweep's per-case runs -----------------------------------------------------------
+
+def test_a_sweep_with_timeseries_gives_each_cases_run_as_run_gives_it(tmp_path):
+    base = {"numerics": {"abs_tol": 1e-300}, "simulation": {"t_end_s": 2.0}}
+    grid = {"initial.speed_mps": [20.0, 30.0], "numerics.rel_tol": [2e-5, 1e-300]}
+    t, runs = blowout.sweep(base, grid=grid, jobs=2, timeseries=True)
+    assert t.tobytes() == blowout.sweep(base, grid=grid, jobs=1).tobytes()  # the same table
+    assert len(runs) == len(t) == 4
+    assert [r is None for r in runs] == [s == "failed" for s in t["status"]] == [False, True] * 2
+    for i, r in enumerate(runs):
+        if r is None:
+            continue
+        assert r.scenario["name"] == "sweep#%d" % t["case"][i]
+        for name, v in r.metrics.items():  # the table's row
+            assert bits(float("nan") if v is None else v) == bits(t[name][i].item()), name
+        single = blowout.run(base, {k: t[k][i].item() for k in grid})
+        assert {k: bits(v) for k, v in r.metrics.items()} == \
+            {k: bits(v) for k, v in single.metrics.items()}
+        assert list(r.timeseries) == blowout.COLUMNS
+        for c in blowout.COLUMNS:
+            assert r.timeseries[c].tobytes() == single.timeseries[c].tobytes(), c
+    assert runs[0].metrics != runs[2].metrics
+    # A sweep file, and with dataframe=True, alike.
+    f = tmp_path / "s.toml"
+    f.write_text('[scenario]\nsimulation.t_end_s = 2.0\nnumerics.abs_tol = 1e-300\n'
+                 'numerics.rel_tol = 2e-5\n[grid]\n"initial.speed_mps" = [20.0, 30.0]\n')
+    ft, fruns = blowout.sweep(file=f, timeseries=True)
+    assert [r.metrics for r in fruns] == [runs[0].metrics, runs[2].metrics]
+    try:
+        import pandas
+    except ImportError:
+        return
+    df, druns = blowout.sweep(file=f, timeseries=True, dataframe=True)
+    assert isinstance(df, pandas.DataFrame) and [r.metrics for r in druns] == [r.metrics for r in fruns]
