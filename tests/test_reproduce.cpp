@@ -707,3 +707,87 @@ TEST(ReproduceReport, PaperSentencesTakeTheirDirectionsFromTheMetrics) {
 
 }  // namespace
 }  // namespace blowout
+
+namespace {
+
+// The cells of a Markdown table row, trimmed: "| a | b |" -> {"a", "b"}.
+std::vector<std::string> table_cells(const std::string& line) {
+  std::vector<std::string> cells;
+  std::size_t p = line.find('|');
+  while (p != std::string::npos) {
+    const std::size_t q = line.find('|', p + 1);
+    if (q == std::string::npos) break;
+    std::string c = line.substr(p + 1, q - p - 1);
+    const std::size_t a = c.find_first_not_of(' '), b = c.find_last_not_of(' ');
+    cells.push_back(a == std::string::npos ? "" : c.substr(a, b - a + 1));
+    p = q;
+  }
+  return cells;
+}
+
+// The header and rows of the first table in `text` whose header starts with `head`.
+std::vector<std::vector<std::string>> first_table(const std::string& text,
+                                                  const std::string& head) {
+  std::vector<std::vector<std::string>> rows;
+  std::istringstream in(text);
+  std::string line;
+  bool inside = false;
+  while (std::getline(in, line)) {
+    if (!inside && line.rfind(head, 0) == 0) inside = true;
+    if (!inside) continue;
+    if (line.empty() || line[0] != '|') break;
+    if (line.rfind("|---", 0) != 0) rows.push_back(table_cells(line));
+  }
+  return rows;
+}
+
+}  // namespace
+
+// README.md quotes the paper cases' table of the reproduction: every number in it is the
+// one `blowout reproduce` prints for that case today (a change of the model or of the
+// report that moves a printed digit must update the README too).
+TEST(Reproduce, ReadmeTableIsThatOfTheSummary) {
+  ReproOptions o;
+  o.out = scratch() / "readme-table";
+  for (const char* w : {"fl", "rl"})
+    for (const char* c : {"none", "smc", "smc-int", "pid"})
+      o.only.push_back(std::string(w) + "-brake-" + c);
+  o.plots = false;
+  o.jobs = 2;
+  std::ostringstream progress;
+  ASSERT_EQ(reproduce(o, progress), 0) << progress.str();
+  const auto summary = first_table(blowout::testing::slurp(o.out / "summary.md"), "| case |");
+  const auto readme =
+      first_table(blowout::testing::slurp(blowout::testing::kSource / "README.md"), "| case |");
+  ASSERT_EQ(summary.size(), 9u);
+  ASSERT_EQ(readme.size(), 9u) << "README.md: the table of the reproduction";
+  const std::vector<std::string>& sh = summary[0];
+  const std::vector<std::string>& rh = readme[0];
+  ASSERT_GE(rh.size(), 3u);
+  ASSERT_EQ(rh[0], "case");
+  ASSERT_EQ(rh[1], "controller");
+  for (std::size_t r = 1; r < readme.size(); ++r) {
+    const std::vector<std::string>& row = readme[r];
+    ASSERT_EQ(row.size(), rh.size()) << r;
+    // "FL burst" and a controller's label (with lambda written as a Greek letter) name
+    // the summary's row.
+    std::string wheel = row[0].substr(0, row[0].find(' '));
+    std::transform(wheel.begin(), wheel.end(), wheel.begin(), ::tolower);
+    std::string controller = row[1];
+    const std::string greek = "\xce\xbb";  // λ
+    for (std::size_t p; (p = controller.find(greek)) != std::string::npos;)
+      controller.replace(p, greek.size(), "lambda");
+    const std::vector<std::string>* match = nullptr;
+    for (std::size_t s = 1; s < summary.size(); ++s)
+      if (summary[s][0].rfind(wheel + "-brake-", 0) == 0 && summary[s][1] == controller)
+        match = &summary[s];
+    ASSERT_NE(match, nullptr) << "README.md row " << r << ": " << row[0] << ", " << row[1];
+    for (std::size_t c = 2; c < rh.size(); ++c) {
+      const auto col = std::find(sh.begin(), sh.end(), rh[c]);
+      ASSERT_NE(col, sh.end()) << "README.md column '" << rh[c] << "' is not in summary.md";
+      EXPECT_EQ(row[c], (*match)[col - sh.begin()])
+          << "README.md, " << row[0] << ", " << row[1] << ": " << rh[c];
+    }
+  }
+  fs::remove_all(o.out);
+}
