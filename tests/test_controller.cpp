@@ -167,7 +167,9 @@ TEST(Smc, TwoSamplesWithSteerFollowTheLawsIntegralAndFeedForward) {
       }
       EXPECT_NEAR(sig.r_ref, rd, 1e-15) << k;
       EXPECT_NEAR(sig.dM, dM, 1e-9 * std::abs(dM)) << static_cast<int>(type) << " " << k;
-      if (k == 1) EXPECT_GT(std::abs(rd_dot * 2500), 0.1 * std::abs(dM));  // it matters
+      if (k == 1) {
+        EXPECT_GT(std::abs(rd_dot * 2500), 0.1 * std::abs(dM));  // it matters
+      }
     }
   }
 }
