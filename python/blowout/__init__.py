@@ -106,7 +106,9 @@ def _toml_value(v, where="value", level=1):
             raise _error("%s: an integer of %d bits is not representable in 64 bits"
                                 % (where, v.bit_length()))
         return str(int(v))
-    if isinstance(v, float):
+    if isinstance(v, float) or (not isinstance(v, (str, bytes, dict, list, tuple, _np.ndarray))
+                                and hasattr(type(v), "__float__")):
+        # Any other number (a Decimal, a Fraction) as its float, as in a dict scenario.
         v = float(v)
         return repr(v) if _math.isfinite(v) else ("nan" if v != v else ("inf" if v > 0 else "-inf"))
     if isinstance(v, str):

@@ -134,6 +134,26 @@ def test_a_dict_names_the_value_it_refuses():
     assert issubclass(blowout.ScenarioError, ValueError)
 
 
+def test_a_decimal_or_a_fraction_is_its_float_in_a_dict_and_an_override_alike():
+    # A dict scenario took any number with __float__ while an override refused a Decimal.
+    from decimal import Decimal
+    from fractions import Fraction
+
+    short = {"simulation.t_end_s": 1.5}
+    want = blowout.run(None, dict(short, **{"vehicle.mass_kg": 1437.5}), timeseries=False)
+    for value in (Decimal("1437.5"), Fraction(2875, 2)):
+        by_override = blowout.run(None, dict(short, **{"vehicle.mass_kg": value}),
+                                  timeseries=False)
+        s = blowout.defaults()
+        s["vehicle"]["mass_kg"] = value
+        s["simulation"]["t_end_s"] = 1.5
+        by_dict = blowout.run(s, timeseries=False)
+        assert by_override.metrics == want.metrics, value
+        assert by_dict.metrics == want.metrics, value
+    with pytest.raises(blowout.ScenarioError, match=r"cannot be a scenario value: a object"):
+        blowout.run(None, {"vehicle.mass_kg": object()})
+
+
 def test_a_dotted_key_in_a_dict_is_refused_with_the_dicts_ways():
     # Not TOML's advice: nested dicts or an override.
     with pytest.raises(blowout.ScenarioError) as e:
