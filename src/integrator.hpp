@@ -416,12 +416,16 @@ class Integrator {
   // Integrates from t to t_next (t is set to t_next). f and L hold the derivative and the
   // stiff part of the Jacobian at (x, t) on entry, and on return the derivative (auto,
   // ark3 and ark4 also L; dopri5 and rk4 do not read it). stop(x) -> double is the
-  // witness: positive at the start; when it is <= 0 at the end of a step, its zero in the
-  // step is located (Illinois method on the length of one step) and advance returns true
-  // with x and t there, f and L evaluated there.
+  // witness: when it is <= 0 at the end of a step, its zero in the step is located
+  // (Illinois method on the length of one step) and advance returns true with x and t
+  // there, f and L evaluated there. When it is <= 0 already at the start, the stop is
+  // there: advance returns true at once, x, t, f and L unchanged.
   template <class Witness>
   bool advance(const Sys& sys, State& x, State& f, Jacobian& L, double& t, double t_next,
                const Witness& stop) {
+    // (The zero search needs a bracket: from a start at or past the zero, it extrapolated
+    // the zero to a time before the start.)
+    if (stop(x) <= 0.0) return true;
     switch (settings_.method) {
       case Method::Rk4:
         return advance_fixed(sys, x, f, L, t, t_next, stop);

@@ -495,6 +495,28 @@ TEST(Integrator, WitnessLocatesTheCrossing) {
     }
 }
 
+TEST(Integrator, AWitnessAtOrPastItsZeroAtTheStartStopsThere) {
+  // y' = -y from y = 1 at t = 0.25: the witnesses y - 2 (past its zero) and y - 1 (on it)
+  // stop the integration where it starts, before any step; the state and its derivative
+  // are those of the start. (The zero search would extrapolate y - 2 back to
+  // t = 0.25 - ln 2 from a step that has no zero in it.)
+  for (Method m : {Method::Auto, Method::Ark3, Method::Ark4, Method::Dopri5, Method::Rk4})
+    for (double level : {2.0, 1.0}) {
+      const Decay sys;
+      integ::Integrator<Decay> integ(settings(m, 1e-8));
+      Decay::State x{1.0}, f;
+      Decay::Jacobian L;
+      double t = 0.25;
+      sys(x, f, L, t);
+      const auto witness = [level](const Decay::State& y) { return y[0] - level; };
+      EXPECT_TRUE(integ.advance(sys, x, f, L, t, 1.0, witness)) << name(m) << " " << level;
+      EXPECT_EQ(t, 0.25) << name(m) << " " << level;
+      EXPECT_EQ(x[0], 1.0) << name(m) << " " << level;
+      EXPECT_EQ(f[0], -1.0) << name(m) << " " << level;
+      EXPECT_EQ(integ.stats().steps, 0) << name(m) << " " << level;
+    }
+}
+
 TEST(Integrator, ErrorNormIsTheLargestWeightedComponentAndNaNWins) {
   const integ::StepController c(1e-3, 1e-6);
   using V = std::array<double, 3>;
