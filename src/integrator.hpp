@@ -3,7 +3,7 @@
 // system x' = f(x, t) with a stiff part L (part of the Jacobian) known analytically, one
 // step-size controller and one error norm for every adaptive method, and a stop event
 // given as a witness function. It knows nothing of the car: src/car_system.hpp makes the
-// vehicle one System, tests/test_integrator.cpp small linear ODEs others.
+// vehicle one System, tests/test_integrator.cpp small ODEs others.
 //
 // Methods (docs/model.md, "Time stepping"):
 // - ark3, ark4: the additive Runge-Kutta IMEX methods ARK3(2)4L[2]SA and ARK4(3)6L[2]SA of
@@ -381,7 +381,7 @@ struct Settings {
   double fixed_step = 1e-4;      // rk4
   double first_step = 1e-3;      // the first try of an adaptive method
   long max_steps = 100'000'000;  // accepted steps of one integrator (the car's: limits.hpp)
-  std::string failure_hint;      // appended to the step-collapse message
+  std::string failure_hint;      // appended to every failure's message: what to change
 };
 
 struct Stats {
@@ -632,14 +632,15 @@ class Integrator {
 
   [[noreturn]] void throw_too_many_steps(double t) const {
     throw SimulationError("numerical failure at t = " + format_number(t) + " s: more than " +
-                          std::to_string(settings_.max_steps) + " steps");
+                          std::to_string(settings_.max_steps) + " steps" + settings_.failure_hint);
   }
 
-  static void check_finite(const State& x, double t) {
+  void check_finite(const State& x, double t) const {
     for (std::size_t i = 0; i < N; ++i)
       if (!std::isfinite(x[i]))
         throw SimulationError("numerical failure at t = " + format_number(t) + " s: state " +
-                              component_name(i) + " became " + format_number(x[i]));
+                              component_name(i) + " became " + format_number(x[i]) +
+                              settings_.failure_hint);
   }
 
   Settings settings_;

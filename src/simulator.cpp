@@ -119,7 +119,11 @@ class Integrator {
     s.abs_tol = n.abs_tol;
     s.fixed_step = n.fixed_step_s;
     s.max_steps = static_cast<long>(kMaxSteps);  // the bound a run is checked against
-    s.failure_hint = " (try a looser numerics.rel_tol or numerics.method)";
+    // What to change when the integration fails: rk4 has no tolerance, its step is
+    // fixed (and unstable where it is too long for the stiffest wheel spin or actuator).
+    s.failure_hint = n.method == Method::Rk4
+                         ? " (try a shorter numerics.fixed_step_s or an adaptive numerics.method)"
+                         : " (try a looser numerics.rel_tol or numerics.method)";
     return s;
   }
 

@@ -592,6 +592,10 @@ TEST(Integrator, TooManyStepsAreReportedWithTheTimeAndTheBound) {
   const std::string what = failure_of(Decay{}, dopri5, 0.0, 1.0);
   ASSERT_GT(what.size(), 22u);
   EXPECT_EQ(what.substr(what.size() - 22), " s: more than 40 steps") << what;
+  // The hint on what to change ends the message.
+  rk4.failure_hint = " (a hint)";
+  EXPECT_EQ(failure_of(Decay{}, rk4, 0.0, 1.0),
+            "numerical failure at t = 0.4 s: more than 40 steps (a hint)");
 }
 
 TEST(Integrator, StepCollapseIsReportedWithTheTime) {
@@ -607,6 +611,8 @@ TEST(Integrator, NonFiniteStateIsReportedWithItsName) {
   sys.k = 1e3;
   integ::Settings s = settings(Method::Rk4, 0.0);
   s.fixed_step = 0.1;
+  s.failure_hint = " (a hint)";
   const std::string what = failure_of(sys, s, 0.0, 1000.0);
   EXPECT_NE(what.find("s: state x[0] became "), std::string::npos) << what;
+  EXPECT_TRUE(what.ends_with(" (a hint)")) << what;
 }

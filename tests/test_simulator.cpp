@@ -202,6 +202,25 @@ TEST(Simulator, StepSizeCollapseIsReportedWithTime) {
   }
 }
 
+TEST(Simulator, AnUnstableFixedStepIsReportedWithWhatToChange) {
+  // A 1 us brake actuator is far too fast for rk4's 0.1 ms step: the actuator state
+  // overflows once the controller commands a torque. The message names the state and
+  // what to change (rk4 has no tolerance to loosen).
+  Scenario s = test::paper(kFL, ControllerType::Smc, Method::Rk4);
+  s.controller.actuator_time_constant_s = 1e-6;
+  try {
+    simulate(s);
+    FAIL() << "expected a SimulationError";
+  } catch (const SimulationError& e) {
+    const std::string what = e.what();
+    EXPECT_TRUE(what.starts_with("numerical failure at t = ")) << what;
+    EXPECT_NE(what.find(" s: state Tact_"), std::string::npos) << what;
+    EXPECT_TRUE(
+        what.ends_with(" (try a shorter numerics.fixed_step_s or an adaptive numerics.method)"))
+        << what;
+  }
+}
+
 TEST(Simulator, PathWithoutBlowoutCountsFromTheStart) {
   Scenario s;
   s.blowout.wheel = kNoWheel;
