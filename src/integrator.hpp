@@ -13,7 +13,9 @@
 //   f(x) = [f(x) - L (x - x_n)] + L (x - x_n), L the stiff part of the Jacobian at the
 //   step's start: the first term explicit, the second (linear) implicit, so every stage
 //   needs one evaluation of f and one solve with (I - h gamma L); no Newton iteration.
-//   The split is exact for any L, so L only decides stability, not accuracy. Both
+//   The split is exact for any L and the order does not depend on it, but the error
+//   does: what L leaves out of the stiff rows (their change within a step, with time)
+//   is integrated explicitly, with an error that grows with the stiffness. Both
 //   tableaus share the weights b (the last row of the implicit one).
 // - dopri5: the explicit Dormand-Prince 5(4) pair (J. Comput. Appl. Math. 6, 1980, 19-26).
 // - auto: per step, Dormand-Prince where the step is shorter than what is left of the
