@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 #include <new>
+#include <sstream>
 #include <string>
 #include <type_traits>
 
@@ -336,9 +337,15 @@ template <class Pass, class Converged>
   return converged(lp);
 }
 
-[[noreturn, gnu::noinline, gnu::cold]] void throw_load_loop(double t) {
-  throw SimulationError("numerical failure at t = " + std::to_string(t) +
-                        " s: the load-transfer loop did not converge");
+// The time as the integrator's failures print it; the tolerance, and what to try.
+[[noreturn, gnu::noinline, gnu::cold]] void throw_load_loop(double t, double tol) {
+  std::ostringstream os;
+  os.precision(6);
+  os << "numerical failure at t = " << t
+     << " s: the load-transfer loop did not converge to numerics.load_transfer_tol = " << tol
+     << " of m g (try a looser numerics.load_transfer_tol; the default is "
+     << NumericsParams{}.load_transfer_tol << ")";
+  throw SimulationError(os.str());
 }
 
 // solve_tyres() with the front wheels steered (Steered) or straight (delta = 0: the
@@ -467,7 +474,7 @@ void solve_impl(const Model& md, const Front& front, const Rear& rear, const Inp
     }
   }
   if (!done) done = bracket_loads(md, guess, pass, converged, lp, iter);
-  if (!done) throw_load_loop(in.t);
+  if (!done) throw_load_loop(in.t, md.load_tol);
   ax = lp.ax_f;
   ay = lp.ay_f;
   guess = {ax, ay};

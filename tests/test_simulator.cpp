@@ -221,6 +221,26 @@ TEST(Simulator, AnUnstableFixedStepIsReportedWithWhatToChange) {
   }
 }
 
+TEST(Simulator, AnUnreachableLoadToleranceIsReportedWithTheKeyToChange) {
+  // 1e-300 of m g is below what the loads' rounding can reach: the load loop fails at
+  // every step size, and the message names its tolerance (it named none, and printed
+  // the time to six decimals where the integrator's failures print six digits).
+  Scenario s = test::paper(kFL, ControllerType::Smc);
+  s.numerics.load_transfer_tol = 1e-300;
+  try {
+    simulate(s);
+    FAIL() << "expected a SimulationError";
+  } catch (const SimulationError& e) {
+    const std::string what = e.what();
+    EXPECT_TRUE(what.starts_with("numerical failure at t = ")) << what;
+    EXPECT_TRUE(
+        what.ends_with(" s: the load-transfer loop did not converge to "
+                       "numerics.load_transfer_tol = 1e-300 of m g (try a looser "
+                       "numerics.load_transfer_tol; the default is 1e-10)"))
+        << what;
+  }
+}
+
 TEST(Simulator, PathWithoutBlowoutCountsFromTheStart) {
   Scenario s;
   s.blowout.wheel = kNoWheel;
