@@ -225,6 +225,16 @@ INSTANTIATE_TEST_SUITE_P(
                 "tyre: --progress goes with --plot; with --points, give a progress column"},
         BadTyre{"progress_range", "", "--wheel FL --plot @OUT.png --progress 2",
                 "--progress: must be in [0, 1], got 2"},
+        // --progress is read as the points file's numbers are: not CLI11's (which took ""
+        // as 0 and 0x1 as 1, and said "Could not convert" of the rest).
+        BadTyre{"progress_not_a_number", "", "--wheel FL --plot @OUT.png --progress abc",
+                "--progress: expected a number in [0, 1], got 'abc'"},
+        BadTyre{"progress_empty", "", "--wheel FL --plot @OUT.png --progress ''",
+                "--progress: expected a number in [0, 1], got ''"},
+        BadTyre{"progress_hex", "", "--wheel FL --plot @OUT.png --progress 0x1",
+                "--progress: expected a number in [0, 1], got '0x1'"},
+        BadTyre{"progress_nan", "", "--wheel FL --plot @OUT.png --progress nan",
+                "--progress: expected a number in [0, 1], got 'nan'"},
         BadTyre{"plot_not_png", "", "--wheel FL --plot @OUT.txt",
                 "--plot: expected a .png file name, got '@OUT.txt'"},
         BadTyre{"plot_dir", "", "--wheel FL --plot @OUT/x.png",

@@ -115,9 +115,20 @@ void check_figure_target(const char* option, const fs::path& png) {
     throw InputError(png.string() + ": cannot write output file: it is a directory");
 }
 
+// --progress: a number as the points file's progress column reads it, in [0, 1].
+double parse_progress(const std::string& text) {
+  double p = 0.0;
+  const detail::NumberText read = detail::parse_number(text, p);
+  if (read != detail::NumberText::Ok)
+    throw InputError("--progress: expected a number in [0, 1], got '" + detail::shown(text) + "'");
+  if (!(p >= 0.0 && p <= 1.0))
+    throw InputError("--progress: must be in [0, 1], got " + shortest(p));
+  return p;
+}
+
 struct TyreOptions {
   std::string wheel, points, out, plot;
-  double progress = 0.0;
+  std::string progress;  // as given: read by parse_progress (CLI11 would take "" and 0x1)
   bool has_progress = false;
   std::string python = "/usr/bin/python3", plot_script;
 };
@@ -133,8 +144,7 @@ int cmd_tyre(const std::string& file, const std::vector<std::string>& sets, cons
     throw InputError("tyre: --out goes with --points; --plot names its own file");
   if (!o.points.empty() && o.has_progress)
     throw InputError("tyre: --progress goes with --plot; with --points, give a progress column");
-  if (o.has_progress && !(o.progress >= 0.0 && o.progress <= 1.0))
-    throw InputError("--progress: must be in [0, 1], got " + shortest(o.progress));
+  const double progress_value = o.has_progress ? parse_progress(o.progress) : 0.0;
   if (!o.points.empty()) {
     std::error_code ec;  // false (and ec set) while --out does not exist yet
     if (fs::equivalent(o.points, o.out, ec))
@@ -153,7 +163,7 @@ int cmd_tyre(const std::string& file, const std::vector<std::string>& sets, cons
   const fs::path png = o.plot;
   check_figure_target("--plot", png);
   const std::optional<double> progress =
-      o.has_progress ? std::optional<double>(o.progress) : std::nullopt;
+      o.has_progress ? std::optional<double>(progress_value) : std::nullopt;
   // The grid beside the figure, removed when it is drawn.
   const fs::path grid = o.plot + ".grid." + std::to_string(::getpid()) + ".csv";
   write_file_atomic(grid, tyre_curves_csv(model, wheel, progress));
