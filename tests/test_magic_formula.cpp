@@ -451,6 +451,32 @@ TEST(MagicFormula, NoLoadNoForce) {
   EXPECT_TRUE(std::isfinite(mf_force(tabulated(commonroad_ones(true)), 0.1, 0.05, 1e-9).Fx));
 }
 
+// A load below the smallest normal double carries no force, like no load: evaluated, the
+// dual numbers' reciprocal of Dx = mux Fz overflowed and Fx was not a number (with any
+// load-dependent longitudinal coefficient, as real tyre files have). From the smallest
+// normal load on the forces are the formula's, finite and opposing the slip.
+TEST(MagicFormula, ASubnormalLoadCarriesNoForce) {
+  const double smallest = std::numeric_limits<double>::min();
+  for (const MagicFormulaCoeffs& c : both_ways({everything(), commonroad_ones(true)})) {
+    for (double Fz : {smallest / 2.0, 1e-310, std::numeric_limits<double>::denorm_min()}) {
+      const TyreForce f = mf_force(c, 0.1, 0.05, Fz);
+      EXPECT_EQ(f.Fx, 0.0) << Fz;
+      EXPECT_EQ(f.Fy, 0.0) << Fz;
+      EXPECT_EQ(f.dFx_dFz, 0.0) << Fz;
+      EXPECT_EQ(f.dFy_dFz, 0.0) << Fz;
+      const MfSlipDerivatives d = mf_slip_derivatives(c, 0.1, 0.05, Fz, true);
+      EXPECT_EQ(d.Fx_sx, 0.0) << Fz;
+      EXPECT_EQ(d.Fy_sy, 0.0) << Fz;
+    }
+    for (double Fz : {smallest, 1e-300}) {
+      const TyreForce f = mf_force(c, 0.1, 0.05, Fz);
+      EXPECT_TRUE(std::isfinite(f.Fx) && std::isfinite(f.Fy)) << Fz;
+      EXPECT_LT(f.Fx, 0.0) << Fz;  // braking slip: a force backwards
+      EXPECT_LT(f.Fy, 0.0) << Fz;  // sliding to the left: a force to the right
+    }
+  }
+}
+
 // The slip stage holds nothing of a load: one stage, evaluated at every load of the
 // reference rows with its slips (as the load loop does), gives the reference forces.
 TEST(MagicFormula, OneSlipStageServesEveryLoad) {

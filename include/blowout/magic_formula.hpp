@@ -27,6 +27,7 @@
 // the coefficients and multiply those fields.
 
 #include <cmath>
+#include <limits>
 #include <type_traits>
 
 #include "blowout/mf_shapes.hpp"
@@ -234,6 +235,13 @@ struct Dual {
 };
 
 namespace mf_detail {
+
+// Whether a load carries force: Fz at least the smallest normal double (2.2e-308 N), not
+// merely > 0. Below it the forces, about proportional to Fz, would be below it too, and
+// the dual numbers' reciprocal of Dx = mux Fz overflows, so that Fx is not a number.
+inline bool carries_load(double Fz) {
+  return Fz >= std::numeric_limits<double>::min();
+}
 
 // How the force functions make and read an automatic-differentiation scalar. Another
 // scalar type (the benchmark's Eigen::AutoDiffScalar) specialises it.
@@ -622,7 +630,7 @@ void load_stage(const MagicFormulaCoeffs& c, const SlipStage<S>& s, const F& Fz,
 // derivative component).
 template <class AD, class S>
 TyreForce at_load(const MagicFormulaCoeffs& c, const SlipStage<S>& s, double Fz) {
-  if (!(Fz > 0.0)) return {};
+  if (!carries_load(Fz)) return {};
   // The simulation's scalar only: the benchmark's other AD types measure the general stage.
   if constexpr (std::is_same_v<S, double> && std::is_same_v<AD, Dual<1>>)
     if (s.lean) return lean_at_load(s, Fz);
@@ -640,7 +648,7 @@ void slip_derivatives(const MagicFormulaCoeffs& c, double sx, double sy, double 
                       double& Fx_sx, double& Fx_sy, double& Fy_sx, double& Fy_sy) {
   using std::atan;
   Fx_sx = Fx_sy = Fy_sx = Fy_sy = 0.0;
-  if (!(Fz > 0.0)) return;
+  if (!carries_load(Fz)) return;
   const AD kappa = -AdTraits<AD>::variable(sx, 0);
   const AD alpha = atan_of(shapes_of(c).atan, AdTraits<AD>::variable(sy, 1));
   const SlipStage<AD> s = slip_stage<AD>(c, kappa, alpha, mirrored);
@@ -659,7 +667,7 @@ void fx_slip_derivatives(const MagicFormulaCoeffs& c, double sx, double sy, doub
                          bool mirrored, double& Fx_sx, double& Fx_sy) {
   using std::atan;
   Fx_sx = Fx_sy = 0.0;
-  if (!(Fz > 0.0)) return;
+  if (!carries_load(Fz)) return;
   const AD kappa = -AdTraits<AD>::variable(sx, 0);
   const AD alpha = atan_of(shapes_of(c).atan, AdTraits<AD>::variable(sy, 1));
   const SlipStage<AD> s = slip_stage<AD, false>(c, kappa, alpha, mirrored);
@@ -682,7 +690,8 @@ inline MfSlip mf_slip(const MagicFormulaCoeffs& c, double sx, double sy, bool mi
 }
 
 // Forces on the vehicle in the wheel frame (N) at load Fz (N) and their exact
-// derivatives with respect to Fz. Fz <= 0 gives all zeros.
+// derivatives with respect to Fz. Fz <= 0 gives all zeros (and so does a load below the
+// smallest normal double, mf_detail::carries_load).
 inline TyreForce mf_at_load(const MagicFormulaCoeffs& c, const MfSlip& s, double Fz) {
   return mf_detail::at_load<Dual<1>>(c, s, Fz);
 }
@@ -712,7 +721,7 @@ inline void mf_fx_slip_derivatives(const MagicFormulaCoeffs& c, double sx, doubl
 
 // |Ky| at load Fz (N/rad): the cornering stiffness of the linear range. 0 for Fz <= 0.
 inline double mf_cornering_stiffness(const MagicFormulaCoeffs& c, double Fz) {
-  if (!(Fz > 0.0)) return 0.0;
+  if (!mf_detail::carries_load(Fz)) return 0.0;
   const double Fz0 = c.FNOMIN * c.LFZO;
   const double b = c.PKY2 * Fz0;
   return std::abs(mf_detail::ky_numerator(c, Fz0, b) * Fz / (b * b + Fz * Fz));
