@@ -2,9 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <new>
-#include <sstream>
 #include <string>
 #include <type_traits>
 
@@ -337,15 +337,15 @@ template <class Pass, class Converged>
   return converged(lp);
 }
 
-// The time as the integrator's failures print it; the tolerance, and what to try.
-[[noreturn, gnu::noinline, gnu::cold]] void throw_load_loop(double t, double tol) {
-  std::ostringstream os;
-  os.precision(6);
-  os << "numerical failure at t = " << t
-     << " s: the load-transfer loop did not converge to numerics.load_transfer_tol = " << tol
-     << " of m g (try a looser numerics.load_transfer_tol; the default is "
-     << NumericsParams{}.load_transfer_tol << ")";
-  throw SimulationError(os.str());
+// The time as the integrator's failures print it (six digits), and what to try.
+[[noreturn, gnu::noinline, gnu::cold]] void throw_load_loop(double t) {
+  char text[320];
+  std::snprintf(text, sizeof text,
+                "numerical failure at t = %g s: the load-transfer loop did not converge to "
+                "numerics.load_transfer_tol of m g (try a looser numerics.load_transfer_tol; "
+                "the default is %g)",
+                t, NumericsParams{}.load_transfer_tol);
+  throw SimulationError(text);
 }
 
 // solve_tyres() with the front wheels steered (Steered) or straight (delta = 0: the
@@ -474,7 +474,7 @@ void solve_impl(const Model& md, const Front& front, const Rear& rear, const Inp
     }
   }
   if (!done) done = bracket_loads(md, guess, pass, converged, lp, iter);
-  if (!done) throw_load_loop(in.t, md.load_tol);
+  if (!done) throw_load_loop(in.t);
   ax = lp.ax_f;
   ay = lp.ay_f;
   guess = {ax, ay};

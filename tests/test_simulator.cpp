@@ -223,7 +223,7 @@ TEST(Simulator, AnUnstableFixedStepIsReportedWithWhatToChange) {
 
 TEST(Simulator, AnUnreachableLoadToleranceIsReportedWithTheKeyToChange) {
   // 1e-300 of m g is below what the loads' rounding can reach: the load loop fails at
-  // every step size, and the message names its tolerance (it named none, and printed
+  // every step size, and the message names its tolerance key (it named none, and printed
   // the time to six decimals where the integrator's failures print six digits).
   Scenario s = test::paper(kFL, ControllerType::Smc);
   s.numerics.load_transfer_tol = 1e-300;
@@ -235,7 +235,7 @@ TEST(Simulator, AnUnreachableLoadToleranceIsReportedWithTheKeyToChange) {
     EXPECT_TRUE(what.starts_with("numerical failure at t = ")) << what;
     EXPECT_TRUE(
         what.ends_with(" s: the load-transfer loop did not converge to "
-                       "numerics.load_transfer_tol = 1e-300 of m g (try a looser "
+                       "numerics.load_transfer_tol of m g (try a looser "
                        "numerics.load_transfer_tol; the default is 1e-10)"))
         << what;
   }
