@@ -510,14 +510,11 @@ void solve_tyres(const Model& md, const Inputs& in, const StateVec& x, LoadGuess
     else
       solve_impl<true>(md, f, r, in, x, guess, ts, slopes);
   };
-  // Brush on both axles (the paper car) called directly: std::visit's table of function
-  // pointers is an indirect call at every evaluation.
-  const auto* bf = std::get_if<BrushTyre>(&md.front);
-  const auto* br = std::get_if<BrushTyre>(&md.rear);
-  if (bf && br)
-    solve(*bf, *br);
-  else
-    std::visit(solve, md.front, md.rear);
+  // One single-variant visit per axle: each a switch (libstdc++), where std::visit over
+  // both variants at once goes through a table of function pointers (an indirect call at
+  // every evaluation). No tyre model is named here.
+  std::visit([&](const auto& f) { std::visit([&](const auto& r) { solve(f, r); }, md.rear); },
+             md.front);
 }
 
 void finish_derivative(const Model& md, const Inputs& in, const StateVec& x, const TyreSolution& ts,
