@@ -50,7 +50,7 @@ void check_run_bounds(const Scenario& s) {
   const double t_end = s.simulation.t_end_s;
   const bool sampled = s.controller.type != ControllerType::None || s.controller.abs ||
                        s.controller.detection != DetectionMethod::Known;
-  const bool driven = s.driver.model == DriverModel::PathFollower;
+  const bool driven = s.driver.model != DriverModel::OpenLoop;  // sampled every sample_time_s
   if (s.numerics.method == Method::Rk4) {
     // Each segment between events (output, controller and driver samples, the inputs'
     // kinks) ends with a step cut to fit: up to one step more a segment.

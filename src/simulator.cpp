@@ -6,7 +6,7 @@
 #include <numbers>
 #include <optional>
 
-#include "blowout/drivers/path_follower.hpp"
+#include "blowout/drivers/driver.hpp"
 #include "blowout/inputs.hpp"
 #include "blowout/limits.hpp"
 #include "car_system.hpp"
@@ -28,7 +28,7 @@ bool same_time(double a, double b) {
 struct Rhs {
   const Model* model;
   const OpenLoopInputs* inputs;
-  const PathFollower* driver;  // null: the open-loop steer input
+  const Driver* driver;  // null: the open-loop steer input
   const Hold* hold;
   const double* brake_start;  // the driver's brake start (a step's: switched at its event)
   LoadGuess* guess;
@@ -43,11 +43,13 @@ struct Rhs {
   // The inputs at (x, t): the steer angle is the driver's state when it steers.
   Inputs at(const StateVec& x, double t) const {
     Inputs in = inputs->at(t, *hold, *brake_start);
-    if (driver) in.delta = driver->applied(x[st::Delta]);
+    if (driver)
+      in.delta = std::visit([&](const auto& d) { return d.applied(x[st::Delta]); }, *driver);
     return in;
   }
   void steer_rate(const StateVec& x, StateVec& dxdt) const {
-    if (driver) dxdt[st::Delta] = driver->rate(x[st::Delta]);
+    if (driver)
+      dxdt[st::Delta] = std::visit([&](const auto& d) { return d.rate(x[st::Delta]); }, *driver);
   }
   void operator()(const StateVec& x, StateVec& dxdt, double t) const {
     const Inputs in = at(x, t);
@@ -153,8 +155,7 @@ RunResult simulate(const Scenario& sc, const RunOptions& opt) {
   const Model md(sc);
   const OpenLoopInputs inputs(sc);
   const Road road = road_of(sc);
-  std::optional<PathFollower> driver;
-  if (sc.driver.model == DriverModel::PathFollower) driver.emplace(sc.driver, md, road, sc.blowout);
+  std::optional<Driver> driver = make_driver(sc.driver, md, road, sc.blowout);
   Controller controller(md, sc.controller, sc.blowout);
   Hold hold;
   ControlSignals signals;
@@ -192,15 +193,16 @@ RunResult simulate(const Scenario& sc, const RunOptions& opt) {
   const std::vector<double> bps = inputs.breakpoints();
   std::size_t ib = 0;
   long k = 0, j = 0, kd = 0;  // next controller, output and driver sample
-  const double Td = driver ? driver->sample_time() : kInf;
+  const double Td =
+      driver ? std::visit([](const auto& d) { return d.sample_time(); }, *driver) : kInf;
   double last_recorded = -kInf;
 
   StateVec x = initial_state(md, sc.initial.speed_mps);
   double t = 0.0;
   // The driver steers from the start: its angle starts at its command there.
   if (driver) {
-    driver->sample(0.0, x);
-    x[st::Delta] = driver->command();
+    std::visit([&](auto& d) { d.sample(0.0, x); }, *driver);
+    x[st::Delta] = std::visit([](const auto& d) { return d.command(); }, *driver);
     kd = 1;
   }
   // The CG's last projection on the road, and the path travelled when it was made: the
@@ -284,7 +286,7 @@ RunResult simulate(const Scenario& sc, const RunOptions& opt) {
     }
     // Driver sample: a new steer command (only the steer angle's rate changes).
     if (driver && same_time(t, kd * Td)) {
-      driver->sample(t, x);
+      std::visit([&](auto& d) { d.sample(t, x); }, *driver);
       rhs.steer_rate(x, dxdt);
       ++kd;
     }

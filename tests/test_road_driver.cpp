@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "blowout/drivers/driver.hpp"
 #include "blowout/drivers/path_follower.hpp"
 #include "blowout/output.hpp"
 #include "blowout/road.hpp"
@@ -58,6 +59,30 @@ TEST(Road, ArcHeadingIsTheIntegralOfItsCurvature) {
   EXPECT_NEAR(road.heading(300.0), (300.0 - s0 - L / 2) / R, 1e-14);
   EXPECT_NEAR(road.curvature(s0 + L / 2), 0.5 / R, 1e-18);
   EXPECT_EQ(road.curvature(500.0), 1.0 / R);
+}
+
+TEST(DriverSeam, EveryModelChoiceBuildsTheDriverItNames) {
+  // open_loop is no driver; every other choice builds the driver whose kModel it is, and
+  // a run with it steers (the angle state moves on the 400 m curve).
+  for (const auto& c : kDriverModelChoices) {
+    SCOPED_TRACE(std::string(c.name));
+    Scenario s = load_scenario("", {"driver.model=" + std::string(c.name), "road.type=arc",
+                                    "road.radius_m=400", "road.start_m=0", "road.transition_m=0",
+                                    "blowout.wheel=none", "simulation.t_end_s=2"});
+    const Model md(s);
+    const Road road = road_of(s);
+    const std::optional<Driver> d = make_driver(s.driver, md, road, s.blowout);
+    ASSERT_EQ(d.has_value(), c.value != DriverModel::OpenLoop);
+    const RunResult r = simulate(s);
+    const double delta_end = r.samples.back().x[st::Delta];
+    if (!d) {
+      EXPECT_EQ(delta_end, 0.0);
+      continue;
+    }
+    EXPECT_EQ(std::visit([](const auto& m) { return std::decay_t<decltype(m)>::kModel; }, *d),
+              c.value);
+    EXPECT_GT(delta_end, 0.0);  // a left curve: steered left
+  }
 }
 
 TEST(Road, ANonFinitePositionHasNoPose) {
@@ -450,14 +475,19 @@ INSTANTIATE_TEST_SUITE_P(
         BadInput{"two_drivers",
                  "[driver]\nmodel = \"path_follower\"\n[driver.steer]\nangle_rad = 0.01\n",
                  "run FILE",
-                 "FILE:4:13: driver.steer.angle_rad: an open-loop steer input, and "
-                 "driver.model = \"path_follower\" steers itself (one driver steers)"},
+                 "FILE:4:13: driver.steer.angle_rad: an open-loop steer input, read only with "
+                 "driver.model = \"open_loop\" (any other driver steers itself; one driver "
+                 "steers)"},
         BadInput{"two_drivers_profile",
                  "[driver]\nmodel = \"path_follower\"\n[driver.steer]\npoints = [[0.0, "
                  "0.0], [1.0, 0.1]]\n",
                  "run FILE",
-                 "FILE:4:10: driver.steer.points: an open-loop steer input, and "
-                 "driver.model = \"path_follower\" steers itself (one driver steers)"},
+                 "FILE:4:10: driver.steer.points: an open-loop steer input, read only with "
+                 "driver.model = \"open_loop\" (any other driver steers itself; one driver "
+                 "steers)"},
+        BadInput{"sample_time_for_open_loop", "[driver]\nsample_time_s = 0.02\n", "run FILE",
+                 "FILE:2:17: driver.sample_time_s: read only by a driver that steers "
+                 "(driver.model other than \"open_loop\")"},
         BadInput{"gain_for_open_loop", "[driver]\ngain = 2.0\n", "run FILE",
                  "FILE:2:8: driver.gain: read only by the path follower (driver.model = "
                  "\"path_follower\")"},

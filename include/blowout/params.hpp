@@ -372,9 +372,11 @@ struct DriverParams {
     v.choice("model", s.model, kDriverModelChoices,
              "open_loop: the steer angle or profile of [driver.steer]; path_follower: steers "
              "along the road's centre line");
+    v.applies(s.model != DriverModel::OpenLoop,
+              "read only by a driver that steers (driver.model other than \"open_loop\")");
+    v.real("sample_time_s", s.sample_time_s, kEventInterval, "s", "the driver's sample period");
     v.applies(s.model == DriverModel::PathFollower,
               "read only by the path follower (driver.model = \"path_follower\")");
-    v.real("sample_time_s", s.sample_time_s, kEventInterval, "s", "the driver's sample period");
     v.real("preview_time_s", s.preview_time_s, kNonNegative, "s",
            "preview distance = max(preview_min_m, preview_time_s * vx)");
     v.real("preview_min_m", s.preview_min_m, kPositive, "m", "shortest preview distance");
@@ -474,8 +476,8 @@ struct Scenario {
     DriverBrakeParams::fields(s.brake, v);
     v.section("driver.steer", "open-loop front steer angle (positive left)");
     v.applies(s.driver.model == DriverModel::OpenLoop,
-              "an open-loop steer input, and driver.model = \"path_follower\" steers itself (one "
-              "driver steers)");
+              "an open-loop steer input, read only with driver.model = \"open_loop\" (any other "
+              "driver steers itself; one driver steers)");
     DriverSteerParams::fields(s.steer, v);
     v.section("controller", "stability controller, sampled with a zero-order hold");
     ControllerParams::fields(s.controller, v);

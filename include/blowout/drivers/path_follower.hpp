@@ -12,6 +12,8 @@ namespace blowout {
 
 class PathFollower {
  public:
+  static constexpr DriverModel kModel = DriverModel::PathFollower;
+
   PathFollower(const DriverParams& p, const Model& model, const Road& road,
                const BlowoutParams& blowout);
 
