@@ -33,21 +33,6 @@ Detector make_detector(const ControllerParams& p, const BlowoutParams& blowout) 
   return KnownOnsetDetector{blowout.wheel, blowout.onset_s};
 }
 
-Law make_law(const ControllerParams& p) {
-  switch (p.type) {
-    case ControllerType::Smc:
-      return SmcLaw{p.gain_k, p.boundary_layer, p.lambda};
-    case ControllerType::Pid:
-      return PidLaw{p.pid_kp_Nms, p.pid_ki_Nm, p.pid_kd_Nms2};
-    case ControllerType::Lqr:
-      return LqrLaw{p.lqr_q_lateral_velocity, p.lqr_q_yaw_rate, p.lqr_q_integral, p.lqr_r_moment,
-                    p.sample_time_s};
-    case ControllerType::None:
-      break;
-  }
-  return NoLaw{};
-}
-
 }  // namespace
 
 Controller::Controller(const Model& model, const ControllerParams& params,

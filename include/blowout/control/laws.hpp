@@ -2,29 +2,33 @@
 // Control laws: the yaw-rate error in, a yaw-moment demand out (docs/controller.md).
 // Each law is one alternative of the std::variant `Law`, called with std::visit (no
 // virtual call); the allocation and the per-wheel limits come after it (allocation.hpp).
-// Adding a law: a struct here (or in its own header) with
-//   double demand(const Measurement&, const YawError&, const NominalCar&, double& s)
-// an alternative of `Law`, a ControllerType and its parameters (params.hpp), and one line
-// in make_law() (src/controller.cpp).
+// A law is a struct with
+//   static constexpr ControllerType kType;  // its controller.type
+//   explicit L(const ControllerParams&);    // its gains from the scenario
+//   double demand(const Measurement&, const YawError&, const NominalCar&, double& s);
+// (s: the law's sliding surface or its error, for the outputs).
+//
+// Adding a law (docs/controller.md): such a struct here or in its own header under
+// control/ (which includes yaw_error.hpp), and its alternative in `Law` below; its
+// ControllerType and its name in params.hpp's kControllerChoices, and its keys in
+// ControllerParams' field list. Nothing else: the controller builds the law of
+// controller.type from these names (a choice without its law, or a law without its
+// choice, does not compile).
 #include <array>
+#include <cstddef>
+#include <utility>
 #include <variant>
 
 #include "blowout/control/measurement.hpp"
+#include "blowout/control/yaw_error.hpp"
 #include "blowout/params.hpp"
 
 namespace blowout {
 
-// The reference step every law shares: the bicycle model's yaw rate r_d and the error.
-struct YawError {
-  double rd = 0.0;      // rad/s, reference yaw rate
-  double e = 0.0;       // rad/s, r - r_d
-  double E = 0.0;       // rad, sum of e Ts over the active samples
-  double rd_dot = 0.0;  // rad/s^2, backward difference of r_d (0 at the first sample)
-  double e_dot = 0.0;   // rad/s^2, backward difference of e (0 at the first sample)
-};
-
 // No law: the controller only detects (and the ABS, if on, acts).
 struct NoLaw {
+  static constexpr ControllerType kType = ControllerType::None;
+  explicit NoLaw(const ControllerParams&) {}
   double demand(const Measurement&, const YawError&, const NominalCar&, double& s) {
     s = 0.0;
     return 0.0;
@@ -34,13 +38,19 @@ struct NoLaw {
 // The paper's sliding-mode law: equivalent control of the nominal linear model plus a
 // switching term smoothed by a boundary layer.
 struct SmcLaw {
+  static constexpr ControllerType kType = ControllerType::Smc;
   double gain_k, boundary_layer, lambda;
+  explicit SmcLaw(const ControllerParams& p)
+      : gain_k(p.gain_k), boundary_layer(p.boundary_layer), lambda(p.lambda) {}
   double demand(const Measurement& m, const YawError& y, const NominalCar& car, double& s);
 };
 
 // PID on the yaw-rate error: a restoring yaw moment.
 struct PidLaw {
+  static constexpr ControllerType kType = ControllerType::Pid;
   double kp, ki, kd;
+  explicit PidLaw(const ControllerParams& p)
+      : kp(p.pid_kp_Nms), ki(p.pid_ki_Nm), kd(p.pid_kd_Nms2) {}
   double demand(const Measurement& m, const YawError& y, const NominalCar& car, double& s);
 };
 
@@ -48,7 +58,14 @@ struct PidLaw {
 // moment; gains from the discrete algebraic Riccati equation at the sample time,
 // recomputed when the speed estimate has moved by more than 1 m/s since the last ones.
 struct LqrLaw {
+  static constexpr ControllerType kType = ControllerType::Lqr;
   double q_vy, q_e, q_E, r_M, Ts;
+  explicit LqrLaw(const ControllerParams& p)
+      : q_vy(p.lqr_q_lateral_velocity),
+        q_e(p.lqr_q_yaw_rate),
+        q_E(p.lqr_q_integral),
+        r_M(p.lqr_r_moment),
+        Ts(p.sample_time_s) {}
   double v_gains = -1.0;      // m/s, the speed of the current gains (< 0: none yet)
   std::array<double, 3> K{};  // N m per (m/s, rad/s, rad)
   long recomputed = 0;        // how many times the gains were computed
@@ -56,6 +73,46 @@ struct LqrLaw {
 };
 
 using Law = std::variant<NoLaw, SmcLaw, PidLaw, LqrLaw>;
+
+namespace detail {
+
+// Every choice of controller.type has its law, every law its choice, each once.
+template <std::size_t... I>
+constexpr bool every_controller_choice_has_its_law(std::index_sequence<I...>) {
+  constexpr ControllerType types[] = {std::variant_alternative_t<I, Law>::kType...};
+  const auto count = [](const auto& list, ControllerType t) {
+    std::size_t n = 0;
+    for (const auto& x : list) n += x == t;
+    return n;
+  };
+  std::array<ControllerType, std::size(kControllerChoices)> chosen{};
+  for (std::size_t i = 0; i < chosen.size(); ++i) chosen[i] = kControllerChoices[i].value;
+  for (const ControllerType t : types)
+    if (count(types, t) != 1 || count(chosen, t) != 1) return false;
+  for (const ControllerType t : chosen)
+    if (count(types, t) != 1) return false;
+  return true;
+}
+static_assert(
+    every_controller_choice_has_its_law(std::make_index_sequence<std::variant_size_v<Law>>()),
+    "kControllerChoices and Law must name the same laws, each once");
+
+template <std::size_t I = 0>
+Law make_law(const ControllerParams& p) {
+  if constexpr (I + 1 == std::variant_size_v<Law>) {
+    return Law(std::in_place_index<I>, p);  // the last: every choice has its law (above)
+  } else {
+    if (p.type == std::variant_alternative_t<I, Law>::kType) return Law(std::in_place_index<I>, p);
+    return make_law<I + 1>(p);
+  }
+}
+
+}  // namespace detail
+
+// The law of controller.type, with its gains.
+inline Law make_law(const ControllerParams& p) {
+  return detail::make_law(p);
+}
 
 // The LQR gains at speed v (m/s) for the nominal car: K of u = -K x, x = (vy - vy_ss, e, E).
 std::array<double, 3> lqr_gains(const NominalCar& car, double v, double Ts, double q_vy, double q_e,
