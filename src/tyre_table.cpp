@@ -26,6 +26,8 @@ constexpr std::string_view kAllowed = "Fz_N, sx, sy, progress";
 // Beyond these a point is no tyre's (and the formulas overflow): a load of 1 MN, a slip
 // of 1e6 (sy = tan(alpha): 89.99994 deg).
 constexpr double kMaxLoad_N = 1e6, kMaxSlip = 1e6;
+constexpr TyrePointQuantity kQuantity[] = {TyrePointQuantity::Fz, TyrePointQuantity::Sx,
+                                           TyrePointQuantity::Sy, TyrePointQuantity::Progress};
 
 using detail::shortest;
 using detail::trim;
@@ -45,6 +47,24 @@ std::string read_points_file(const fs::path& path) {
 }
 
 }  // namespace
+
+std::string tyre_point_problem(TyrePointQuantity q, double v) {
+  if (!std::isfinite(v)) return "must be a finite number, got " + shortest(v);
+  switch (q) {
+    case TyrePointQuantity::Fz:
+      if (v < 0.0) return "must be >= 0 (N), got " + shortest(v);
+      if (v > kMaxLoad_N) return "must be at most 1e6 (N), got " + shortest(v);
+      break;
+    case TyrePointQuantity::Sx:
+    case TyrePointQuantity::Sy:
+      if (!(std::abs(v) <= kMaxSlip)) return "must be within -1e6..1e6 (-), got " + shortest(v);
+      break;
+    case TyrePointQuantity::Progress:
+      if (!(v >= 0.0 && v <= 1.0)) return "must be in [0, 1] (-), got " + shortest(v);
+      break;
+  }
+  return {};
+}
 
 int parse_wheel(std::string_view name) {
   for (int i = 0; i < kWheels; ++i)
@@ -114,14 +134,10 @@ std::string tyre_points_csv(const Model& model, int wheel, const fs::path& point
         throw InputError(col + "expected a number, got '" + detail::shown(fields[f]) + "'");
       if (read == detail::NumberText::NotFinite)
         throw InputError(col + "must be a finite number, got " + detail::shown(fields[f]));
-      if (int(f) == where[kFz] && num < 0.0)
-        throw InputError(col + "must be >= 0 (N), got " + shortest(num));
-      if (int(f) == where[kFz] && num > kMaxLoad_N)
-        throw InputError(col + "must be at most 1e6 (N), got " + shortest(num));
-      if ((int(f) == where[kSx] || int(f) == where[kSy]) && !(std::abs(num) <= kMaxSlip))
-        throw InputError(col + "must be within -1e6..1e6 (-), got " + shortest(num));
-      if (int(f) == where[kProgress] && !(num >= 0.0 && num <= 1.0))
-        throw InputError(col + "must be in [0, 1] (-), got " + shortest(num));
+      for (int k = 0; k < int(kColumns.size()); ++k)
+        if (int(f) == where[k])
+          if (const std::string why = tyre_point_problem(kQuantity[k], num); !why.empty())
+            throw InputError(col + why);
       values[f] = num;
     }
     const bool burst = where[kProgress] >= 0;

@@ -13,6 +13,12 @@ namespace blowout {
 // The wheel named "FL", "FR", "RL" or "RR"; an InputError names the allowed ones.
 int parse_wheel(std::string_view name);
 
+// A tyre point's quantities, and why a value of one is not a point's, empty when it is:
+// Fz_N in [0, 1e6] (N; beyond, no tyre's, and the formulas overflow), sx and sy within
+// -1e6..1e6 (sy = tan(alpha): 89.99994 deg), progress in [0, 1]; each finite.
+enum class TyrePointQuantity { Fz, Sx, Sy, Progress };
+std::string tyre_point_problem(TyrePointQuantity q, double v);
+
 // Reads the points file: a header with the columns Fz_N, sx, sy and optionally progress
 // (the blow-out progress 0..1, as if this wheel burst), in any order, then one row a
 // point. Returns the output CSV: the input columns and Fx_N, Fy_N (N, wheel frame).
