@@ -26,8 +26,8 @@ import numpy as _np
 from . import _core
 from ._core import ScenarioError, SimulationError
 
-__all__ = ["defaults", "load", "run", "sweep", "Result", "ScenarioError", "SimulationError",
-           "METRICS", "COLUMNS", "KEYS"]
+__all__ = ["defaults", "load", "run", "sweep", "tyre", "Result", "ScenarioError",
+           "SimulationError", "METRICS", "COLUMNS", "KEYS"]
 
 #: The metrics of a run, in the order of summary.json.
 METRICS = [name for name, _ in _core.metric_kinds()]
@@ -272,6 +272,32 @@ def run(scenario=None, overrides=None, *, timeseries=True):
     metrics, table, ran = _core.run(_source(scenario), _sets(overrides),
                                     _flag(timeseries, "run: timeseries="))
     return Result(metrics, table, ran)
+
+
+_WHEELS = {"FL": 0, "FR": 1, "RL": 2, "RR": 3}
+
+
+def tyre(scenario=None, overrides=None, *, wheel="FL", Fz_N, sx, sy, progress=None):
+    """One wheel's steady-state tyre forces, as `blowout tyre --points` computes them:
+    returns (Fx_N, Fy_N), numpy arrays of the broadcast shape of Fz_N, sx, sy (and
+    progress): loads in N, slip ratio sx (> 0 braking) and lateral slip sy = tan(alpha),
+    forces in the wheel frame (Fx forward, Fy left). progress (0..1) gives the tyre as if
+    this wheel burst, at that blow-out progress; None, the nominal tyre. scenario and
+    overrides as run() takes them (the wheel's axle, tyre model, load and road). Bad
+    values raise ScenarioError naming the array and the (flat) index."""
+    if not isinstance(wheel, str) or wheel not in _WHEELS:
+        raise _error("tyre: wheel=: unknown wheel %r; allowed: FL, FR, RL, RR" % (wheel,))
+    arrays = [Fz_N, sx, sy] + ([] if progress is None else [progress])
+    try:
+        arrays = _np.broadcast_arrays(*[_np.asarray(a, dtype=float) for a in arrays])
+    except (TypeError, ValueError) as e:
+        raise _error("tyre: Fz_N, sx, sy%s: %s" % ("" if progress is None else ", progress",
+                                                  e)) from None
+    shape = arrays[0].shape
+    flat = [_np.ascontiguousarray(a).reshape(-1) for a in arrays]
+    fx, fy = _core.tyre_forces(_source(scenario), _sets(overrides), _WHEELS[wheel], flat[0],
+                               flat[1], flat[2], flat[3] if progress is not None else None)
+    return fx.reshape(shape), fy.reshape(shape)
 
 
 def _sweep_file_text(base, grid, random, name):

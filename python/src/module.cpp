@@ -25,6 +25,9 @@
 #include "blowout/scenario.hpp"
 #include "blowout/simulator.hpp"
 #include "blowout/sweep.hpp"
+#include "blowout/tyre_table.hpp"
+#include "blowout/vehicle.hpp"
+#include "number_text.hpp"
 #include "scenario_toml.hpp"
 
 namespace py = pybind11;
@@ -502,6 +505,59 @@ PYBIND11_MODULE(_core, m) {
       "a sweep file's results.csv text, writing nothing; Ctrl-C stops it (KeyboardInterrupt); "
       "relative_to: where its relative paths are found (default: beside it); record: "
       "(text, [(case, metrics, columns x samples, Scenario) of each case that ran])");
+  m.def(
+      "tyre_forces",
+      [](const py::object& scenario, const std::vector<std::string>& sets, int wheel,
+         const py::array_t<double, py::array::c_style | py::array::forcecast>& fz,
+         const py::array_t<double, py::array::c_style | py::array::forcecast>& sx,
+         const py::array_t<double, py::array::c_style | py::array::forcecast>& sy,
+         const std::optional<py::array_t<double, py::array::c_style | py::array::forcecast>>&
+             progress) {
+        const Scenario s = load(scenario, sets);
+        const Model md(s);
+        const auto n = static_cast<std::size_t>(fz.size());
+        if (static_cast<std::size_t>(sx.size()) != n || static_cast<std::size_t>(sy.size()) != n ||
+            (progress && static_cast<std::size_t>(progress->size()) != n))
+          throw std::invalid_argument("tyre_forces: the point arrays differ in length");
+        const double *f = fz.data(), *a = sx.data(), *b = sy.data(),
+                     *p = progress ? progress->data() : nullptr;
+        // Each value as the command's points file has it, named by its array and index.
+        const std::pair<const char*, TyrePointQuantity> names[] = {
+            {"Fz_N", TyrePointQuantity::Fz},
+            {"sx", TyrePointQuantity::Sx},
+            {"sy", TyrePointQuantity::Sy},
+            {"progress", TyrePointQuantity::Progress}};
+        const double* columns[] = {f, a, b, p};
+        for (std::size_t i = 0; i < n; ++i)
+          for (int c = 0; c < 4; ++c)
+            if (columns[c])
+              if (const std::string why = tyre_point_problem(names[c].second, columns[c][i]);
+                  !why.empty())
+                throw InputError("tyre: " + std::string(names[c].first) + "[" + std::to_string(i) +
+                                 "]: " + why);
+        py::array_t<double> out_x(fz.size()), out_y(fz.size());
+        double *x = out_x.mutable_data(), *y = out_y.mutable_data();
+        {
+          py::gil_scoped_release release;
+          for (std::size_t i = 0; i < n; ++i) {
+            const TyreForce F =
+                wheel_tyre_force(md, wheel, p ? p[i] : 0.0, p != nullptr, a[i], b[i], f[i]);
+            x[i] = F.Fx;
+            y[i] = F.Fy;
+          }
+        }
+        for (std::size_t i = 0; i < n; ++i)
+          if (!std::isfinite(x[i]) || !std::isfinite(y[i]))
+            throw InputError("tyre: point " + std::to_string(i) +
+                             ": the tyre's forces are not finite there (Fx " +
+                             detail::shortest(x[i]) + " N, Fy " + detail::shortest(y[i]) +
+                             " N): check the tyre's coefficients");
+        return py::make_tuple(out_x, out_y);
+      },
+      py::arg("scenario"), py::arg("sets"), py::arg("wheel"), py::arg("Fz"), py::arg("sx"),
+      py::arg("sy"), py::arg("progress") = py::none(),
+      "one wheel's steady-state tyre forces (Fx_N, Fy_N arrays) at points of equal-length "
+      "1-D arrays, as blowout tyre --points computes them");
   m.def(
       "terminal_safe", [](const py::bytes& text) { return terminal_safe(std::string(text)); },
       py::arg("text"), "text as the command line prints it: control characters as \\uXXXX");

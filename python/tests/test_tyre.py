@@ -1,0 +1,105 @@
+"""blowout.tyre(): one wheel's steady-state tyre forces, the command's `blowout tyre`."""
+import csv
+
+import numpy as np
+import pytest
+
+import blowout
+from conftest import cli, cli_error
+
+MF = {"tyre.front.model": "magic_formula", "tyre.front.tir_file": "builtin:pac2002_commonroad.tir",
+      "tyre.rear.model": "magic_formula", "tyre.rear.tir_file": "builtin:pac2002_commonroad.tir"}
+
+
+def _points():
+    # Loads around a wheel's, braking and driving slips, both slip-angle signs, a burst.
+    fz = np.array([0.0, 1500.0, 4000.0, 4000.0, 6000.0, 4000.0, 3000.0, 4000.0])
+    sx = np.array([0.1, -0.05, 0.0, 0.3, 0.02, -0.2, 1.0, 0.05])
+    sy = np.array([0.0, 0.02, 0.05, -0.1, 0.3, 0.0, -0.02, 0.1])
+    progress = np.array([0.0, 0.0, 0.3, 1.0, 0.5, 1.0, 0.0, 0.8])
+    return fz, sx, sy, progress
+
+
+def _command(tmp_path, wheel, fz, sx, sy, progress, sets):
+    points = tmp_path / "points.csv"
+    with open(points, "w") as f:
+        f.write("Fz_N,sx,sy" + (",progress" if progress is not None else "") + "\n")
+        for i in range(len(fz)):
+            row = [fz[i], sx[i], sy[i]] + ([progress[i]] if progress is not None else [])
+            f.write(",".join(repr(float(v)) for v in row) + "\n")
+    out = tmp_path / "forces.csv"
+    args = ["tyre", "--wheel", wheel, "--points", points, "--out", out]
+    for k, v in sets.items():
+        args += ["--set", "%s=%s" % (k, v)]
+    code, _, err = cli(*args)
+    assert code == 0, err
+    with open(out) as f:
+        rows = list(csv.DictReader(f))
+    return (np.array([float(r["Fx_N"]) for r in rows]),
+            np.array([float(r["Fy_N"]) for r in rows]))
+
+
+@pytest.mark.parametrize("sets", [{}, MF], ids=["brush", "magic_formula"])
+@pytest.mark.parametrize("wheel", ["FL", "FR", "RL", "RR"])
+@pytest.mark.parametrize("burst", [False, True], ids=["nominal", "burst"])
+def test_the_forces_are_the_commands_to_the_bit(tmp_path, sets, wheel, burst):
+    fz, sx, sy, progress = _points()
+    p = progress if burst else None
+    fx, fy = blowout.tyre(None, sets, wheel=wheel, Fz_N=fz, sx=sx, sy=sy, progress=p)
+    want_x, want_y = _command(tmp_path, wheel, fz, sx, sy, p, sets)
+    assert np.array_equal(fx, want_x) and np.array_equal(fy, want_y)
+    assert fx[0] == 0.0 and fy[0] == 0.0  # no load, no force
+    assert fx[3] < 0.0  # braking slip: a force backwards
+    if burst:
+        nominal_x, _ = blowout.tyre(None, sets, wheel=wheel, Fz_N=fz, sx=sx, sy=sy)
+        assert not np.array_equal(fx, nominal_x)  # the burst tyre differs
+
+
+def test_a_right_wheel_is_the_mirror_of_its_left_one():
+    fz, sx, sy, progress = _points()
+    for sets in ({}, MF):
+        for left, right in (("FL", "FR"), ("RL", "RR")):
+            lx, ly = blowout.tyre(None, sets, wheel=left, Fz_N=fz, sx=sx, sy=sy, progress=progress)
+            rx, ry = blowout.tyre(None, sets, wheel=right, Fz_N=fz, sx=sx, sy=-sy,
+                                  progress=progress)
+            assert np.array_equal(lx, rx) and np.array_equal(ly, -ry)
+
+
+def test_the_arrays_broadcast_and_keep_their_shape():
+    fz = np.array([[2000.0], [4000.0]])  # 2 x 1
+    sx = np.linspace(-0.1, 0.1, 3)       # 3
+    fx, fy = blowout.tyre(wheel="FL", Fz_N=fz, sx=sx, sy=0.0)
+    assert fx.shape == fy.shape == (2, 3)
+    for i in range(2):
+        for j in range(3):
+            one_x, one_y = blowout.tyre(wheel="FL", Fz_N=fz[i, 0], sx=sx[j], sy=0.0)
+            assert one_x.shape == () and fx[i, j] == one_x and fy[i, j] == one_y
+    # The brush tyre is odd in its slips and, unsaturated, proportional to its load.
+    assert np.array_equal(fx[:, 0], -fx[:, 2]) and fx[0, 1] == 0.0
+
+
+def test_bad_points_are_refused_as_the_command_refuses_them(tmp_path):
+    # The command's message for the same value, after its file, line and column.
+    points = tmp_path / "p.csv"
+    for arg, value in (("Fz_N", -1.0), ("sx", 2e6), ("sy", np.inf), ("progress", 1.5)):
+        values = {"Fz_N": 4000.0, "sx": 0.0, "sy": 0.0, "progress": 0.5}
+        values[arg] = value
+        with open(points, "w") as f:
+            f.write("Fz_N,sx,sy,progress\n%s\n" % ",".join(str(values[k]) for k in
+                                                          ("Fz_N", "sx", "sy", "progress")))
+        msg = cli_error("tyre", "--wheel", "FL", "--points", points, "--out", tmp_path / "o.csv")
+        why = msg.split("): ", 1)[1]
+        kw = {"Fz_N": 4000.0, "sx": 0.0, "sy": 0.0, "progress": 0.5}
+        kw[arg] = [kw[arg], value]  # the second point is the bad one
+        with pytest.raises(blowout.ScenarioError) as e:
+            blowout.tyre(wheel="FL", **kw)
+        assert str(e.value) == "tyre: %s[1]: %s" % (arg, why), msg
+    with pytest.raises(blowout.ScenarioError,
+                       match=r"^tyre: wheel=: unknown wheel 'fl'; allowed: FL, FR, RL, RR$"):
+        blowout.tyre(wheel="fl", Fz_N=1.0, sx=0.0, sy=0.0)
+    with pytest.raises(blowout.ScenarioError, match=r"^tyre: Fz_N, sx, sy: shape mismatch"):
+        blowout.tyre(wheel="FL", Fz_N=[1.0, 2.0, 3.0], sx=[0.0, 1.0], sy=0.0)
+    with pytest.raises(blowout.ScenarioError, match=r"^tyre: sx\[0\]: could not|^tyre: Fz_N, sx"):
+        blowout.tyre(wheel="FL", Fz_N=1.0, sx="abc", sy=0.0)
+    with pytest.raises(blowout.ScenarioError, match=r"vehicle.mass_kg: must be > 0"):
+        blowout.tyre(None, {"vehicle.mass_kg": -1}, wheel="FL", Fz_N=1.0, sx=0.0, sy=0.0)
