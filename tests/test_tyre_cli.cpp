@@ -300,6 +300,33 @@ TEST(TyreCli, OutputOverThePointsIsRefused) {
   }
 }
 
+// Nor over the scenario or a .tir file it reads (both left as they were).
+TEST(TyreCli, OutputOverTheScenarioOrItsTyreFileIsRefused) {
+  const std::string points = "Fz_N,sx,sy\n4000,0.02,0.05\n";
+  const fs::path in = write("inputs-points.csv", points);
+  const std::string tir = slurp(kSource / "data/tyres/pac2002_commonroad.tir");
+  const fs::path tir_file = write("inputs-tyre.tir", tir);
+  const std::string scenario =
+      "[tyre.front]\nmodel = \"magic_formula\"\ntir_file = \"inputs-tyre.tir\"\n";
+  const fs::path sc = write("inputs-scenario.toml", scenario);
+  for (const fs::path& out : {sc, tir_file}) {
+    const Cli r = run_cli("tyre " + sc.string() + " --wheel FL --points " + in.string() +
+                          " --out " + out.string());
+    EXPECT_EQ(r.code, 2) << out;
+    EXPECT_EQ(r.err, "blowout: error: tyre: --out " + out.string() +
+                         " is an input of the command (" +
+                         (out == sc ? sc.string() : fs::absolute(tir_file).string()) +
+                         "); name another file for the forces\n");
+    EXPECT_EQ(slurp(sc), scenario);
+    EXPECT_EQ(slurp(tir_file), tir);
+  }
+  // Another file is written as before.
+  EXPECT_EQ(run_cli("tyre " + sc.string() + " --wheel FL --points " + in.string() + " --out " +
+                    (scratch() / "inputs-forces.csv").string())
+                .code,
+            0);
+}
+
 // The run's bounds concern runs: a scenario too long to run still gives its tyres.
 TEST(TyreCli, TheRunsBoundsDoNotConcernTheTyreCommand) {
   const std::string points = "Fz_N,sx,sy\n4000,0.02,0.05\n";

@@ -152,7 +152,18 @@ int cmd_tyre(const std::string& file, const std::vector<std::string>& sets, cons
                        " is the points file itself; name another file for the forces");
   }
   const int wheel = parse_wheel(o.wheel);
-  const Model model(load_scenario(file, sets));
+  const Scenario scenario = load_scenario(file, sets);
+  if (!o.points.empty()) {
+    // Nor may the forces replace the scenario or a tyre file it reads (absolute paths
+    // once loaded; a builtin: name is no file).
+    std::error_code ec;
+    for (const std::string& input :
+         {file, scenario.tyre_front.tir_file, scenario.tyre_rear.tir_file})
+      if (!input.empty() && fs::equivalent(input, o.out, ec))
+        throw InputError("tyre: --out " + o.out + " is an input of the command (" + input +
+                         "); name another file for the forces");
+  }
+  const Model model(scenario);
 
   if (!o.points.empty()) {
     const std::string csv = tyre_points_csv(model, wheel, o.points);
