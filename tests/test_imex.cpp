@@ -41,9 +41,12 @@ TEST(Imex, DefaultAgreesWithAConvergedSolutionToThePrintedPrecision) {
     }
 }
 
-TEST(Imex, ErrorFallsWithTheToleranceAtTheMethodsOrder) {
+TEST(Imex, ErrorFallsTenfoldPerHundredfoldToleranceAndStaysBelowTenTimesIt) {
   // The FL paper SMC case: the error of the final lateral position against the
-  // converged solution falls with the tolerance, and is below it.
+  // converged solution falls at least tenfold for each hundredfold tighter tolerance,
+  // and stays below ten times it (an adaptive control of the local error, not of the
+  // global one, promises no more; the orders are checked on small ODEs in
+  // tests/test_integrator.cpp).
   for (Method method : {Method::Auto, Method::Ark3, Method::Ark4}) {
     const Scenario s = paper(kFL, ControllerType::Smc, method);
     const double ref = reference(s).y_end_m;
