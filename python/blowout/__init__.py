@@ -93,6 +93,16 @@ def _plain(v):
     return v
 
 
+def _float(v, where):
+    """float(v), or a ScenarioError at where when v has none (a signalling NaN Decimal, a
+    Fraction beyond the doubles), as _core says it in a dict."""
+    try:
+        return float(v)
+    except (ValueError, OverflowError, TypeError) as e:
+        raise _error("%s: cannot be a scenario value: a %s that float() refuses (%s)"
+                     % (where, type(v).__name__, e)) from None
+
+
 def _toml_value(v, where="value", level=1):
     """A Python value as TOML text (numbers exactly: repr is the shortest round trip).
     where: its location, for the messages; level: the level of the dicts and lists that
@@ -109,7 +119,7 @@ def _toml_value(v, where="value", level=1):
     if isinstance(v, float) or (not isinstance(v, (str, bytes, dict, list, tuple, _np.ndarray))
                                 and hasattr(type(v), "__float__")):
         # Any other number (a Decimal, a Fraction) as its float, as in a dict scenario.
-        v = float(v)
+        v = _float(v, where)
         return repr(v) if _math.isfinite(v) else ("nan" if v != v else ("inf" if v > 0 else "-inf"))
     if isinstance(v, str):
         return _json.dumps(_text(v, where), ensure_ascii=False)

@@ -146,8 +146,18 @@ void insert_value(toml::table& t, const std::string& key, const py::handle& v, c
       insert_value(sub, name, x, Where{&where, name}, located);
     }
     t.insert_or_assign(key, std::move(sub));
-  } else if (py::hasattr(v, "__float__")) {  // numpy scalars
-    t.insert_or_assign(key, v.attr("__float__")().cast<double>());
+  } else if (py::hasattr(v, "__float__")) {  // a Decimal, a Fraction: its float
+    double x = 0.0;
+    try {
+      x = py::float_(py::reinterpret_borrow<py::object>(v)).cast<double>();
+    } catch (const py::error_already_set& e) {
+      // One that has none (a signalling NaN, a Fraction beyond the doubles) at its keys.
+      if (!located) throw Retry{};
+      throw InputError(where.str() + ": cannot be a scenario value: a " +
+                       std::string(py::str(v.get_type().attr("__name__"))) +
+                       " that float() refuses (" + std::string(py::str(e.value())) + ")");
+    }
+    t.insert_or_assign(key, x);
   } else {
     if (!located) throw Retry{};
     throw InputError(where.str() + ": cannot be a scenario value: a " +

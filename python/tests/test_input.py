@@ -418,3 +418,25 @@ def test_a_flag_takes_a_bool_or_a_numpy_bool():
         assert bool(r.timeseries) == recorded, value
     t = blowout.sweep(grid={"simulation.t_end_s": [0.5]}, dataframe=np.False_)
     assert isinstance(t, np.ndarray)
+
+
+# --- numbers without a float ------------------------------------------------------------
+
+def test_a_number_whose_float_fails_is_refused_at_its_keys():
+    # A Decimal or a Fraction is taken as its float(); one that has none (a signalling
+    # NaN, a Fraction beyond the doubles) raised float()'s own ValueError or
+    # OverflowError, naming no key, in a dict, an override and a sweep alike.
+    from decimal import Decimal
+    from fractions import Fraction
+    cases = ((Decimal("sNaN"), "Decimal", "cannot convert signaling NaN to float"),
+             (Fraction(10**400, 3), "Fraction", "integer division result too large for a float"))
+    for value, kind, why in cases:
+        refused = "cannot be a scenario value: a %s that float() refuses (%s)" % (kind, why)
+        assert error(blowout.run, {"vehicle": {"mass_kg": value}}) == (
+            'scenario["vehicle"]["mass_kg"]: ' + refused)
+        assert error(blowout.run, {"road": {"type": "points", "points": [[0, 0], [10, value]]}}) == (
+            'scenario["road"]["points"][1][1]: ' + refused)
+        assert error(blowout.run, None, {"vehicle.mass_kg": value}) == (
+            'overrides["vehicle.mass_kg"]: ' + refused)
+        assert error(blowout.sweep, grid={"vehicle.mass_kg": [1500.0, value]}) == (
+            'grid["vehicle.mass_kg"][1]: ' + refused)
