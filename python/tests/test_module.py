@@ -534,3 +534,19 @@ def test_a_sweep_with_timeseries_gives_each_cases_run_as_run_gives_it(tmp_path):
         return
     df, druns = blowout.sweep(file=f, timeseries=True, dataframe=True)
     assert isinstance(df, pandas.DataFrame) and [r.metrics for r in druns] == [r.metrics for r in fruns]
+
+
+def test_the_docs_give_each_functions_signature_as_it_is():
+    # docs/python.md states each function's arguments and defaults in one backquoted
+    # call; a keyword added (sweep's timeseries=) must be there too.
+    # (The examples' calls, blowout.run(None, {...}), start with a value, not a name.)
+    import inspect
+    import re
+    with open(os.path.join(SOURCE_DIR, "docs", "python.md"), encoding="utf-8") as f:
+        text = " ".join(f.read().split())
+    for f in (blowout.defaults, blowout.load, blowout.run, blowout.sweep):
+        sig = inspect.signature(f)
+        first = next(iter(sig.parameters), "")
+        stated = [a for a in re.findall(r"`blowout\.%s(\([^`]*\))`" % f.__name__, text)
+                  if a.startswith("(" + first) and (first or a == "()")]
+        assert [a.replace('"', "'") for a in stated] == [str(sig)], f.__name__
