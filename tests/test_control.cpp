@@ -480,6 +480,44 @@ TEST(Lqr, KeepsTheCarInItsLaneInThePapersBrakingCases) {
   }
 }
 
+// The law seam: every choice of controller.type builds, through the controller, the law
+// whose kType it is, with its gains from the scenario's keys (each set to its own value
+// here, so that a gain taken from another key shows).
+TEST(LawSeam, EveryTypeChoiceBuildsTheLawItNamesWithItsGains) {
+  for (const auto& c : kControllerChoices) {
+    SCOPED_TRACE(std::string(c.name));
+    Scenario s = paper(kRL, c.value);
+    ControllerParams& p = s.controller;
+    p.gain_k = 2.5, p.boundary_layer = 0.03, p.lambda = 7.0;
+    p.pid_kp_Nms = 11.0, p.pid_ki_Nm = 13.0, p.pid_kd_Nms2 = 17.0;
+    p.lqr_q_lateral_velocity = 19.0, p.lqr_q_yaw_rate = 23.0, p.lqr_q_integral = 29.0;
+    p.lqr_r_moment = 31.0, p.sample_time_s = 0.02;
+    const Model md(s);
+    const Controller ctl(md, p, s.blowout);
+    std::visit(
+        [&](const auto& law) {
+          using L = std::decay_t<decltype(law)>;
+          EXPECT_EQ(L::kType, c.value);
+          if constexpr (std::is_same_v<L, SmcLaw>) {
+            EXPECT_EQ(law.gain_k, 2.5);
+            EXPECT_EQ(law.boundary_layer, 0.03);
+            EXPECT_EQ(law.lambda, 7.0);
+          } else if constexpr (std::is_same_v<L, PidLaw>) {
+            EXPECT_EQ(law.kp, 11.0);
+            EXPECT_EQ(law.ki, 13.0);
+            EXPECT_EQ(law.kd, 17.0);
+          } else if constexpr (std::is_same_v<L, LqrLaw>) {
+            EXPECT_EQ(law.q_vy, 19.0);
+            EXPECT_EQ(law.q_e, 23.0);
+            EXPECT_EQ(law.q_E, 29.0);
+            EXPECT_EQ(law.r_M, 31.0);
+            EXPECT_EQ(law.Ts, 0.02);
+          }
+        },
+        ctl.law());
+  }
+}
+
 TEST(Lqr, GainsAtTheInitialSpeedAndTheirRecomputation) {
   const Scenario s = paper(kFL, ControllerType::Lqr);
   const Model md(s);
