@@ -9,7 +9,8 @@
 // (s: the law's sliding surface or its error, for the outputs).
 //
 // Adding a law (docs/controller.md): such a struct here or in its own header under
-// control/ (which includes yaw_error.hpp), and its alternative in `Law` below; its
+// control/ (which includes yaw_error.hpp; a source file of it in CMakeLists.txt's
+// blowout_model), and its alternative in `Law` below; its
 // ControllerType and its name in params.hpp's kControllerChoices, and its keys in
 // ControllerParams' field list. Nothing else: the controller builds the law of
 // controller.type from these names (a choice without its law, or a law without its

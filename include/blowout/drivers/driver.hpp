@@ -20,8 +20,9 @@
 // sample at t = 0 and follows rate() between samples.
 //
 // Adding a driver (docs/model.md, "Adding a driver"): a header under drivers/ with such a
-// struct and its alternative in Driver below; its DriverModel and its name in params.hpp's
-// kDriverModelChoices; its keys in DriverParams' field list. Nothing else: the simulator
+// struct (a source file of it in CMakeLists.txt's blowout_model) and its alternative in
+// Driver below; its DriverModel and its name in params.hpp's kDriverModelChoices; its
+// keys in DriverParams' field list. Nothing else: the simulator
 // and the run bounds dispatch by these names (a choice without its alternative, or an
 // alternative without its choice, does not compile).
 #include <array>
