@@ -544,7 +544,7 @@ def test_the_docs_give_each_functions_signature_as_it_is():
     import re
     with open(os.path.join(SOURCE_DIR, "docs", "python.md"), encoding="utf-8") as f:
         text = " ".join(f.read().split())
-    for f in (blowout.defaults, blowout.load, blowout.run, blowout.sweep):
+    for f in (blowout.defaults, blowout.load, blowout.run, blowout.sweep, blowout.tyre):
         sig = inspect.signature(f)
         first = next(iter(sig.parameters), "")
         stated = [a for a in re.findall(r"`blowout\.%s(\([^`]*\))`" % f.__name__, text)
