@@ -350,6 +350,37 @@ TEST(Loads, NewtonFromRestConvergesInASpin) {
 // reads a .tir file exactly when its name says so, and names itself in titles; a scenario
 // with that model on both axles runs (a model left out of make_axle_tyre would silently
 // be another).
+// The seams' compile-time check (tyres, drivers, laws) on a made-up enumeration: each
+// way a choice list and a variant's alternatives can disagree is caught.
+namespace seam_check {
+enum class K { A, B, C };
+constexpr Choice<K> kChoices[] = {{"a", K::A}, {"b", K::B}, {"c", K::C}};
+constexpr Choice<K> kTwoChoices[] = {{"a", K::A}, {"b", K::B}};
+constexpr Choice<K> kChoiceTwice[] = {{"a", K::A}, {"b", K::B}, {"c", K::C}, {"c2", K::C}};
+constexpr K kAll[] = {K::C, K::A, K::B};
+constexpr K kTwo[] = {K::A, K::B};
+constexpr K kTagTwice[] = {K::A, K::B, K::C, K::C};
+constexpr K kNone = K::C;  // a choice with no alternative (open_loop: no driver)
+}  // namespace seam_check
+
+TEST(Seams, TheChoicesAndTheAlternativesMustBeTheSameSetEachOnce) {
+  using namespace seam_check;
+  static_assert(choices_match_alternatives(kAll, kChoices));   // in any order
+  static_assert(!choices_match_alternatives(kTwo, kChoices));  // a choice without its alternative
+  static_assert(
+      !choices_match_alternatives(kAll, kTwoChoices));  // an alternative without its choice
+  static_assert(!choices_match_alternatives(kTagTwice, kChoices));  // an alternative twice
+  static_assert(!choices_match_alternatives(kAll, kChoiceTwice));   // a choice twice
+  static_assert(
+      choices_match_alternatives(kTwo, kChoices, &kNone));  // none: a choice, no alternative
+  static_assert(!choices_match_alternatives(kAll, kChoices, &kNone));  // none with an alternative
+  static_assert(!choices_match_alternatives(kTwo, kTwoChoices, &kNone));   // none not a choice
+  static_assert(!choices_match_alternatives(kTwo, kChoiceTwice, &kNone));  // none chosen twice
+  // And at run time, for the record of the test run.
+  EXPECT_TRUE(choices_match_alternatives(kAll, kChoices));
+  EXPECT_FALSE(choices_match_alternatives(kTwo, kChoices));
+}
+
 TEST(TyreSeam, EveryModelChoiceBuildsTheModelItNames) {
   std::set<std::string> labels;
   for (const auto& c : kTyreModelChoices) {

@@ -65,18 +65,7 @@ constexpr std::size_t tyre_alternative(TyreModel m) {
 template <std::size_t... I>
 constexpr bool every_tyre_choice_has_its_model(std::index_sequence<I...>) {
   constexpr TyreModel models[] = {std::variant_alternative_t<I, AxleTyre>::kModel...};
-  const auto count = [](const auto& list, TyreModel m) {
-    std::size_t n = 0;
-    for (const auto& x : list) n += x == m;
-    return n;
-  };
-  std::array<TyreModel, std::size(kTyreModelChoices)> chosen{};
-  for (std::size_t i = 0; i < chosen.size(); ++i) chosen[i] = kTyreModelChoices[i].value;
-  for (const TyreModel m : models)
-    if (count(models, m) != 1 || count(chosen, m) != 1) return false;
-  for (const TyreModel m : chosen)
-    if (count(models, m) != 1) return false;
-  return true;
+  return choices_match_alternatives(models, kTyreModelChoices);
 }
 static_assert(
     every_tyre_choice_has_its_model(std::make_index_sequence<std::variant_size_v<AxleTyre>>()),

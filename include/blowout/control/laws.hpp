@@ -81,18 +81,7 @@ namespace detail {
 template <std::size_t... I>
 constexpr bool every_controller_choice_has_its_law(std::index_sequence<I...>) {
   constexpr ControllerType types[] = {std::variant_alternative_t<I, Law>::kType...};
-  const auto count = [](const auto& list, ControllerType t) {
-    std::size_t n = 0;
-    for (const auto& x : list) n += x == t;
-    return n;
-  };
-  std::array<ControllerType, std::size(kControllerChoices)> chosen{};
-  for (std::size_t i = 0; i < chosen.size(); ++i) chosen[i] = kControllerChoices[i].value;
-  for (const ControllerType t : types)
-    if (count(types, t) != 1 || count(chosen, t) != 1) return false;
-  for (const ControllerType t : chosen)
-    if (count(types, t) != 1) return false;
-  return true;
+  return choices_match_alternatives(types, kControllerChoices);
 }
 static_assert(
     every_controller_choice_has_its_law(std::make_index_sequence<std::variant_size_v<Law>>()),

@@ -45,20 +45,8 @@ namespace detail {
 template <std::size_t... I>
 constexpr bool every_driver_choice_has_its_model(std::index_sequence<I...>) {
   constexpr DriverModel models[] = {std::variant_alternative_t<I, Driver>::kModel...};
-  const auto count = [](const auto& list, DriverModel m) {
-    std::size_t n = 0;
-    for (const auto& x : list) n += x == m;
-    return n;
-  };
-  std::array<DriverModel, std::size(kDriverModelChoices)> chosen{};
-  for (std::size_t i = 0; i < chosen.size(); ++i) chosen[i] = kDriverModelChoices[i].value;
-  if (count(chosen, DriverModel::OpenLoop) != 1 || count(models, DriverModel::OpenLoop) != 0)
-    return false;
-  for (const DriverModel m : models)
-    if (count(models, m) != 1 || count(chosen, m) != 1) return false;
-  for (const DriverModel m : chosen)
-    if (m != DriverModel::OpenLoop && count(models, m) != 1) return false;
-  return true;
+  constexpr DriverModel no_driver = DriverModel::OpenLoop;
+  return choices_match_alternatives(models, kDriverModelChoices, &no_driver);
 }
 static_assert(
     every_driver_choice_has_its_model(std::make_index_sequence<std::variant_size_v<Driver>>()),
