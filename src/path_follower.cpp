@@ -8,7 +8,6 @@ namespace blowout {
 PathFollower::PathFollower(const DriverParams& p, const Model& md, const Road& road,
                            const BlowoutParams& b)
     : road_(&road),
-      Ts_(p.sample_time_s),
       preview_time_(p.preview_time_s),
       preview_min_(p.preview_min_m),
       gain_(p.gain),

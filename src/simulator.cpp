@@ -193,8 +193,7 @@ RunResult simulate(const Scenario& sc, const RunOptions& opt) {
   const std::vector<double> bps = inputs.breakpoints();
   std::size_t ib = 0;
   long k = 0, j = 0, kd = 0;  // next controller, output and driver sample
-  const double Td =
-      driver ? std::visit([](const auto& d) { return d.sample_time(); }, *driver) : kInf;
+  const double Td = driver ? sc.driver.sample_time_s : kInf;  // every driver's period
   double last_recorded = -kInf;
 
   StateVec x = initial_state(md, sc.initial.speed_mps);

@@ -6,14 +6,13 @@
 //   struct D {
 //     static constexpr DriverModel kModel;  // its driver.model
 //     D(const DriverParams&, const Model&, const Road&, const BlowoutParams&);
-//     // A sample at time t (every sample_time() from t = 0, zero-order hold): the new
-//     // command from the state x.
+//     // A sample at time t (every driver.sample_time_s from t = 0, zero-order hold: the
+//     // simulator and the run bounds take the period from that key): the new command
+//     // from the state x.
 //     void sample(double t, const StateVec& x);
 //     double command() const;            // the steer angle commanded, rad
 //     double rate(double delta) const;   // d(delta)/dt of the arm at the angle delta
 //     double applied(double delta) const;  // the angle the wheels get at delta
-//     double sample_time() const;        // s: driver.sample_time_s (the run bounds count
-//                                        // the samples from that key)
 //   };
 //
 // The steer angle delta is a state of the simulation: it starts at command() after the

@@ -32,11 +32,10 @@ class PathFollower {
   double applied(double delta) const {
     return delta > max_ ? max_ : (delta < -max_ ? -max_ : delta);
   }
-  double sample_time() const { return Ts_; }
 
  private:
   const Road* road_;
-  double Ts_, preview_time_, preview_min_, gain_, inv_lag_, rate_max_, max_;
+  double preview_time_, preview_min_, gain_, inv_lag_, rate_max_, max_;
   double lr_, steer_per_curvature_, K_;  // L (1 + K vx^2) is the steady steer per curvature
   bool burst_;
   double hold_from_, hold_until_;  // the reaction: the command is held in (from, until)
