@@ -202,23 +202,30 @@ TEST(Simulator, StepSizeCollapseIsReportedWithTime) {
   }
 }
 
+// The message of the SimulationError the run of s must end with; it names the time.
+static std::string failure_of(const Scenario& s) {
+  try {
+    simulate(s);
+  } catch (const SimulationError& e) {
+    const std::string what = e.what();
+    EXPECT_TRUE(what.starts_with("numerical failure at t = ")) << what;
+    return what;
+  }
+  ADD_FAILURE() << "expected a SimulationError";
+  return {};
+}
+
 TEST(Simulator, AnUnstableFixedStepIsReportedWithWhatToChange) {
   // A 1 us brake actuator is far too fast for rk4's 0.1 ms step: the actuator state
   // overflows once the controller commands a torque. The message names the state and
   // what to change (rk4 has no tolerance to loosen).
   Scenario s = test::paper(kFL, ControllerType::Smc, Method::Rk4);
   s.controller.actuator_time_constant_s = 1e-6;
-  try {
-    simulate(s);
-    FAIL() << "expected a SimulationError";
-  } catch (const SimulationError& e) {
-    const std::string what = e.what();
-    EXPECT_TRUE(what.starts_with("numerical failure at t = ")) << what;
-    EXPECT_NE(what.find(" s: state Tact_"), std::string::npos) << what;
-    EXPECT_TRUE(
-        what.ends_with(" (try a shorter numerics.fixed_step_s or an adaptive numerics.method)"))
-        << what;
-  }
+  const std::string what = failure_of(s);
+  EXPECT_NE(what.find(" s: state Tact_"), std::string::npos) << what;
+  EXPECT_TRUE(
+      what.ends_with(" (try a shorter numerics.fixed_step_s or an adaptive numerics.method)"))
+      << what;
 }
 
 TEST(Simulator, AnUnreachableLoadToleranceIsReportedWithTheKeyToChange) {
@@ -227,18 +234,12 @@ TEST(Simulator, AnUnreachableLoadToleranceIsReportedWithTheKeyToChange) {
   // the time to six decimals where the integrator's failures print six digits).
   Scenario s = test::paper(kFL, ControllerType::Smc);
   s.numerics.load_transfer_tol = 1e-300;
-  try {
-    simulate(s);
-    FAIL() << "expected a SimulationError";
-  } catch (const SimulationError& e) {
-    const std::string what = e.what();
-    EXPECT_TRUE(what.starts_with("numerical failure at t = ")) << what;
-    EXPECT_TRUE(
-        what.ends_with(" s: the load-transfer loop did not converge to "
-                       "numerics.load_transfer_tol of m g (try a looser "
-                       "numerics.load_transfer_tol; the default is 1e-10)"))
-        << what;
-  }
+  const std::string what = failure_of(s);
+  EXPECT_TRUE(
+      what.ends_with(" s: the load-transfer loop did not converge to "
+                     "numerics.load_transfer_tol of m g (try a looser "
+                     "numerics.load_transfer_tol; the default is 1e-10)"))
+      << what;
 }
 
 TEST(Simulator, PathWithoutBlowoutCountsFromTheStart) {
