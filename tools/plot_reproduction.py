@@ -9,8 +9,8 @@ import os
 import sys
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from plot_style import (DEG, LANE_HALF_WIDTH_M, draw_exit_lines, mark_onset,  # noqa: E402
-                        run_styles, save)
+from plot_style import (DEG, LANE_HALF_WIDTH_M, draw_exit_lines, figure_legend,  # noqa: E402
+                        mark_onset, run_styles, save, start_time_at_zero, unique_labels)
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
@@ -33,7 +33,7 @@ def motion_figure(spec, data, out, road=None):
     lane_half = spec.get("lane_width_m", 2 * LANE_HALF_WIDTH_M) / 2
     fig, axes = plt.subplots(3, 2, figsize=(12, 10.5))
     (a_r, a_b), (a_y, a_xy), (a_v, a_psi) = axes
-    for d, label, st in zip(data, spec["labels"], spec["styles"]):
+    for d, label, st in zip(data, unique_labels(spec["labels"], spec["cases"]), spec["styles"]):
         t = d["t_s"]
         a_r.plot(t, d["r_radps"] * DEG, label=label, **st)
         a_b.plot(t, d["beta_rad"] * DEG, label=label, **st)
@@ -50,6 +50,7 @@ def motion_figure(spec, data, out, road=None):
         ax.set_xlabel("time t (s)")
         ax.set_ylabel(ylabel)
         ax.grid(alpha=0.3)
+        start_time_at_zero(ax)
         mark_onset(ax, onset)
     draw_exit_lines(a_y, exit_y, "e_y" if on_road else "Y")
     a_xy.set_xlabel("X (m)")
@@ -71,9 +72,8 @@ def motion_figure(spec, data, out, road=None):
             a_xy.axhline(s * lane_half, color="k", lw=1.2)
             a_xy.axhline(s * exit_y, color="k", lw=0.7, ls="--")
     a_xy.set_title("trajectory of the CG: lane edges (solid), car leaves its lane (dashed)", fontsize=9)
-    a_r.legend(fontsize=8, loc="best")
     fig.suptitle(spec["title"], fontsize=13)
-    fig.tight_layout(rect=(0, 0, 1, 0.97))
+    fig.tight_layout(rect=(0, 0, 1, figure_legend(fig, a_r, 0.965)))
     save(fig, os.path.join(out, spec["name"] + ".png"))
 
 
@@ -81,17 +81,18 @@ def torque_figure(spec, data, out):
     onset = spec["onset_s"]
     fig, axes = plt.subplots(2, 2, figsize=(12, 7), sharex=True, sharey=True)
     for ax, w in zip(axes.flat, WHEELS):
-        for d, label, st in zip(data, spec["labels"], spec["styles"]):
+        for d, label, st in zip(data, unique_labels(spec["labels"], spec["cases"]),
+                                spec["styles"]):
             ax.plot(d["t_s"], d["Tb_%s_Nm" % w], label=label, **st)
         ax.set_title("%s wheel (%s)" % (WHEEL_NAMES[w], w.upper()), fontsize=10)
         ax.set_ylabel("brake torque Tb (N m)")
         ax.grid(alpha=0.3)
+        start_time_at_zero(ax)
         mark_onset(ax, onset)
     for ax in axes[1]:
         ax.set_xlabel("time t (s)")
-    axes[0][0].legend(fontsize=8, loc="best")
     fig.suptitle(spec["title"] + ": brake torque applied at each wheel (driver + control)", fontsize=12)
-    fig.tight_layout(rect=(0, 0, 1, 0.96))
+    fig.tight_layout(rect=(0, 0, 1, figure_legend(fig, axes[0][0], 0.955)))
     save(fig, os.path.join(out, spec["name"] + "-torques.png"))
 
 
@@ -99,7 +100,11 @@ def main(argv):
     if len(argv) != 2:
         print(__doc__, file=sys.stderr)
         return 2
-    root = argv[1]
+    plot_all(argv[1])
+    return 0
+
+
+def plot_all(root):
     with open(os.path.join(root, "summary.json")) as f:
         summary = json.load(f)
     out = os.path.join(root, "figures")
@@ -116,7 +121,6 @@ def main(argv):
         motion_figure(spec, data, out, road)
         torque_figure(spec, data, out)
         print("  figures/%s.png, figures/%s-torques.png" % (spec["name"], spec["name"]))
-    return 0
 
 
 if __name__ == "__main__":

@@ -15,7 +15,8 @@ import tomllib
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from plot_style import (DEG, LANE_EXIT_M, draw_exit_lines, draw_straight_lane,  # noqa: E402
-                        fail, mark_onset, run_styles, save)
+                        fail, figure_legend, mark_onset, run_styles, save, start_time_at_zero,
+                        unique_labels)
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
@@ -73,8 +74,8 @@ def main(argv):
     out, dirs = argv[1], argv[2:]
     runs = [read_run(d) for d in dirs]
     styles = run_styles([s.get("controller") for _, s, _, _ in runs])
-    labels = [s.get("scenario", os.path.basename(os.path.normpath(d)))
-              for d, (_, s, _, _) in zip(dirs, runs)]
+    labels = unique_labels([s.get("scenario", os.path.basename(os.path.normpath(d)))
+                            for d, (_, s, _, _) in zip(dirs, runs)], dirs)
     onsets = {onset_of(sc) for _, _, sc, _ in runs}
 
     fig = plt.figure(figsize=(14, 14))
@@ -116,6 +117,7 @@ def main(argv):
         ax.set_xlabel("time t (s)")
         ax.set_ylabel(ylabel)
         ax.grid(alpha=0.3)
+        start_time_at_zero(ax)
         for onset in onsets:
             mark_onset(ax, onset)
     for exit_m in sorted({lane_exit_of(sc) for _, _, sc, _ in runs}):
@@ -127,7 +129,6 @@ def main(argv):
     a_xy.grid(alpha=0.3)
     a_xy.set_title("trajectory of the CG: lane edges (solid)%s" %
                    ("" if on_road else ", car leaves its lane (dashed)"), fontsize=9)
-    a_r.legend(fontsize=8, loc="best")
     if len(runs) == 1:
         s = runs[0][1]
         title = "%s: %s burst, controller %s" % (labels[0], s.get("burst_wheel", "?"),
@@ -135,7 +136,7 @@ def main(argv):
     else:
         title = "%d runs: %s" % (len(runs), ", ".join(labels))
     fig.suptitle(title, fontsize=13)
-    fig.tight_layout(rect=(0, 0, 1, 0.97))
+    fig.tight_layout(rect=(0, 0, 1, figure_legend(fig, a_r, 0.97)))
     save(fig, out)
     return 0
 

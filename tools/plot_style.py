@@ -82,6 +82,34 @@ def save(fig, path):
         plt.close(fig)
 
 
+def start_time_at_zero(ax):
+    """A time axis starts at t = 0, the start of the run (matplotlib's margin would put it
+    a little before)."""
+    ax.set_xlim(left=0.0)
+
+
+def unique_labels(labels, cases):
+    """The legend's labels, each naming its line once: a label that two lines share gets its
+    case's name appended (the lqr figure has "paper SMC, told the onset" for FL and RL)."""
+    labels = list(labels)
+    counts = {lab: labels.count(lab) for lab in labels}
+    return ["%s (%s)" % (lab, c) if counts[lab] > 1 else lab for lab, c in zip(labels, cases)]
+
+
+def figure_legend(fig, ax, top):
+    """One legend for the whole figure, above its panels (in a panel, loc="best" hid data
+    that filled the panel). ax: the panel whose lines it names; top: the figure fraction
+    under the suptitle. Returns the top of the panels' area (for tight_layout's rect)."""
+    handles, labels = ax.get_legend_handles_labels()
+    if not handles:
+        return top
+    ncol = min(len(handles), 2 if max(len(lab) for lab in labels) > 40 else 4)
+    legend = fig.legend(handles, labels, loc="upper center", bbox_to_anchor=(0.5, top),
+                        ncol=ncol, fontsize=9, frameon=False)
+    box = legend.get_window_extent(fig.canvas.get_renderer())
+    return top - box.height / fig.bbox.height - 0.005
+
+
 def mark_onset(ax, onset):
     if onset is None:
         return
@@ -95,8 +123,9 @@ def draw_exit_lines(ax, exit_y=LANE_EXIT_M, name="Y"):
     symbol, "e_y" on a curved road)."""
     for s in (-1, 1):
         ax.axhline(s * exit_y, color="k", lw=0.8, ls="--")
-    ax.text(0.01, exit_y, " lane exit (|%s| = %.3f m)" % (name, exit_y),
-            transform=ax.get_yaxis_transform(), va="bottom", fontsize=8)
+    # At the right end, under the line: the blow-out label is at the top, at the onset.
+    ax.text(0.99, exit_y, "lane exit (|%s| = %.3f m) " % (name, exit_y),
+            transform=ax.get_yaxis_transform(), va="top", ha="right", fontsize=8)
 
 
 def draw_straight_lane(ax, exit_y=LANE_EXIT_M):
