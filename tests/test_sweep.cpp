@@ -33,6 +33,20 @@ seed = 42
 "blowout.onset_s" = { uniform = [0.5, 1.5] }
 )";
 
+// Runs the sweep file f as n shards, into scratch()/NAME1 .. NAMEn; returns their
+// directories as merge takes them (" DIR1 DIR2 ...").
+std::string run_shards(const fs::path& f, int n, const std::string& name) {
+  std::string dirs;
+  for (int i = 1; i <= n; ++i) {
+    const fs::path d = scratch() / (name + std::to_string(i));
+    const Cli r = run_cli("sweep " + f.string() + " --out " + d.string() + " --shard " +
+                          std::to_string(i) + "/" + std::to_string(n));
+    EXPECT_EQ(r.code, 0) << r.err;
+    dirs += " " + d.string();
+  }
+  return dirs;
+}
+
 }  // namespace
 
 TEST(Sweep, RandomDrawsHaveTheirDistributions) {
@@ -141,15 +155,11 @@ TEST(Sweep, ShardsCoverEveryCaseOnceAndMergeBackToTheWhole) {
   const fs::path f = write("shards.toml", kSmall);
   ASSERT_EQ(run_cli("sweep " + f.string() + " --out " + (scratch() / "whole").string()).code, 0);
   std::multiset<std::string> seen;
-  std::string dirs;
+  const std::string dirs = run_shards(f, 5, "shard");
+  ASSERT_FALSE(testing::Test::HasFailure());
   for (int i = 1; i <= 5; ++i) {
-    const fs::path d = scratch() / ("shard" + std::to_string(i));
-    const Cli r = run_cli("sweep " + f.string() + " --out " + d.string() + " --shard " +
-                          std::to_string(i) + "/5");
-    ASSERT_EQ(r.code, 0) << r.err;
-    const auto rows = lines(slurp(d / "results.csv"));
+    const auto rows = lines(slurp(scratch() / ("shard" + std::to_string(i)) / "results.csv"));
     for (std::size_t k = 1; k < rows.size(); ++k) seen.insert(rows[k].substr(0, rows[k].find(',')));
-    dirs += " " + d.string();
   }
   EXPECT_EQ(seen.size(), 24u);
   for (int k = 0; k < 24; ++k) EXPECT_EQ(seen.count(std::to_string(k)), 1u) << k;
@@ -176,15 +186,8 @@ TEST(Sweep, MergeRefusesAnOutputThatIsOneOfTheShards) {
   const fs::path f = write("into-shard.toml",
                            "[scenario]\nsimulation.t_end_s = 0.2\n[grid]\n"
                            "\"initial.speed_mps\" = [20.0, 25.0, 30.0]\n");
-  std::string dirs;
-  for (int i = 1; i <= 3; ++i) {
-    const fs::path d = scratch() / ("into-shard" + std::to_string(i));
-    ASSERT_EQ(run_cli("sweep " + f.string() + " --out " + d.string() + " --shard " +
-                      std::to_string(i) + "/3")
-                  .code,
-              0);
-    dirs += " " + d.string();
-  }
+  const std::string dirs = run_shards(f, 3, "into-shard");
+  ASSERT_FALSE(testing::Test::HasFailure());
   const fs::path one = scratch() / "into-shard1", two = scratch() / "into-shard2";
   const fs::path link = scratch() / "into-shard-link";
   fs::remove(link);
@@ -788,15 +791,8 @@ simulation.t_end_s = 0.2
   EXPECT_NE(expected.find("\n0,\"two\nlines\",20,"), std::string::npos) << expected;
   EXPECT_NE(expected.find("\n2,\"comma, \"\"quotes\"\"\",20,"), std::string::npos) << expected;
   // Shards merged: the same file.
-  std::string dirs;
-  for (int i = 1; i <= 3; ++i) {
-    const fs::path d = scratch() / ("part" + std::to_string(i));
-    ASSERT_EQ(run_cli("sweep " + f.string() + " --out " + d.string() + " --shard " +
-                      std::to_string(i) + "/3")
-                  .code,
-              0);
-    dirs += " " + d.string();
-  }
+  const std::string dirs = run_shards(f, 3, "part");
+  ASSERT_FALSE(testing::Test::HasFailure());
   const Cli m = run_cli("merge --out " + (scratch() / "merged").string() + dirs);
   ASSERT_EQ(m.code, 0) << m.err;
   EXPECT_EQ(m.out, "6 cases merged into " + (scratch() / "merged" / "results.csv").string() + "\n");
