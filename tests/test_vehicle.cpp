@@ -2,6 +2,7 @@
 // limits, the blow-out ramp, mirror symmetry (docs/model.md).
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
 #include <set>
 #include <string>
@@ -357,9 +358,9 @@ enum class K { A, B, C };
 constexpr Choice<K> kChoices[] = {{"a", K::A}, {"b", K::B}, {"c", K::C}};
 constexpr Choice<K> kTwoChoices[] = {{"a", K::A}, {"b", K::B}};
 constexpr Choice<K> kChoiceTwice[] = {{"a", K::A}, {"b", K::B}, {"c", K::C}, {"c2", K::C}};
-constexpr K kAll[] = {K::C, K::A, K::B};
-constexpr K kTwo[] = {K::A, K::B};
-constexpr K kTagTwice[] = {K::A, K::B, K::C, K::C};
+constexpr std::array kAll{K::C, K::A, K::B};
+constexpr std::array kTwo{K::A, K::B};
+constexpr std::array kTagTwice{K::A, K::B, K::C, K::C};
 constexpr K kNone = K::C;  // a choice with no alternative (open_loop: no driver)
 }  // namespace seam_check
 

@@ -60,30 +60,6 @@ constexpr std::string_view name_of(const Choice<E> (&choices)[N], E value) {
   return "?";
 }
 
-// The seams' check (tyre_models.hpp, drivers/driver.hpp, control/laws.hpp): the values
-// its alternatives name (tags) and the choices' values are the same set, each once; a
-// choice `unmatched` (open_loop: no driver), when given, is a choice once and no tag.
-template <class E, std::size_t M, std::size_t N>
-constexpr bool choices_match_alternatives(const E (&tags)[M], const Choice<E> (&choices)[N],
-                                          const E* unmatched = nullptr) {
-  const auto tagged = [&](E v) {
-    std::size_t n = 0;
-    for (const E t : tags) n += t == v;
-    return n;
-  };
-  const auto chosen = [&](E v) {
-    std::size_t n = 0;
-    for (const auto& c : choices) n += c.value == v;
-    return n;
-  };
-  if (unmatched && (chosen(*unmatched) != 1 || tagged(*unmatched) != 0)) return false;
-  for (const E t : tags)
-    if (tagged(t) != 1 || chosen(t) != 1) return false;
-  for (const auto& c : choices)
-    if (!(unmatched && c.value == *unmatched) && tagged(c.value) != 1) return false;
-  return true;
-}
-
 // "\"a\", \"b\", \"c\"": the allowed names, for messages and comments.
 template <class E, std::size_t N>
 std::string allowed(const Choice<E> (&choices)[N]) {

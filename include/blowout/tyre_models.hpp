@@ -41,6 +41,7 @@
 #include <variant>
 
 #include "blowout/params.hpp"
+#include "blowout/seam.hpp"
 #include "blowout/tyres/brush_tyre.hpp"
 #include "blowout/tyres/magic_formula_tyre.hpp"
 
@@ -49,48 +50,27 @@ namespace blowout {
 using AxleTyre = std::variant<BrushTyre, MagicFormulaTyre>;
 
 namespace detail {
-
-// The index in AxleTyre of the alternative whose kModel is m; variant_size if none.
-template <std::size_t I = 0>
-constexpr std::size_t tyre_alternative(TyreModel m) {
-  if constexpr (I == std::variant_size_v<AxleTyre>) {
-    return I;
-  } else {
-    return std::variant_alternative_t<I, AxleTyre>::kModel == m ? I : tyre_alternative<I + 1>(m);
+struct TyreModelTag {
+  template <class T>
+  static constexpr TyreModel of() {
+    return T::kModel;
   }
-}
-
-// Every choice of tyre.*.model has its alternative, every alternative its choice, each
-// once: the alternatives' kModel values and the choices' values are the same set.
-template <std::size_t... I>
-constexpr bool every_tyre_choice_has_its_model(std::index_sequence<I...>) {
-  constexpr TyreModel models[] = {std::variant_alternative_t<I, AxleTyre>::kModel...};
-  return choices_match_alternatives(models, kTyreModelChoices);
-}
-static_assert(
-    every_tyre_choice_has_its_model(std::make_index_sequence<std::variant_size_v<AxleTyre>>()),
-    "kTyreModelChoices and AxleTyre must name the same tyre models, each once");
-
-template <std::size_t I = 0>
-AxleTyre make_tyre(const TyreParams& tyre, const BlowoutParams& blowout,
-                   double road_friction_factor, const NumericsParams& numerics) {
-  if constexpr (I == std::variant_size_v<AxleTyre>) {
-    throw std::logic_error("tyre model without its alternative");  // excluded above
-  } else {
-    using T = std::variant_alternative_t<I, AxleTyre>;
-    if (tyre.model == T::kModel)
-      return AxleTyre(std::in_place_index<I>, tyre, blowout, road_friction_factor, numerics);
-    return make_tyre<I + 1>(tyre, blowout, road_friction_factor, numerics);
-  }
-}
-
+};
 }  // namespace detail
+
+// Each alternative's TyreModel, in AxleTyre's order.
+inline constexpr auto kAxleTyreModels = alternative_tags<AxleTyre, detail::TyreModelTag>();
+static_assert(choices_match_alternatives(kAxleTyreModels, kTyreModelChoices),
+              "kTyreModelChoices and AxleTyre must name the same tyre models, each once");
 
 // The axle's tyre model as the scenario names it. Throws InputError for a Magic Formula
 // tyre without coefficients.
 inline AxleTyre make_axle_tyre(const TyreParams& tyre, const BlowoutParams& blowout,
                                double road_friction_factor, const NumericsParams& numerics) {
-  return detail::make_tyre(tyre, blowout, road_friction_factor, numerics);
+  std::optional<AxleTyre> t = make_alternative<AxleTyre>(
+      index_of_tag(kAxleTyreModels, tyre.model), tyre, blowout, road_friction_factor, numerics);
+  if (!t) throw std::logic_error("tyre model without its alternative");  // excluded above
+  return std::move(*t);
 }
 
 // Whether the model m reads a .tir file (tyre.*.tir_file).
@@ -100,7 +80,7 @@ inline bool reads_tir_file(TyreModel m) {
         std::variant_alternative_t<I, AxleTyre>::kReadsTirFile...};
   }
   (std::make_index_sequence<std::variant_size_v<AxleTyre>>());
-  return reads[detail::tyre_alternative(m)];  // every TyreModel has one (checked above)
+  return reads[index_of_tag(kAxleTyreModels, m)];  // every TyreModel has one (above)
 }
 
 // The axle tyre's name for titles ("brush", "Magic Formula").

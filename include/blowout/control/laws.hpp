@@ -23,6 +23,7 @@
 #include "blowout/control/measurement.hpp"
 #include "blowout/control/yaw_error.hpp"
 #include "blowout/params.hpp"
+#include "blowout/seam.hpp"
 
 namespace blowout {
 
@@ -76,32 +77,22 @@ struct LqrLaw {
 using Law = std::variant<NoLaw, SmcLaw, PidLaw, LqrLaw>;
 
 namespace detail {
-
-// Every choice of controller.type has its law, every law its choice, each once.
-template <std::size_t... I>
-constexpr bool every_controller_choice_has_its_law(std::index_sequence<I...>) {
-  constexpr ControllerType types[] = {std::variant_alternative_t<I, Law>::kType...};
-  return choices_match_alternatives(types, kControllerChoices);
-}
-static_assert(
-    every_controller_choice_has_its_law(std::make_index_sequence<std::variant_size_v<Law>>()),
-    "kControllerChoices and Law must name the same laws, each once");
-
-template <std::size_t I = 0>
-Law make_law(const ControllerParams& p) {
-  if constexpr (I + 1 == std::variant_size_v<Law>) {
-    return Law(std::in_place_index<I>, p);  // the last: every choice has its law (above)
-  } else {
-    if (p.type == std::variant_alternative_t<I, Law>::kType) return Law(std::in_place_index<I>, p);
-    return make_law<I + 1>(p);
+struct LawTypeTag {
+  template <class T>
+  static constexpr ControllerType of() {
+    return T::kType;
   }
-}
-
+};
 }  // namespace detail
 
-// The law of controller.type, with its gains.
+// Each law's ControllerType, in Law's order.
+inline constexpr auto kLawTypes = alternative_tags<Law, detail::LawTypeTag>();
+static_assert(choices_match_alternatives(kLawTypes, kControllerChoices),
+              "kControllerChoices and Law must name the same laws, each once");
+
+// The law of controller.type, with its gains (every type has its law, above).
 inline Law make_law(const ControllerParams& p) {
-  return detail::make_law(p);
+  return *make_alternative<Law>(index_of_tag(kLawTypes, p.type), p);
 }
 
 // The LQR gains at speed v (m/s) for the nominal car: K of u = -K x, x = (vy - vy_ss, e, E).

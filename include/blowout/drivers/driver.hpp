@@ -32,43 +32,33 @@
 
 #include "blowout/drivers/path_follower.hpp"
 #include "blowout/params.hpp"
+#include "blowout/seam.hpp"
 
 namespace blowout {
 
 using Driver = std::variant<PathFollower>;
 
 namespace detail {
-
-// Every choice of driver.model but open_loop has its alternative, every alternative its
-// choice, each once.
-template <std::size_t... I>
-constexpr bool every_driver_choice_has_its_model(std::index_sequence<I...>) {
-  constexpr DriverModel models[] = {std::variant_alternative_t<I, Driver>::kModel...};
-  constexpr DriverModel no_driver = DriverModel::OpenLoop;
-  return choices_match_alternatives(models, kDriverModelChoices, &no_driver);
-}
-static_assert(
-    every_driver_choice_has_its_model(std::make_index_sequence<std::variant_size_v<Driver>>()),
-    "kDriverModelChoices (less open_loop) and Driver must name the same drivers, each once");
-
-template <std::size_t I = 0>
-std::optional<Driver> make_driver(const DriverParams& p, const Model& md, const Road& road,
-                                  const BlowoutParams& b) {
-  if constexpr (I == std::variant_size_v<Driver>) {
-    return std::nullopt;  // open_loop (every other choice has its alternative, above)
-  } else {
-    if (p.model == std::variant_alternative_t<I, Driver>::kModel)
-      return std::optional<Driver>(std::in_place, std::in_place_index<I>, p, md, road, b);
-    return make_driver<I + 1>(p, md, road, b);
+struct DriverModelTag {
+  template <class T>
+  static constexpr DriverModel of() {
+    return T::kModel;
   }
-}
-
+};
+inline constexpr DriverModel kNoDriver = DriverModel::OpenLoop;
 }  // namespace detail
 
-// The scenario's driver; none for the open-loop steer input.
+// Each alternative's DriverModel, in Driver's order.
+inline constexpr auto kDriverModels = alternative_tags<Driver, detail::DriverModelTag>();
+static_assert(choices_match_alternatives(kDriverModels, kDriverModelChoices, &detail::kNoDriver),
+              "kDriverModelChoices (less open_loop) and Driver must name the same drivers, each "
+              "once");
+
+// The scenario's driver; none for the open-loop steer input (the one choice without an
+// alternative, above).
 inline std::optional<Driver> make_driver(const DriverParams& p, const Model& md, const Road& road,
                                          const BlowoutParams& b) {
-  return detail::make_driver(p, md, road, b);
+  return make_alternative<Driver>(index_of_tag(kDriverModels, p.model), p, md, road, b);
 }
 
 }  // namespace blowout
