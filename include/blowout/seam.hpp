@@ -12,12 +12,12 @@
 
 namespace blowout {
 
-// The tags (the values of their choices) of V's alternatives, in V's order:
-// Tag::template of<T>() for each alternative T.
-template <class V, class Tag>
-constexpr auto alternative_tags() {
-  return []<std::size_t... I>(std::index_sequence<I...>) {
-    return std::array{Tag::template of<std::variant_alternative_t<I, V>>()...};
+// The tags (the values of their choices) of V's alternatives, in V's order: tag_of's
+// answer for each alternative T, a lambda []<class T>() { return T::kModel; }.
+template <class V, class F>
+constexpr auto alternative_tags(F tag_of) {
+  return [&]<std::size_t... I>(std::index_sequence<I...>) {
+    return std::array{tag_of.template operator()<std::variant_alternative_t<I, V>>()...};
   }
   (std::make_index_sequence<std::variant_size_v<V>>());
 }

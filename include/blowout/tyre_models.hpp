@@ -49,17 +49,9 @@ namespace blowout {
 
 using AxleTyre = std::variant<BrushTyre, MagicFormulaTyre>;
 
-namespace detail {
-struct TyreModelTag {
-  template <class T>
-  static constexpr TyreModel of() {
-    return T::kModel;
-  }
-};
-}  // namespace detail
-
 // Each alternative's TyreModel, in AxleTyre's order.
-inline constexpr auto kAxleTyreModels = alternative_tags<AxleTyre, detail::TyreModelTag>();
+inline constexpr auto kAxleTyreModels =
+    alternative_tags<AxleTyre>([]<class T>() { return T::kModel; });
 static_assert(choices_match_alternatives(kAxleTyreModels, kTyreModelChoices),
               "kTyreModelChoices and AxleTyre must name the same tyre models, each once");
 

@@ -76,17 +76,8 @@ struct LqrLaw {
 
 using Law = std::variant<NoLaw, SmcLaw, PidLaw, LqrLaw>;
 
-namespace detail {
-struct LawTypeTag {
-  template <class T>
-  static constexpr ControllerType of() {
-    return T::kType;
-  }
-};
-}  // namespace detail
-
 // Each law's ControllerType, in Law's order.
-inline constexpr auto kLawTypes = alternative_tags<Law, detail::LawTypeTag>();
+inline constexpr auto kLawTypes = alternative_tags<Law>([]<class T>() { return T::kType; });
 static_assert(choices_match_alternatives(kLawTypes, kControllerChoices),
               "kControllerChoices and Law must name the same laws, each once");
 

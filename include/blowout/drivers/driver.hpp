@@ -39,17 +39,11 @@ namespace blowout {
 using Driver = std::variant<PathFollower>;
 
 namespace detail {
-struct DriverModelTag {
-  template <class T>
-  static constexpr DriverModel of() {
-    return T::kModel;
-  }
-};
 inline constexpr DriverModel kNoDriver = DriverModel::OpenLoop;
 }  // namespace detail
 
 // Each alternative's DriverModel, in Driver's order.
-inline constexpr auto kDriverModels = alternative_tags<Driver, detail::DriverModelTag>();
+inline constexpr auto kDriverModels = alternative_tags<Driver>([]<class T>() { return T::kModel; });
 static_assert(choices_match_alternatives(kDriverModels, kDriverModelChoices, &detail::kNoDriver),
               "kDriverModelChoices (less open_loop) and Driver must name the same drivers, each "
               "once");
