@@ -373,10 +373,10 @@ TEST(Seams, TheChoicesAndTheAlternativesMustBeTheSameSetEachOnce) {
   static_assert(!choices_match_alternatives(kTagTwice, kChoices));  // an alternative twice
   static_assert(!choices_match_alternatives(kAll, kChoiceTwice));   // a choice twice
   static_assert(
-      choices_match_alternatives(kTwo, kChoices, &kNone));  // none: a choice, no alternative
-  static_assert(!choices_match_alternatives(kAll, kChoices, &kNone));  // none with an alternative
-  static_assert(!choices_match_alternatives(kTwo, kTwoChoices, &kNone));   // none not a choice
-  static_assert(!choices_match_alternatives(kTwo, kChoiceTwice, &kNone));  // none chosen twice
+      choices_match_alternatives(kTwo, kChoices, kNone));  // none: a choice, no alternative
+  static_assert(!choices_match_alternatives(kAll, kChoices, kNone));     // none with an alternative
+  static_assert(!choices_match_alternatives(kTwo, kTwoChoices, kNone));  // none not a choice
+  static_assert(!choices_match_alternatives(kTwo, kChoiceTwice, kNone));  // none chosen twice
   // And at run time, for the record of the test run.
   EXPECT_TRUE(choices_match_alternatives(kAll, kChoices));
   EXPECT_FALSE(choices_match_alternatives(kTwo, kChoices));

@@ -5,6 +5,7 @@
 #include <array>
 #include <cstddef>
 #include <optional>
+#include <type_traits>
 #include <utility>
 #include <variant>
 
@@ -27,7 +28,7 @@ constexpr auto alternative_tags(F tag_of) {
 template <class E, std::size_t M, std::size_t N>
 constexpr bool choices_match_alternatives(const std::array<E, M>& tags,
                                           const Choice<E> (&choices)[N],
-                                          const E* unmatched = nullptr) {
+                                          std::optional<std::type_identity_t<E>> unmatched = {}) {
   const auto tagged = [&](E v) {
     std::size_t n = 0;
     for (const E t : tags) n += t == v;

@@ -38,13 +38,9 @@ namespace blowout {
 
 using Driver = std::variant<PathFollower>;
 
-namespace detail {
-inline constexpr DriverModel kNoDriver = DriverModel::OpenLoop;
-}  // namespace detail
-
 // Each alternative's DriverModel, in Driver's order.
 inline constexpr auto kDriverModels = alternative_tags<Driver>([]<class T>() { return T::kModel; });
-static_assert(choices_match_alternatives(kDriverModels, kDriverModelChoices, &detail::kNoDriver),
+static_assert(choices_match_alternatives(kDriverModels, kDriverModelChoices, DriverModel::OpenLoop),
               "kDriverModelChoices (less open_loop) and Driver must name the same drivers, each "
               "once");
 
