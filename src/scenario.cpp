@@ -91,11 +91,6 @@ struct KeyCollector {
     leaf(k, unit, range);
   }
   template <class T>
-  void brush_real(bool, std::string_view, std::string_view k, T&, Range range,
-                  std::string_view unit, std::string_view) {
-    leaf(k, unit, range);
-  }
-  template <class T>
   void text(std::string_view k, T&, std::string_view) {
     leaves.push_back(full(k));
     strings.insert(full(k));
@@ -157,20 +152,6 @@ class Loader {
       fail(key, *n,
            "must be " + range.describe() + " (" + std::string(unit) + "), got " + detail::repr(*n));
     out = v;
-  }
-
-  void brush_real(bool applies, std::string_view model, std::string_view k, double& out,
-                  Range range, std::string_view unit, std::string_view doc) {
-    const std::string key = full(k);
-    if (!applies)
-      if (const toml::node* n = find(key))
-        fail(key, *n,
-             "read only by a brush tyre, and " + sec_ + ".model is \"" + std::string(model) + "\"" +
-                 (model == "magic_formula"
-                      ? " (its .tir file gives its stiffness and friction; a wet road: "
-                        "road.friction_factor)"
-                      : ""));
-    real(k, out, range, unit, doc);
   }
 
   void optional_real(std::string_view k, std::optional<double>& out, double, Range range,
@@ -474,12 +455,6 @@ class TomlWriter {
     const bool count = range.whole && v == std::floor(v) && std::abs(v) < 1e15;
     line(k, count ? plain(v) : number(v),
          std::string(unit) + ", " + range.describe() + ": " + std::string(doc));
-  }
-  void brush_real(bool applies, std::string_view model, std::string_view k, const double& v,
-                  Range range, std::string_view unit, std::string_view doc) {
-    if (applies) return real(k, v, range, unit, doc);
-    out << "# " << k << " = " << number(v) << "  # not used by a " << model << " tyre; " << unit
-        << ", " << range.describe() << ": " << doc << "\n";
   }
   // An unset value is written as a comment with the value it takes (loading the file
   // back leaves it unset: the run is the same, and it follows the keys it derives from).

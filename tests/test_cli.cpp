@@ -214,7 +214,7 @@ INSTANTIATE_TEST_SUITE_P(
                  "[tyre.front]\nmodel = \"magic_formula\"\ntir_file = "
                  "\"builtin:pac2002_commonroad.tir\"\nfriction = 0.3\n",
                  "run FILE",
-                 "FILE:4:12: tyre.front.friction: read only by a brush tyre, and tyre.front.model "
+                 "FILE:4:12: tyre.front.friction: read only by a brush tyre, and this axle's model "
                  "is \"magic_formula\" (its .tir file gives its stiffness and friction; a wet "
                  "road: road.friction_factor)"},
         BadInput{"roll_share", "[vehicle]\nroll_stiffness_front_share = 1.5\n", "run FILE",

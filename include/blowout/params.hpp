@@ -100,6 +100,15 @@ enum class TyreModel { Brush, MagicFormula };
 inline constexpr Choice<TyreModel> kTyreModelChoices[] = {
     {"brush", TyreModel::Brush}, {"magic_formula", TyreModel::MagicFormula}};
 
+// Why a brush tyre's key is refused for a tyre of another model.
+inline std::string brush_keys_refusal(TyreModel model) {
+  std::string why = "read only by a brush tyre, and this axle's model is \"" +
+                    std::string(name_of(kTyreModelChoices, model)) + "\"";
+  if (model == TyreModel::MagicFormula)
+    why += " (its .tir file gives its stiffness and friction; a wet road: road.friction_factor)";
+  return why;
+}
+
 // One axle's tyres (both tyres of an axle share these values). The brush keys are
 // used by the brush model (a scenario file that gives them for a Magic Formula tyre is
 // refused); a Magic Formula tyre takes its coefficients from a .tir file. The scenario
@@ -127,17 +136,17 @@ struct TyreParams {
     v.real("rolling_radius_m", s.rolling_radius_m, kPositive, "m",
            "rolling radius R0 (magic_formula: the file's UNLOADED_RADIUS unless set)");
     // The brush model's own keys: refused for another model (a Magic Formula tyre's file
-    // has them), whose name the message gives.
-    const bool brush = s.model == TyreModel::Brush;
-    const std::string_view model = name_of(kTyreModelChoices, s.model);
-    v.brush_real(brush, model, "half_contact_length_m", s.half_contact_length_m, kPositive, "m",
-                 "brush: half contact length a0");
-    v.brush_real(brush, model, "tread_stiffness_x_Npm2", s.tread_stiffness_x_Npm2, kPositive,
-                 "N/m^2", "brush: longitudinal tread stiffness ktx0 (C_kappa = 2 ktx a^2)");
-    v.brush_real(brush, model, "tread_stiffness_y_Npm2", s.tread_stiffness_y_Npm2, kPositive,
-                 "N/m^2", "brush: lateral tread stiffness kty0 (C_alpha = 2 kty a^2)");
-    v.brush_real(brush, model, "friction", s.friction, kPositive, "-",
-                 "brush: tyre-road friction mu0 (mu_x = mu_y)");
+    // has them). A model with keys of its own declares them the same way, after
+    // v.applies(s.model == ITS_MODEL, ...).
+    v.applies(s.model == TyreModel::Brush, brush_keys_refusal(s.model));
+    v.real("half_contact_length_m", s.half_contact_length_m, kPositive, "m",
+           "brush: half contact length a0");
+    v.real("tread_stiffness_x_Npm2", s.tread_stiffness_x_Npm2, kPositive, "N/m^2",
+           "brush: longitudinal tread stiffness ktx0 (C_kappa = 2 ktx a^2)");
+    v.real("tread_stiffness_y_Npm2", s.tread_stiffness_y_Npm2, kPositive, "N/m^2",
+           "brush: lateral tread stiffness kty0 (C_alpha = 2 kty a^2)");
+    v.real("friction", s.friction, kPositive, "-", "brush: tyre-road friction mu0 (mu_x = mu_y)");
+    v.applies(true, "");
     v.real("rolling_resistance", s.rolling_resistance, kNonNegative, "-",
            "rolling resistance coefficient f_r (magic_formula: the file's QSY1 unless set)");
   }

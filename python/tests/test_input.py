@@ -391,7 +391,7 @@ def test_a_preset_or_tyre_model_is_given_as_an_override_not_in_a_defaults_dict()
     s["tyre"]["front"].update(model="magic_formula", tir_file="builtin:pac2002_commonroad.tir")
     assert error(blowout.run, s).startswith(
         'scenario["tyre"]["front"]["half_contact_length_m"]: tyre.front.half_contact_length_m: '
-        'read only by a brush tyre, and tyre.front.model is "magic_formula"')
+        'read only by a brush tyre, and this axle\'s model is "magic_formula"')
 
 
 # --- bool flags ------------------------------------------------------------------------
