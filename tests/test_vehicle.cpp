@@ -8,9 +8,12 @@
 #include <string>
 #include <vector>
 
+#include "blowout/control/laws.hpp"
+#include "blowout/drivers/driver.hpp"
 #include "blowout/inputs.hpp"
 #include "blowout/scenario.hpp"
 #include "blowout/simulator.hpp"
+#include "blowout/tyre_models.hpp"
 #include "blowout/vehicle.hpp"
 #include "test_cases.hpp"
 
@@ -380,6 +383,65 @@ TEST(Seams, TheChoicesAndTheAlternativesMustBeTheSameSetEachOnce) {
   // And at run time, for the record of the test run.
   EXPECT_TRUE(choices_match_alternatives(kAll, kChoices));
   EXPECT_FALSE(choices_match_alternatives(kTwo, kChoices));
+}
+
+// The seams' concepts: every alternative satisfies its seam's, and a model that lacks one
+// member, or has it with the wrong type, does not (its variant would not compile).
+namespace concept_check {
+struct TyreWithoutSlopes : BrushTyre {
+  using BrushTyre::BrushTyre;
+  static void slopes() = delete;
+};
+struct TyreWithoutFriction : MagicFormulaTyre {
+  using MagicFormulaTyre::MagicFormulaTyre;
+  double friction() = delete;
+};
+struct TyreWithAnIntModel : BrushTyre {
+  using BrushTyre::BrushTyre;
+  static constexpr int kModel = 0;
+};
+struct TyreWithoutItsConstructor : BrushTyre {
+  TyreWithoutItsConstructor() : BrushTyre(TyreParams{}, BlowoutParams{}, 1.0, NumericsParams{}) {}
+};
+struct DriverWithoutRate : PathFollower {
+  using PathFollower::PathFollower;
+  double rate(double) const = delete;
+};
+struct DriverWithoutSample : PathFollower {
+  using PathFollower::PathFollower;
+  void sample(double, const StateVec&) = delete;
+};
+struct LawWithoutDemand : SmcLaw {
+  using SmcLaw::SmcLaw;
+  void demand() = delete;
+};
+struct LawWithoutGains : SmcLaw {
+  LawWithoutGains() : SmcLaw(ControllerParams{}) {}
+};
+struct LawWithoutType : PidLaw {
+  using PidLaw::PidLaw;
+  static constexpr double kType = 1.0;
+};
+}  // namespace concept_check
+
+TEST(Seams, EveryAlternativeSatisfiesItsSeamsConceptAndAnIncompleteOneDoesNot) {
+  using namespace concept_check;
+  static_assert(TyreModelType<BrushTyre> && TyreModelType<MagicFormulaTyre>);
+  static_assert(!TyreModelType<TyreWithoutSlopes>);
+  static_assert(!TyreModelType<TyreWithoutFriction>);
+  static_assert(!TyreModelType<TyreWithAnIntModel>);
+  static_assert(!TyreModelType<TyreWithoutItsConstructor>);
+  static_assert(DriverModelType<PathFollower>);
+  static_assert(!DriverModelType<DriverWithoutRate>);
+  static_assert(!DriverModelType<DriverWithoutSample>);
+  static_assert(ControlLaw<NoLaw> && ControlLaw<SmcLaw> && ControlLaw<PidLaw> &&
+                ControlLaw<LqrLaw>);
+  static_assert(!ControlLaw<LawWithoutDemand>);
+  static_assert(!ControlLaw<LawWithoutGains>);
+  static_assert(!ControlLaw<LawWithoutType>);
+  // And at run time, for the record of the test run.
+  EXPECT_TRUE(TyreModelType<BrushTyre>);
+  EXPECT_FALSE(TyreModelType<TyreWithoutSlopes>);
 }
 
 TEST(TyreSeam, EveryModelChoiceBuildsTheModelItNames) {

@@ -27,6 +27,7 @@
 //
 // Each model also names itself: kModel (its TyreModel, the scenario's tyre.*.model),
 // kLabel (for titles) and kReadsTirFile (whether tyre.*.tir_file is its input).
+// TyreModelType below is this list as a concept: AxleTyre's alternatives must satisfy it.
 //
 // Adding a model (docs/model.md, "Adding a tyre model"): a header under tyres/ with such a
 // struct and its alternative in AxleTyre below; its TyreModel and its name in params.hpp's
@@ -34,9 +35,11 @@
 // scenario loader and the CLI dispatch by these names (a choice without its alternative,
 // or an alternative without its choice, does not compile).
 #include <array>
+#include <concepts>
 #include <cstddef>
 #include <iterator>
 #include <stdexcept>
+#include <type_traits>
 #include <utility>
 #include <variant>
 
@@ -47,7 +50,34 @@
 
 namespace blowout {
 
-using AxleTyre = std::variant<BrushTyre, MagicFormulaTyre>;
+// What the vehicle asks of a tyre model (the list above).
+template <class T>
+concept TyreModelType = requires(const T t, const typename T::Wheel& w,
+                                 const typename T::Slip& slip, typename T::Scratch& scratch,
+                                 bool side, double v) {
+  { T::kModel } -> std::convertible_to<TyreModel>;
+  { T::kLabel } -> std::convertible_to<const char*>;
+  { T::kReadsTirFile } -> std::convertible_to<bool>;
+  requires std::constructible_from<T, const TyreParams&, const BlowoutParams&, double,
+                                   const NumericsParams&>;
+  requires std::is_trivially_destructible_v<typename T::Slip>;
+  { t.wheel(side, side, v, scratch) } -> std::same_as<const typename T::Wheel&>;
+  { w.R } -> std::convertible_to<double>;
+  { w.f_r } -> std::convertible_to<double>;
+  { T::slip(w, v, v) } -> std::same_as<typename T::Slip>;
+  { T::at_load(w, slip, v) } -> std::same_as<TyreForce>;
+  { T::load_free(w, slip, v) } -> std::same_as<bool>;
+  { T::slopes(w, slip, v, v, v) } -> std::same_as<SlipSlopes>;
+  { t.cornering_stiffness(v) } -> std::convertible_to<double>;
+  { t.friction() } -> std::convertible_to<double>;
+};
+
+// The axle's variant: an alternative that is not a TyreModelType fails here, naming the
+// member it lacks.
+template <TyreModelType... T>
+using AxleTyreVariant = std::variant<T...>;
+
+using AxleTyre = AxleTyreVariant<BrushTyre, MagicFormulaTyre>;
 
 // Each alternative's TyreModel, in AxleTyre's order.
 inline constexpr auto kAxleTyreModels =

@@ -6,7 +6,8 @@
 //   static constexpr ControllerType kType;  // its controller.type
 //   explicit L(const ControllerParams&);    // its gains from the scenario
 //   double demand(const Measurement&, const YawError&, const NominalCar&, double& s);
-// (s: the law's sliding surface or its error, for the outputs).
+// (s: the law's sliding surface or its error, for the outputs). ControlLaw below is this
+// list as a concept: Law's alternatives must satisfy it.
 //
 // Adding a law (docs/controller.md): such a struct here or in its own header under
 // control/ (which includes yaw_error.hpp; a source file of it in CMakeLists.txt's
@@ -16,6 +17,7 @@
 // controller.type from these names (a choice without its law, or a law without its
 // choice, does not compile).
 #include <array>
+#include <concepts>
 #include <cstddef>
 #include <utility>
 #include <variant>
@@ -74,7 +76,21 @@ struct LqrLaw {
   double demand(const Measurement& m, const YawError& y, const NominalCar& car, double& s);
 };
 
-using Law = std::variant<NoLaw, SmcLaw, PidLaw, LqrLaw>;
+// What the controller asks of a law (the list above).
+template <class L>
+concept ControlLaw = requires(L law, const ControllerParams& p, const Measurement& m,
+                              const YawError& y, const NominalCar& car, double& s) {
+  { L::kType } -> std::convertible_to<ControllerType>;
+  requires std::constructible_from<L, const ControllerParams&>;
+  { law.demand(m, y, car, s) } -> std::convertible_to<double>;
+};
+
+// The laws' variant: an alternative that is not a ControlLaw fails here, naming the member
+// it lacks.
+template <ControlLaw... L>
+using LawVariant = std::variant<L...>;
+
+using Law = LawVariant<NoLaw, SmcLaw, PidLaw, LqrLaw>;
 
 // Each law's ControllerType, in Law's order.
 inline constexpr auto kLawTypes = alternative_tags<Law>([]<class T>() { return T::kType; });

@@ -16,7 +16,8 @@
 //   };
 //
 // The steer angle delta is a state of the simulation: it starts at command() after the
-// sample at t = 0 and follows rate() between samples.
+// sample at t = 0 and follows rate() between samples. DriverModelType below is this list
+// as a concept: Driver's alternatives must satisfy it.
 //
 // Adding a driver (docs/model.md, "Adding a driver"): a header under drivers/ with such a
 // struct (a source file of it in CMakeLists.txt's blowout_model) and its alternative in
@@ -25,6 +26,7 @@
 // and the run bounds dispatch by these names (a choice without its alternative, or an
 // alternative without its choice, does not compile).
 #include <array>
+#include <concepts>
 #include <cstddef>
 #include <optional>
 #include <utility>
@@ -36,7 +38,24 @@
 
 namespace blowout {
 
-using Driver = std::variant<PathFollower>;
+// What the simulator asks of a driver (the list above).
+template <class D>
+concept DriverModelType = requires(D d, const D cd, double t, const StateVec& x, double delta) {
+  { D::kModel } -> std::convertible_to<DriverModel>;
+  requires std::constructible_from<D, const DriverParams&, const Model&, const Road&,
+                                   const BlowoutParams&>;
+  d.sample(t, x);
+  { cd.command() } -> std::convertible_to<double>;
+  { cd.rate(delta) } -> std::convertible_to<double>;
+  { cd.applied(delta) } -> std::convertible_to<double>;
+};
+
+// The drivers' variant: an alternative that is not a DriverModelType fails here, naming
+// the member it lacks.
+template <DriverModelType... D>
+using DriverVariant = std::variant<D...>;
+
+using Driver = DriverVariant<PathFollower>;
 
 // Each alternative's DriverModel, in Driver's order.
 inline constexpr auto kDriverModels = alternative_tags<Driver>([]<class T>() { return T::kModel; });
