@@ -13,7 +13,10 @@ with --where KEY=VALUE (repeatable), or average over it with --average (the titl
 so). Random draws ([random]) sharing the plotted keys are averaged (the title says how
 many; the line plot shades their range). The colour scale spans the data; signed
 metrics (and any metric with values of both signs) get a diverging map centred on 0.
-Log-spaced values go on a log axis. Controllers keep their colours (tools/plot_style.py).
+Log-spaced values go on a log axis. Controllers keep their colours (tools/plot_style.py)
+and their names ("no control", "SMC"). Angles and yaw rates are drawn in deg and deg/s, as
+in the other figures (--threshold stays in the column's unit). The title names the sweep
+and what it varied.
 Failed cases are left out and counted in the title. Writes DIR/<metric>.png unless --out
 says otherwise.
 """
@@ -27,20 +30,42 @@ import tomllib
 from collections import defaultdict
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from plot_style import controller_style, group_style, save  # noqa: E402
+from plot_style import (CONTROLLER_STYLES, DEG, controller_style, group_style,  # noqa: E402
+                        save)
 import matplotlib.colors as mcolors  # noqa: E402
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-LABELS = {
-    "initial.speed_mps": "initial speed (m/s)",
-    "blowout.onset_s": "blow-out onset (s)",
-    "max_lateral_deviation_m": "max lateral deviation (m)",
-    "path_after_blowout_m": "path after blow-out (m)",
-    "peak_yaw_rate_radps": "peak yaw rate (rad/s)",
-    "psi_end_rad": "final heading (rad)",
-    "stop_time_s": "stop time (s)",
+# A column's name on the figure (without its unit; the unit comes from the column's suffix).
+NAMES = {
+    "initial.speed_mps": "initial speed",
+    "blowout.onset_s": "blow-out onset",
+    "driver.reaction_time_s": "driver's reaction time",
+    "controller.type": "controller",
+    "max_lateral_deviation_m": "max lateral deviation",
+    "path_after_blowout_m": "path after blow-out",
+    "peak_yaw_rate_radps": "peak yaw rate",
+    "peak_sideslip_rad": "peak sideslip angle",
+    "psi_end_rad": "final heading",
+    "heading_error_end_rad": "final heading error",
+    "lateral_offset_end_m": "final offset from the centre line",
+    "y_end_m": "final lateral position Y",
+    "x_end_m": "final position X",
+    "speed_end_mps": "final speed",
+    "stop_time_s": "stop time",
+    "lane_exit_time_s": "lane-exit time",
+    "detection_time_s": "detection time",
+    "peak_brake_torque_control_Nm": "peak control brake torque",
+    "control_effort_Nms": "control effort",
+    "control_chatter_Nmps": "control chatter",
 }
+# A column's unit from its name's suffix: (suffix, unit shown, factor from the column's
+# unit). Angles are shown in degrees, as in every other figure of blowout.
+UNITS = [("_radps", "deg/s", DEG), ("_rad", "deg", DEG), ("_mps", "m/s", 1.0),
+         ("_Nmps", "N m/s", 1.0), ("_Nms", "N m s", 1.0), ("_Nm", "N m", 1.0),
+         ("_deg", "deg", 1.0), ("_m", "m", 1.0), ("_s", "s", 1.0), ("_N", "N", 1.0)]
+# controller.type -> the name the reproduction's figures give it.
+CONTROLLER_NAMES = {"none": "no control", "smc": "SMC", "pid": "yaw-rate PID", "lqr": "LQR"}
 # Metrics whose sign is a direction (left / right): a diverging colour map centred on 0.
 SIGNED_METRICS = {"y_end_m", "psi_end_rad", "lateral_offset_end_m", "heading_error_end_rad"}
 
@@ -49,8 +74,67 @@ class PlotError(Exception):
     """Bad input: one line, exit code 2."""
 
 
+def unit_of(key):
+    """(unit shown, factor from the column's values to the shown ones); ("", 1) for a
+    column without a unit suffix."""
+    for suffix, unit, factor in UNITS:
+        if key.endswith(suffix):
+            return unit, factor
+    return "", 1.0
+
+
+def name_of(key):
+    """A column's name on the figure: from NAMES, else the key without its unit suffix."""
+    if key in NAMES:
+        return NAMES[key]
+    for suffix, _, _ in UNITS:
+        if key.endswith(suffix):
+            return key[:-len(suffix)]
+    return key
+
+
 def label(key):
-    return LABELS.get(key, key)
+    """An axis label: the column's name and its shown unit."""
+    unit, _ = unit_of(key)
+    return "%s (%s)" % (name_of(key), unit) if unit else name_of(key)
+
+
+def shown(key, value):
+    """A value of a column in the figure's unit (angles in degrees)."""
+    return value * unit_of(key)[1]
+
+
+def value_label(key, text):
+    """One value of a varied key, as a legend or a panel title says it: "no control",
+    "blow-out onset = 1 s"."""
+    if key == "controller.type":
+        return CONTROLLER_NAMES.get(text, "controller %s" % text)
+    unit, _ = unit_of(key)
+    v = as_number(text)
+    text = text if math.isnan(v) else "%.4g" % shown(key, v)
+    return "%s = %s%s" % (name_of(key), text, " " + unit if unit else "")
+
+
+def threshold_label(key, value):
+    """The threshold line's legend entry, in the figure's unit (and the column's when the
+    two differ, as the threshold is given in the column's)."""
+    unit, factor = unit_of(key)
+    text = "threshold %.3g%s" % (shown(key, value), " " + unit if unit else "")
+    if factor != 1.0:
+        text += " (%.3g in %s)" % (value, key)
+    return text
+
+
+def sweep_title(name, a, cases, failed):
+    """What is shown against what was swept ("METRIC against X [and Y], per SPLIT"), and on
+    a second line the sweep's name and its number of cases."""
+    what = "%s against %s" % (name_of(a.metric), name_of(a.x))
+    if a.y:
+        what = "%s over %s and %s" % (name_of(a.metric), name_of(a.x), name_of(a.y))
+    if a.split:
+        what += ", per %s" % name_of(a.split)
+    counted = "%d cases%s" % (cases, ", %d failed" % failed if failed else "")
+    return "%s\n%s%s" % (what, "sweep %s, " % name if name else "", counted)
 
 
 def as_number(text):
@@ -100,6 +184,26 @@ def varied_keys(directory, header):
         return grid, [k for k in columns if k not in grid]
     except (OSError, KeyError, ValueError, TypeError):
         return None, columns
+
+
+def split_values(key, rows):
+    """The values of the split key in the order they are drawn: numbers by value (not as
+    text: 9.5 before 10), controllers in the order of tools/plot_style.py."""
+    values = {r[key] for r in rows}
+    if key == "controller.type":
+        known = list(CONTROLLER_STYLES)
+        return sorted(values, key=lambda v: (known.index(v) if v in known else len(known), v))
+    return sorted(values, key=lambda v: (1, 0.0, v) if math.isnan(as_number(v))
+                  else (0, as_number(v), v))
+
+
+def sweep_name(directory):
+    """The sweep's name (sweep.json), or None when it cannot be read."""
+    try:
+        with open(os.path.join(directory, "sweep.json")) as f:
+            return json.load(f).get("sweep")
+    except (OSError, ValueError, AttributeError):
+        return None
 
 
 def split_varied(rows, grid, candidates):
@@ -164,7 +268,9 @@ def parse_args(argv):
     ap.add_argument("--y", help="varied key on the y axis (heat map); none: a line plot")
     ap.add_argument("--split", help="one panel (heat map) or line per value of this key")
     ap.add_argument("--metric", default="max_lateral_deviation_m", help="the metric to plot")
-    ap.add_argument("--threshold", type=float, help="a horizontal line (line plot) or contour (heat map)")
+    ap.add_argument("--threshold", type=float,
+                    help="a horizontal line (line plot) or contour (heat map), in the metric's "
+                    "unit in results.csv (rad/s for peak_yaw_rate_radps: drawn in deg/s)")
     ap.add_argument("--where", action="append", metavar="KEY=VALUE",
                     help="plot only the cases with this value of a key (repeatable)")
     ap.add_argument("--average", action="store_true",
@@ -196,9 +302,9 @@ def main(argv):
     plotted = {k for k in (a.x, a.y, a.split) if k}
     ok, notes = select(ok, grid, plotted, parse_where(a.where, ok), a.average)
     draws = [k for k in drawn if k not in plotted]
-    groups = sorted({r[a.split] for r in ok}) if a.split else [None]
+    groups = split_values(a.split, ok) if a.split else [None]
 
-    title = "%s (%d cases%s)" % (label(a.metric), len(rows), ", %d failed" % failed if failed else "")
+    title = sweep_title(sweep_name(a.dir), a, len(rows), failed)
     if draws:
         per = len(ok) / max(1, len({tuple(r[k] for k in plotted) for r in ok}))
         notes.append("mean of %.0f random draws of %s" % (per, ", ".join(draws)))
@@ -206,15 +312,16 @@ def main(argv):
         title += "\n" + "; ".join(notes)
     if a.y:
         fig, axes = plt.subplots(1, len(groups), figsize=(5.5 * len(groups), 4.8), squeeze=False)
-        xs = sorted({as_number(r[a.x]) for r in ok})
-        ys = sorted({as_number(r[a.y]) for r in ok})
+        xs = sorted({shown(a.x, as_number(r[a.x])) for r in ok})
+        ys = sorted({shown(a.y, as_number(r[a.y])) for r in ok})
         grids = []
         for g in groups:
             acc = defaultdict(list)
             for r in ok:
                 if a.split and r[a.split] != g:
                     continue
-                acc[(as_number(r[a.x]), as_number(r[a.y]))].append(as_number(r[a.metric]))
+                acc[(shown(a.x, as_number(r[a.x])), shown(a.y, as_number(r[a.y])))].append(
+                    shown(a.metric, as_number(r[a.metric])))
             grid_v = np.full((len(ys), len(xs)), np.nan)
             for (x, y), v in acc.items():
                 grid_v[ys.index(y), xs.index(x)] = np.nanmean(v)
@@ -223,7 +330,8 @@ def main(argv):
         for ax, g, grid_v in zip(axes[0], groups, grids):
             im = ax.pcolormesh(xs, ys, grid_v, shading="nearest", cmap=cmap, norm=norm)
             if a.threshold is not None and len(xs) > 1 and len(ys) > 1:
-                cs = ax.contour(xs, ys, grid_v, levels=[a.threshold], colors="w", linewidths=1.5)
+                cs = ax.contour(xs, ys, grid_v, levels=[shown(a.metric, a.threshold)],
+                                colors="w", linewidths=1.5)
                 ax.clabel(cs, fmt="%.3g")
             if is_log_spaced(xs):
                 ax.set_xscale("log")
@@ -231,7 +339,7 @@ def main(argv):
                 ax.set_yscale("log")
             ax.set_xlabel(label(a.x))
             ax.set_ylabel(label(a.y))
-            ax.set_title("%s = %s" % (a.split, g) if a.split else "")
+            ax.set_title(value_label(a.split, g) if a.split else "")
             fig.colorbar(im, ax=ax, label=label(a.metric))
     else:
         fig, ax = plt.subplots(figsize=(8, 5.3))
@@ -240,19 +348,20 @@ def main(argv):
             for r in ok:
                 if a.split and r[a.split] != g:
                     continue
-                acc[as_number(r[a.x])].append(as_number(r[a.metric]))
+                acc[shown(a.x, as_number(r[a.x]))].append(shown(a.metric, as_number(r[a.metric])))
             xs = sorted(acc)
             mean = [np.nanmean(acc[x]) for x in xs]
             st = controller_style(g) if a.split == "controller.type" else group_style(i)
             line, = ax.plot(xs, mean, marker="o", ms=3,
-                            label="%s = %s" % (a.split, g) if a.split else None, **st)
+                            label=value_label(a.split, g) if a.split else None, **st)
             if any(len(acc[x]) > 1 for x in xs):
                 ax.fill_between(xs, [np.nanmin(acc[x]) for x in xs], [np.nanmax(acc[x]) for x in xs],
                                 color=line.get_color(), alpha=0.2)
         if is_log_spaced([as_number(r[a.x]) for r in ok]):
             ax.set_xscale("log")
         if a.threshold is not None:
-            ax.axhline(a.threshold, color="k", ls="--", lw=1, label="threshold %.3g" % a.threshold)
+            ax.axhline(shown(a.metric, a.threshold), color="k", ls="--", lw=1,
+                       label=threshold_label(a.metric, a.threshold))
         ax.set_xlabel(label(a.x))
         ax.set_ylabel(label(a.metric))
         ax.grid(alpha=0.3)

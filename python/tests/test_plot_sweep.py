@@ -4,6 +4,7 @@ import os
 import subprocess
 import sys
 
+import numpy as np
 import pytest
 
 from conftest import SOURCE_DIR, cli
@@ -102,3 +103,76 @@ def test_colour_scale_spans_the_data_and_diverges_for_signed_metrics():
         assert norm(0.0) == 0.5
     cmap, norm = plot_sweep.color_scale("peak_yaw_rate_radps", [-2.0, 1.0])  # both signs
     assert cmap == "RdBu_r" and (norm.vmin, norm.vmax) == (-2.0, 2.0)
+
+
+def captured_figure(monkeypatch, *args):
+    """The figure plot_sweep.py draws for these arguments, read back before it is saved."""
+    figs = []
+    monkeypatch.setattr(plot_sweep, "save", lambda fig, path: figs.append(fig))
+    assert plot_sweep.main(["plot_sweep.py", *map(str, args)]) == 0
+    (fig,) = figs
+    return fig
+
+
+def ok_rows(sweep_dir):
+    return [r for r in plot_sweep.csv.DictReader(open(sweep_dir / "results.csv"))
+            if r["status"] == "ok"]
+
+
+def test_line_plot_says_what_was_swept_names_controllers_and_draws_degrees(sweep_dir, monkeypatch):
+    fig = captured_figure(monkeypatch, sweep_dir, "--x", "initial.speed_mps", "--split",
+                          "controller.type", "--where", "blowout.onset_s=1", "--metric",
+                          "peak_yaw_rate_radps", "--threshold", "0.05", "--out", "unused.png")
+    assert fig._suptitle.get_text() == (
+        "peak yaw rate against initial speed, per controller\nsweep s, 16 cases\n"
+        "blowout.onset_s = 1; mean of 2 random draws of tyre.rear.friction")
+    (ax,) = fig.axes
+    assert ax.get_xlabel() == "initial speed (m/s)"
+    assert ax.get_ylabel() == "peak yaw rate (deg/s)"
+    assert [t.get_text() for t in ax.get_legend().get_texts()] == [
+        "no control", "SMC", "threshold 2.86 deg/s (0.05 in peak_yaw_rate_radps)"]
+    rows = [r for r in ok_rows(sweep_dir) if r["blowout.onset_s"] == "1"]
+    for line, ctrl in zip(ax.get_lines(), ["none", "smc"]):
+        xs = sorted({float(r["initial.speed_mps"]) for r in rows})
+        means = [np.mean([float(r["peak_yaw_rate_radps"]) for r in rows
+                          if r["controller.type"] == ctrl and float(r["initial.speed_mps"]) == x])
+                 for x in xs]
+        assert list(line.get_xdata()) == xs
+        np.testing.assert_allclose(line.get_ydata(), np.degrees(means), rtol=1e-12)
+    threshold = ax.get_lines()[2]
+    np.testing.assert_allclose(threshold.get_ydata(), [np.degrees(0.05)] * 2, rtol=1e-12)
+
+
+def test_heat_map_panels_are_named_and_angles_are_in_degrees(sweep_dir, monkeypatch):
+    fig = captured_figure(monkeypatch, sweep_dir, "--x", "initial.speed_mps", "--y",
+                          "blowout.onset_s", "--split", "controller.type", "--metric",
+                          "peak_sideslip_rad", "--out", "unused.png")
+    assert fig._suptitle.get_text().startswith(
+        "peak sideslip angle over initial speed and blow-out onset, per controller\n"
+        "sweep s, 16 cases\n")
+    panels = [ax for ax in fig.axes if ax.get_xlabel()]
+    assert [ax.get_title() for ax in panels] == ["no control", "SMC"]
+    bars = [ax for ax in fig.axes if not ax.get_xlabel()]
+    assert [b.get_ylabel() for b in bars] == ["peak sideslip angle (deg)"] * 2
+    rows = ok_rows(sweep_dir)
+    for ax, ctrl in zip(panels, ["none", "smc"]):
+        (mesh,) = ax.collections
+        drawn = np.asarray(mesh.get_array()).ravel()
+        means = []
+        for y in sorted({float(r["blowout.onset_s"]) for r in rows}):
+            for x in sorted({float(r["initial.speed_mps"]) for r in rows}):
+                means.append(np.mean([float(r["peak_sideslip_rad"]) for r in rows
+                                      if r["controller.type"] == ctrl
+                                      and float(r["initial.speed_mps"]) == x
+                                      and float(r["blowout.onset_s"]) == y]))
+        np.testing.assert_allclose(drawn, np.degrees(means), rtol=1e-12)
+
+
+def test_split_values_are_ordered_by_value_and_controllers_as_everywhere():
+    rows = [{"k": v} for v in ["10", "9.5", "100", "9.5"]]
+    assert plot_sweep.split_values("k", rows) == ["9.5", "10", "100"]
+    rows = [{"controller.type": v} for v in ["smc", "lqr", "pid", "none"]]
+    assert plot_sweep.split_values("controller.type", rows) == ["none", "smc", "pid", "lqr"]
+    assert plot_sweep.value_label("blowout.onset_s", "1.0") == "blow-out onset = 1 s"
+    assert plot_sweep.value_label("initial.psi_rad", "0.1") == "initial.psi = 5.73 deg"
+    assert plot_sweep.value_label("controller.type", "none") == "no control"
