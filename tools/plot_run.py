@@ -3,8 +3,11 @@
 yaw rate, sideslip, lateral deviation, trajectory with the lane, speed, heading, and the
 brake torque at each wheel. A RUN_DIR is what `blowout run --out DIR` writes
 (timeseries.csv, summary.json, scenario.resolved.toml; road.csv when the road has one:
-its lane edges are drawn, else the straight lane). Lines are styled by controller
-(tools/plot_style.py) and labelled by scenario name.
+its lane edges and where the car leaves the lane are drawn). Lines are styled by
+controller (tools/plot_style.py) and labelled by scenario name, and by controller when
+the runs have several. On the straight road the deviation is Y and the heading ψ; on a
+curved one, the offset e_y from the centre line and the heading error e_ψ. The four
+brake-torque panels share one scale.
 
 Usage: /usr/bin/python3 tools/plot_run.py OUT.png RUN_DIR [RUN_DIR...]
 """
@@ -14,9 +17,9 @@ import sys
 import tomllib
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from plot_style import (DEG, LANE_EXIT_M, draw_exit_lines, draw_straight_lane,  # noqa: E402
-                        fail, figure_legend, mark_onset, run_styles, save, start_time_at_zero,
-                        unique_labels)
+from plot_style import (DEG, LANE_EXIT_M, controller_name, draw_exit_lines,  # noqa: E402
+                        draw_straight_lane, fail, figure_legend, mark_onset, run_styles, save,
+                        start_time_at_zero, unique_labels)
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
@@ -62,9 +65,31 @@ def lane_exit_of(scenario):
     return 0.5 * (lane - width)
 
 
+def is_straight(scenario, road):
+    """True for the straight road along X (the paper's): its offset from the centre line is
+    Y and its heading error is ψ. Every run writes road.csv; without the resolved scenario
+    the road's shape says it."""
+    kind = scenario.get("road", {}).get("type")
+    if kind is not None:
+        return kind == "straight"
+    return road is None or not (np.any(road["y_m"]) or np.any(road["heading_rad"]))
+
+
 def onset_of(scenario):
     b = scenario.get("blowout", {})
     return None if b.get("wheel", "FL") == "none" else b.get("onset_s")
+
+
+def mark_onsets(ax, onsets):
+    """The blow-out onsets of the overlaid runs: a line each, a label for those that are
+    apart (closer than 6 % of the time axis, labels would overlap: one says it)."""
+    labelled = None
+    span = ax.get_xlim()[1] - ax.get_xlim()[0]
+    for onset in sorted(o for o in onsets if o is not None):
+        apart = labelled is None or onset - labelled >= 0.06 * span
+        mark_onset(ax, onset, text=apart)
+        if apart:
+            labelled = onset
 
 
 def main(argv):
@@ -74,8 +99,13 @@ def main(argv):
     out, dirs = argv[1], argv[2:]
     runs = [read_run(d) for d in dirs]
     styles = run_styles([s.get("controller") for _, s, _, _ in runs])
-    labels = unique_labels([s.get("scenario", os.path.basename(os.path.normpath(d)))
-                            for d, (_, s, _, _) in zip(dirs, runs)], dirs)
+    names = [s.get("scenario", os.path.basename(os.path.normpath(d)))
+             for d, (_, s, _, _) in zip(dirs, runs)]
+    # Runs of different controllers say which (the colour alone does not say it).
+    controllers = [s.get("controller") for _, s, _, _ in runs]
+    if len(set(controllers)) > 1:
+        names = ["%s, %s" % (n, controller_name(c)) for n, c in zip(names, controllers)]
+    labels = unique_labels(names, dirs)
     onsets = {onset_of(sc) for _, _, sc, _ in runs}
 
     fig = plt.figure(figsize=(14, 14))
@@ -83,8 +113,12 @@ def main(argv):
     a_r, a_b = fig.add_subplot(gs[0, :2]), fig.add_subplot(gs[0, 2:])
     a_y, a_xy = fig.add_subplot(gs[1, :2]), fig.add_subplot(gs[1, 2:])
     a_v, a_psi = fig.add_subplot(gs[2, :2]), fig.add_subplot(gs[2, 2:])
-    a_tb = [fig.add_subplot(gs[3, k]) for k in range(4)]
-    on_road = any(road is not None for _, _, _, road in runs)
+    # One torque scale for the four wheels: they are compared by eye.
+    a_tb = [fig.add_subplot(gs[3, 0])]
+    a_tb += [fig.add_subplot(gs[3, k], sharey=a_tb[0]) for k in range(1, 4)]
+    # A curved road (any of the runs'): offsets from its centre line and heading errors;
+    # on the straight road they are Y and ψ, labelled so (as in the reproduction's figures).
+    on_road = not all(is_straight(sc, road) for _, _, sc, road in runs)
     for (d, _, _, road), label, st in zip(runs, labels, styles):
         t = d["t_s"]
         # On a road with a path, the deviation is the offset from the lane centre line.
@@ -99,36 +133,42 @@ def main(argv):
         for ax, w in zip(a_tb, WHEELS):
             ax.plot(t, d["Tb_%s_Nm" % w], label=label, **st)
     drawn_roads = set()
-    for _, _, _, road in runs:
-        if road is None or road.tobytes() in drawn_roads:
+    for _, _, sc, road in runs:
+        if road is None:  # an older run directory: the straight lane of its scenario
+            draw_straight_lane(a_xy, lane_exit_of(sc))
             continue
-        drawn_roads.add(road.tobytes())
+        if (road.tobytes(), lane_exit_of(sc)) in drawn_roads:
+            continue
+        drawn_roads.add((road.tobytes(), lane_exit_of(sc)))
         a_xy.plot(road["left_x_m"], road["left_y_m"], color="k", lw=1.2)
         a_xy.plot(road["right_x_m"], road["right_y_m"], color="k", lw=1.2)
+        # Where the CG leaves the lane: the exit offset either side of the centre line.
+        nx, ny = -np.sin(road["heading_rad"]), np.cos(road["heading_rad"])
+        for s in (-1, 1):
+            a_xy.plot(road["x_m"] + s * lane_exit_of(sc) * nx,
+                      road["y_m"] + s * lane_exit_of(sc) * ny, color="k", lw=0.7, ls="--")
         a_xy.plot(road["x_m"], road["y_m"], color="0.5", lw=0.7, ls=":")
-    if not on_road:
-        draw_straight_lane(a_xy, lane_exit_of(runs[0][2]))
     panels = [(a_r, "yaw rate r (deg/s)"), (a_b, "sideslip angle β (deg)"),
-              (a_y, "lateral offset from the lane centre (m)" if on_road
+              (a_y, "offset from the centre line e_y (m)" if on_road
                else "lateral deviation Y (m)"),
-              (a_v, "speed √(vx² + vy²) (km/h)"),
-              (a_psi, "heading error (deg)" if on_road else "heading ψ (deg)")]
-    for ax, ylabel in panels + [(ax, "brake torque Tb (N m)") for ax in a_tb]:
+              (a_v, "speed v = √(vx² + vy²) (km/h)"),
+              (a_psi, "heading error e_ψ (deg)" if on_road else "heading ψ (deg)")]
+    # The torque panels share one scale: its label once, on the first.
+    panels += [(a_tb[0], "brake torque Tb (N m)")] + [(ax, "") for ax in a_tb[1:]]
+    for ax, ylabel in panels:
         ax.set_xlabel("time t (s)")
         ax.set_ylabel(ylabel)
         ax.grid(alpha=0.3)
         start_time_at_zero(ax)
-        for onset in onsets:
-            mark_onset(ax, onset)
-    for exit_m in sorted({lane_exit_of(sc) for _, _, sc, _ in runs}):
-        draw_exit_lines(a_y, exit_m)
+        mark_onsets(ax, onsets)
+    draw_exit_lines(a_y, [lane_exit_of(sc) for _, _, sc, _ in runs], "e_y" if on_road else "Y")
     for ax, w in zip(a_tb, WHEELS):
         ax.set_title("%s wheel (%s), driver + control" % (WHEEL_NAMES[w], w.upper()), fontsize=9)
     a_xy.set_xlabel("X (m)")
     a_xy.set_ylabel("Y (m), left positive")
     a_xy.grid(alpha=0.3)
-    a_xy.set_title("trajectory of the CG: lane edges (solid)%s" %
-                   ("" if on_road else ", car leaves its lane (dashed)"), fontsize=9)
+    a_xy.set_title("trajectory of the CG: lane edges (solid), car leaves its lane (dashed)",
+                   fontsize=9)
     if len(runs) == 1:
         s = runs[0][1]
         title = "%s: %s burst, controller %s" % (labels[0], s.get("burst_wheel", "?"),

@@ -23,6 +23,8 @@ CONTROLLER_STYLES = {
     "smc": dict(color="#2471a3", ls="-", lw=1.8),
     "pid": dict(color="#27ae60", ls="--", lw=1.6),
 }
+# controller.type -> its name in legends (as the reproduction's figures name them).
+CONTROLLER_NAMES = {"none": "no control", "smc": "SMC", "pid": "yaw-rate PID", "lqr": "LQR"}
 # Controllers this table does not know yet (drawn after the known ones).
 OTHER_STYLES = [dict(color="#8e44ad", ls="-.", lw=1.6), dict(color="#d68910", ls=":", lw=1.8)]
 # The second, third... case of the same controller in one figure.
@@ -36,6 +38,10 @@ def controller_style(controller):
     if controller in CONTROLLER_STYLES:
         return dict(CONTROLLER_STYLES[controller])
     return dict(OTHER_STYLES[sum(map(ord, str(controller))) % len(OTHER_STYLES)])
+
+
+def controller_name(controller):
+    return CONTROLLER_NAMES.get(controller, "controller %s" % controller)
 
 
 def run_styles(controllers):
@@ -110,22 +116,29 @@ def figure_legend(fig, ax, top):
     return top - box.height / fig.bbox.height - 0.005
 
 
-def mark_onset(ax, onset):
+def mark_onset(ax, onset, text=True):
+    """The blow-out onset: a dotted line, labelled at the top unless text is False."""
     if onset is None:
         return
     ax.axvline(onset, color="0.4", lw=0.8, ls=":")
+    if not text:
+        return
     ax.text(onset, 1.0, " blow-out", transform=ax.get_xaxis_transform(), va="top", ha="left",
             fontsize=8, color="0.3")
 
 
 def draw_exit_lines(ax, exit_y=LANE_EXIT_M, name="Y"):
     """The lateral-deviation panel: where the car leaves its lane (name: the offset's
-    symbol, "e_y" on a curved road)."""
-    for s in (-1, 1):
-        ax.axhline(s * exit_y, color="k", lw=0.8, ls="--")
-    # At the right end, under the line: the blow-out label is at the top, at the onset.
-    ax.text(0.99, exit_y, "lane exit (|%s| = %.3f m) " % (name, exit_y),
-            transform=ax.get_yaxis_transform(), va="top", ha="right", fontsize=8)
+    symbol, "e_y" on a curved road). exit_y: one deviation, or several (overlaid runs of
+    cars or lanes of different widths): a pair of lines each, and one label that lists
+    them (a label each would overlap)."""
+    values = sorted({float(v) for v in (exit_y if hasattr(exit_y, "__iter__") else [exit_y])})
+    for v in values:
+        for s in (-1, 1):
+            ax.axhline(s * v, color="k", lw=0.8, ls="--")
+    # At the right end, under the highest line: the blow-out label is at the top, at the onset.
+    listed = ", ".join("%.3f" % v for v in values)
+    ax.text(0.99, values[-1], "lane exit (|%s| = %s m) " % (name, listed), transform=ax.get_yaxis_transform(), va="top", ha="right", fontsize=8)
 
 
 def draw_straight_lane(ax, exit_y=LANE_EXIT_M):

@@ -30,8 +30,8 @@ import tomllib
 from collections import defaultdict
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from plot_style import (CONTROLLER_STYLES, DEG, controller_style, group_style,  # noqa: E402
-                        save)
+from plot_style import (CONTROLLER_STYLES, DEG, controller_name, controller_style,  # noqa: E402
+                        group_style, save)
 import matplotlib.colors as mcolors  # noqa: E402
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
@@ -64,8 +64,6 @@ NAMES = {
 UNITS = [("_radps", "deg/s", DEG), ("_rad", "deg", DEG), ("_mps", "m/s", 1.0),
          ("_Nmps", "N m/s", 1.0), ("_Nms", "N m s", 1.0), ("_Nm", "N m", 1.0),
          ("_deg", "deg", 1.0), ("_m", "m", 1.0), ("_s", "s", 1.0), ("_N", "N", 1.0)]
-# controller.type -> the name the reproduction's figures give it.
-CONTROLLER_NAMES = {"none": "no control", "smc": "SMC", "pid": "yaw-rate PID", "lqr": "LQR"}
 # Metrics whose sign is a direction (left / right): a diverging colour map centred on 0.
 SIGNED_METRICS = {"y_end_m", "psi_end_rad", "lateral_offset_end_m", "heading_error_end_rad"}
 
@@ -108,7 +106,7 @@ def value_label(key, text):
     """One value of a varied key, as a legend or a panel title says it: "no control",
     "blow-out onset = 1 s"."""
     if key == "controller.type":
-        return CONTROLLER_NAMES.get(text, "controller %s" % text)
+        return controller_name(text)
     unit, _ = unit_of(key)
     v = as_number(text)
     text = text if math.isnan(v) else "%.4g" % shown(key, v)

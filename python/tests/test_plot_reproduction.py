@@ -93,5 +93,112 @@ def test_plot_run_time_axes_start_at_zero_and_legend_is_outside(tmp_path, monkey
     assert len(time_axes) == 9
     assert all(ax.get_xlim()[0] == 0.0 for ax in time_axes)
     assert not [ax for ax in fig.axes if ax.get_legend() is not None]
-    assert [t.get_text() for t in fig.legends[0].get_texts()] == [
-        "same (%s)" % runs[0], "same (%s)" % runs[1]]
+    # Two controllers: the legend says which line is which (the colour alone does not).
+    assert [t.get_text() for t in fig.legends[0].get_texts()] == ["same, SMC", "same, no control"]
+
+
+def run_dir(path, controller="smc", scenario="", road=None, torque=(1.0, 1.0, 1.0, 1.0)):
+    """A run directory: series(1) with the brake torques of FL, FR, RL, RR scaled by torque,
+    the offset and heading error of a road, a resolved scenario (TOML text) and a road.csv
+    (columns: s_m, x_m, y_m, heading_rad) when given."""
+    path.mkdir()
+    d = series(1)
+    cols = {c: d[c] for c in COLUMNS}
+    for w, k in zip(["fl", "fr", "rl", "rr"], torque):
+        cols["Tb_%s_Nm" % w] = k * np.abs(d["Tb_%s_Nm" % w])
+    cols["lateral_offset_m"], cols["heading_error_rad"] = 0.5 * d["y_m"], 0.5 * d["psi_rad"]
+    np.savetxt(path / "timeseries.csv", np.column_stack(list(cols.values())), delimiter=",",
+               comments="", header=",".join(cols))
+    (path / "summary.json").write_text('{"scenario": "%s", "controller": "%s"}'
+                                       % (path.name, controller))
+    (path / "scenario.resolved.toml").write_text(scenario)
+    if road is not None:
+        s, x, y, h = road
+        w = 3.75 / 2
+        np.savetxt(path / "road.csv", np.column_stack(
+            [s, x, y, h, np.zeros_like(s), x - w * np.sin(h), y + w * np.cos(h),
+             x + w * np.sin(h), y - w * np.cos(h)]), delimiter=",", comments="",
+            header="s_m,x_m,y_m,heading_rad,curvature_1pm,left_x_m,left_y_m,right_x_m,right_y_m")
+    return str(path)
+
+
+def plot_run_figure(monkeypatch, dirs):
+    figs = []
+    monkeypatch.setattr(plot_run, "save", lambda fig, path: figs.append(fig))
+    assert plot_run.main(["plot_run.py", "unused.png"] + dirs) == 0
+    (fig,) = figs
+    return fig
+
+
+def panel(fig, ylabel_start):
+    (ax,) = [ax for ax in fig.axes if ax.get_ylabel().startswith(ylabel_start)]
+    return ax
+
+
+def texts(ax, start):
+    return [t.get_text() for t in ax.texts if t.get_text().startswith(start)]
+
+
+def straight_road():
+    s = np.linspace(-10.0, 200.0, 50)
+    return s, s, np.zeros_like(s), np.zeros_like(s)
+
+
+def curved_road():
+    s = np.linspace(0.0, 200.0, 50)
+    k = 1.0 / 400.0
+    return s, np.sin(k * s) / k, (1 - np.cos(k * s)) / k, k * s
+
+
+ARC = '[road]\ntype = "arc"\nlane_width_m = 3.75\n[vehicle]\nwidth_m = 1.8\n'
+STRAIGHT = '[road]\ntype = "straight"\nlane_width_m = 3.75\n[vehicle]\nwidth_m = %s\n'
+
+
+def test_plot_run_brake_torques_share_one_scale(tmp_path, monkeypatch):
+    # FR's torque 8 times FL's: on one scale FL's line stays low, as it is.
+    fig = plot_run_figure(monkeypatch, [run_dir(tmp_path / "a", torque=(100, 800, 50, 400))])
+    torque_axes = [ax for ax in fig.axes if ax.get_title().endswith("driver + control")]
+    assert len(torque_axes) == 4
+    limits = {ax.get_ylim() for ax in torque_axes}
+    assert len(limits) == 1
+    (lo, hi), = limits
+    assert lo <= 0.0 and hi >= 800.0 * np.abs(series(1)["Tb_fr_Nm"]).max()
+    assert [ax.get_ylabel() for ax in torque_axes] == ["brake torque Tb (N m)", "", "", ""]
+
+
+def test_plot_run_a_curved_road_says_e_y_and_the_straight_road_y(tmp_path, monkeypatch):
+    fig = plot_run_figure(monkeypatch, [run_dir(tmp_path / "a", scenario=ARC, road=curved_road())])
+    a_y = panel(fig, "offset from the centre line e_y (m)")
+    assert texts(a_y, "lane exit") == ["lane exit (|e_y| = 0.975 m) "]
+    # Its line is the offset from the centre line, not Y.
+    np.testing.assert_allclose(a_y.get_lines()[0].get_ydata(), 0.5 * series(1)["y_m"])
+    assert panel(fig, "heading error e_ψ (deg)")
+    # The trajectory: lane edges, and the lane exit (dashed) along the curve.
+    a_xy = panel(fig, "Y (m), left positive")
+    dashed = [ln for ln in a_xy.get_lines() if ln.get_linestyle() == "--"]
+    assert len(dashed) == 2
+    s, x, y, h = curved_road()
+    np.testing.assert_allclose(dashed[0].get_ydata(), y - 0.975 * np.cos(h))
+
+    fig = plot_run_figure(monkeypatch, [run_dir(tmp_path / "b", scenario=STRAIGHT % 1.8,
+                                                road=straight_road())])
+    assert texts(panel(fig, "lateral deviation Y (m)"), "lane exit") == [
+        "lane exit (|Y| = 0.975 m) "]
+    assert panel(fig, "heading ψ (deg)")
+
+
+def test_plot_run_overlaid_exits_and_onsets_are_labelled_once(tmp_path, monkeypatch):
+    # Two car widths (two lane exits 0.05 m apart) and two onsets 0.1 s apart.
+    dirs = [run_dir(tmp_path / "a", scenario=STRAIGHT % 1.8 + '[blowout]\nonset_s = 1.0\n',
+                    road=straight_road()),
+            run_dir(tmp_path / "b", scenario=STRAIGHT % 1.7 + '[blowout]\nonset_s = 1.1\n',
+                    road=straight_road())]
+    fig = plot_run_figure(monkeypatch, dirs)
+    a_y = panel(fig, "lateral deviation Y (m)")
+    assert texts(a_y, "lane exit") == ["lane exit (|Y| = 0.975, 1.025 m) "]
+    exits = sorted(ln.get_ydata()[0] for ln in a_y.get_lines() if ln.get_linestyle() == "--")
+    np.testing.assert_allclose(exits, [-1.025, -0.975, 0.975, 1.025])
+    for ax in [ax for ax in fig.axes if ax.get_xlabel() == "time t (s)"]:
+        assert texts(ax, " blow-out") == [" blow-out"]
+        onsets = sorted(ln.get_xdata()[0] for ln in ax.get_lines() if ln.get_linestyle() == ":")
+        assert onsets == [1.0, 1.1]
