@@ -726,6 +726,20 @@ std::string findings(const std::string& set, const std::map<std::string, const O
            fmt("%.0f", sm->m.control_effort_Nms) + " N m s (SMC) and " +
            fmt("%.0f", sa->m.control_effort_Nms) + " N m s (SMC + ABS).\n";
     }
+    for (const char* w : {"fl", "rl"}) {
+      const std::string k = std::string("know-") + w + "-dry-";
+      const Outcome *sm = get(k + "known"), *lq = get(k + "lqr"), *lw = get(k + "lqr-wheel");
+      if (!sm || !lq || !lw) continue;
+      t += "- " + upper(w) + " burst, dry: the LQR's max lateral deviation is " +
+           fmt("%.3f", lq->m.max_lateral_deviation_m) + " m against the paper SMC's " +
+           fmt("%.3f", sm->m.max_lateral_deviation_m) + " m (both told the onset), " +
+           fmt("%.3f", lw->m.max_lateral_deviation_m) +
+           " m with the wheel-speed detector; control effort " +
+           fmt("%.0f", lq->m.control_effort_Nms) + " N m s against " +
+           fmt("%.0f", sm->m.control_effort_Nms) + " N m s, chatter " +
+           fmt("%.0f", lq->m.control_chatter_Nmps) + " N m/s against " +
+           fmt("%.0f", sm->m.control_chatter_Nmps) + " N m/s.\n";
+    }
     const Outcome* det = get("know-fl-dry-wheel");
     t += "- The detector compares each wheel's speed with the fastest other wheel's, moved to "
          "its track by the yaw rate (docs/controller.md)" +

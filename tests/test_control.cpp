@@ -655,6 +655,30 @@ TEST(ReproduceKnow, SectionRunsWithDetectionEffortAndChatterInItsTable) {
   EXPECT_NE(
       part.find("| detected (wheel at s) | control effort (N m s) | control chatter (N m/s) |"),
       std::string::npos);
+  // The LQR's sentence repeats its rows' and the SMC's: deviation, effort, chatter.
+  const auto cells = [&](const std::string& id) {
+    const std::size_t row = part.find("| " + id + " |");
+    std::vector<std::string> c;
+    if (row == std::string::npos) return c;
+    std::istringstream line(part.substr(row + 1, part.find('\n', row) - row - 1));
+    for (std::string cell; std::getline(line, cell, '|');)
+      c.push_back(cell.substr(1, cell.size() - 2));
+    return c;
+  };
+  for (const char* w : {"FL", "RL"}) {
+    const std::string lw = std::string(1, char(std::tolower(w[0]))) + char(std::tolower(w[1]));
+    const auto smc = cells("know-" + lw + "-dry-known"), lqr = cells("know-" + lw + "-dry-lqr"),
+               lqr_wheel = cells("know-" + lw + "-dry-lqr-wheel");
+    ASSERT_EQ(lqr.size(), 15u) << w;
+    ASSERT_EQ(smc.size(), 15u) << w;
+    ASSERT_EQ(lqr_wheel.size(), 15u) << w;
+    const std::string sentence =
+        std::string("- ") + w + " burst, dry: the LQR's max lateral " + "deviation is " + lqr[2] +
+        " m against the paper SMC's " + smc[2] + " m (both told the onset), " + lqr_wheel[2] +
+        " m with the wheel-speed detector; control effort " + lqr[13] + " N m s against " +
+        smc[13] + " N m s, chatter " + lqr[14] + " N m/s against " + smc[14] + " N m/s.";
+    EXPECT_NE(part.find(sentence), std::string::npos) << sentence;
+  }
   std::filesystem::remove_all(o.out);
 }
 
