@@ -497,6 +497,15 @@ INSTANTIATE_TEST_SUITE_P(
                  "--set 'numerics.fixed_step_s=3.00001e-7': numerics.fixed_step_s = 3.00001e-07 "
                  "with simulation.t_end_s = 30: 100002675 rk4 steps; at most 1e8 a run (raise "
                  "numerics.fixed_step_s or lower simulation.t_end_s)"},
+        // A tolerance looser than a tenth lets a step err by as much as the state it changes.
+        BadInput{"rel_tol_one", "[numerics]\nrel_tol = 1.0\n", "run FILE",
+                 "FILE:2:11: numerics.rel_tol: must be in (0, 0.1] (-), got 1"},
+        BadInput{"rel_tol_just_above", "", "run -q --set numerics.rel_tol=0.10000001",
+                 "--set 'numerics.rel_tol=0.10000001': numerics.rel_tol: must be in (0, 0.1] (-), "
+                 "got 0.10000001"},
+        BadInput{"abs_tol_huge", "", "run -q --set numerics.abs_tol=1e6",
+                 "--set 'numerics.abs_tol=1e6': numerics.abs_tol: must be in (0, 0.1] (-), got "
+                 "1e+06"},
         BadInput{"output_rows", "",
                  "run -q --set simulation.output_interval_s=1e-6 --set simulation.t_end_s=60",
                  "--set 'simulation.output_interval_s=1e-6': simulation.output_interval_s = 1e-06 "

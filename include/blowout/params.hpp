@@ -407,12 +407,19 @@ inline constexpr Choice<Method> kMethodChoices[] = {{"auto", Method::Auto},
                                                     {"dopri5", Method::Dopri5},
                                                     {"rk4", Method::Rk4}};
 
+// The adaptive methods' tolerances: > 0 and at most 0.1. A step is accepted when its
+// error estimate is below abs_tol + rel_tol * |x|; looser than a tenth (of the value, or
+// of the state's unit) accepts errors as large as what is computed: no digit is right
+// (the paper's SMC case, rows every 0.5 s: its peak yaw rate 4 to 5 times too large at
+// rel_tol = 0.5).
+inline constexpr Range kTolerance{0.0, 0.1, false, true};
+
 struct NumericsParams {
   double slip_speed_floor_mps = 1.0;    // v_eps: slip denominators never fall below this
   double lock_speed_omega_radps = 1.0;  // omega_eps: brake torque fades in below this
   Method method = Method::Auto;         // auto, ark3, ark4, dopri5: adaptive; rk4: fixed
-  double rel_tol = 2e-5;                // relative tolerance of the adaptive methods
-  double abs_tol = 1e-6;                // absolute tolerance of the adaptive methods
+  double rel_tol = 2e-5;                // relative tolerance of the adaptive methods, <= 0.1
+  double abs_tol = 1e-6;                // absolute tolerance of the adaptive methods, <= 0.1
   double fixed_step_s = 1e-4;           // rk4 step
   double load_transfer_tol = 1e-10;     // relative tolerance of the load loop
   bool mf_shape_tables = true;          // Magic Formula shapes from tables (mf_shapes.hpp)
@@ -427,8 +434,8 @@ struct NumericsParams {
              "integrator: auto (ark3 where the wheel spins are stiff, dopri5 where not), ark3 "
              "or ark4 (adaptive IMEX, implicit in the wheel spins), dopri5 (adaptive, explicit) "
              "or rk4 (fixed step); docs/model.md");
-    v.real("rel_tol", s.rel_tol, kPositive, "-", "relative tolerance of the adaptive methods");
-    v.real("abs_tol", s.abs_tol, kPositive, "-",
+    v.real("rel_tol", s.rel_tol, kTolerance, "-", "relative tolerance of the adaptive methods");
+    v.real("abs_tol", s.abs_tol, kTolerance, "-",
            "absolute tolerance of the adaptive methods, in each state entry's own unit (m, m/s, "
            "rad, rad/s, N m)");
     v.real("fixed_step_s", s.fixed_step_s, kPositive, "s", "rk4 step");
