@@ -42,6 +42,15 @@ inline double stiffness(const SpinJacobian& L) {
   return s;
 }
 
+// The largest decay rate of the stiff part, 1/s: -lambda of its most negative eigenvalue
+// (its diagonal), 0 when none is negative. (A wheel spin's rate is positive only where its
+// tyre's force falls with the slip: a growth, which no step size makes stable or not.)
+inline double decay_rate(const SpinJacobian& L) {
+  double s = std::max(0.0, -L.act_self);
+  for (double v : L.omega) s = std::max(s, -v);
+  return s;
+}
+
 // Solves (I - hg L) z = b in place: the body rows are the identity, the actuator rows
 // diagonal, the spin rows depend on the body and their own actuator. The divisions are
 // done once per step.
@@ -84,6 +93,7 @@ struct CarSystem {
   static Product multiply(const Jacobian& L, const State& z) { return imex::multiply(L, z); }
   static void add_scaled(State& z, double d, const Product& v) { imex::add_scaled(z, d, v); }
   static double stiffness(const Jacobian& L) { return imex::stiffness(L); }
+  static double decay_rate(const Jacobian& L) { return imex::decay_rate(L); }
   auto checkpoint() const { return *rhs.guess; }
   template <class Guess>
   void restore(const Guess& g) const {

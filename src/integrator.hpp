@@ -54,7 +54,9 @@ struct IsDoubleArray<std::array<double, N>> : std::true_type {};
 // - stiffness(L): the largest stiff rate |lambda| (a bound will do), 1 / time unit.
 // Optional: checkpoint() and restore(c), the system's own memory across evaluations (the
 // car: the warm start of its load loop), restored when a step is rejected after one of
-// its stages threw SimulationError; component_name(i), for the error messages.
+// its stages threw SimulationError; component_name(i), for the error messages;
+// decay_rate(L), the largest decay rate -lambda of L's real eigenvalues (0 when none is
+// negative; without it, stiffness(L)), for rk4's stability check.
 template <class S>
 concept System = IsDoubleArray<typename S::State>::value &&
     requires(const S& sys, const typename S::State& x, typename S::State& z,
@@ -389,7 +391,15 @@ struct Settings {
 struct Stats {
   long steps = 0;     // accepted steps
   long rejected = 0;  // rejected steps (adaptive methods)
+  // rk4: the largest decay rate of L at a step's start (1 / time unit), and the largest
+  // h times that rate at a step (stable while <= kRk4Stability).
+  double rk4_rate = 0.0;
+  double rk4_h_rate = 0.0;
 };
+
+// Classical RK4 is stable for h lambda on the negative real axis down to -2.785 (the real
+// root of 1 + z + z^2/2 + z^3/6 + z^4/24 = -1 is -2.7853).
+inline constexpr double kRk4Stability = 2.785;
 
 // Two times closer than this are the same instant.
 inline bool same_time(double a, double b) {
@@ -417,7 +427,8 @@ class Integrator {
 
   // Integrates from t to t_next (t is set to t_next). f and L hold the derivative and the
   // stiff part of the Jacobian at (x, t) on entry, and on return the derivative (auto,
-  // ark3 and ark4 also L; dopri5 and rk4 do not read it). stop(x) -> double is the
+  // ark3, ark4 and rk4 also L; dopri5 does not read it; rk4 reads it only for its
+  // stability check, Stats::rk4_h_rate). stop(x) -> double is the
   // witness: when it is <= 0 at the end of a step, its zero in the step is located
   // (Illinois method on the length of one step) and advance returns true with x and t
   // there, f and L evaluated there. When it is <= 0 already at the start, the stop is
@@ -520,7 +531,9 @@ class Integrator {
     return false;
   }
 
-  // rk4: the interval in equal steps no longer than the fixed step.
+  // rk4: the interval in equal steps no longer than the fixed step. The decay rate of L at
+  // each step's start is kept in the stats (the step is too long for it where h times the
+  // rate exceeds kRk4Stability): L is evaluated with the derivative at every step's end.
   template <class Witness>
   bool advance_fixed(const Sys& sys, State& x, State& f, Jacobian& L, double& t, double t_next,
                      const Witness& stop) {
@@ -530,6 +543,9 @@ class Integrator {
     const double h = (t_next - t0) / n;
     for (long k = 0; k < n; ++k) {
       const double t_prev = t0 + k * h;
+      const double rate = decay_rate(L);
+      stats_.rk4_rate = std::max(stats_.rk4_rate, rate);
+      stats_.rk4_h_rate = std::max(stats_.rk4_h_rate, h * rate);
       State xn;
       rk4_step(sys, x, f, t_prev, h, xn);
       if (++stats_.steps > settings_.max_steps) throw_too_many_steps(t_prev);
@@ -542,7 +558,7 @@ class Integrator {
       }
       x = xn;
       t = t0 + (k + 1) * h;
-      sys(x, f, t);
+      sys(x, f, L, t);
     }
     t = t_next;
     return false;
@@ -617,6 +633,13 @@ class Integrator {
   template <class Memo>
   static void restore(const Sys& sys, const Memo& memo) {
     if constexpr (requires { sys.restore(memo); }) sys.restore(memo);
+  }
+
+  static double decay_rate(const Jacobian& L) {
+    if constexpr (requires { Sys::decay_rate(L); })
+      return Sys::decay_rate(L);
+    else
+      return Sys::stiffness(L);
   }
 
   static std::string component_name(std::size_t i) {

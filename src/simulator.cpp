@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <numbers>
 #include <optional>
@@ -95,6 +96,26 @@ class Integrator {
     res.steps = integ_.stats().steps;
     res.rejected = integ_.stats().rejected;
     return stopped;
+  }
+
+  // rk4 at a step too long for the stiffest wheel spin or actuator it met: the warning,
+  // naming the step, the rate and the longest stable step; empty otherwise.
+  std::string instability(const NumericsParams& n) const {
+    const integ::Stats& st = integ_.stats();
+    if (n.method != Method::Rk4 || !(st.rk4_h_rate > integ::kRk4Stability)) return {};
+    auto g = [](const char* f, double v) {
+      char buf[32];
+      std::snprintf(buf, sizeof buf, f, v);
+      return std::string(buf);
+    };
+    const std::string limit = bound_text(integ::kRk4Stability / st.rk4_rate);
+    return "numerics.fixed_step_s = " + g("%g", n.fixed_step_s) +
+           " s is beyond rk4's stability limit: the stiffest wheel spin or actuator reached a "
+           "decay rate of " +
+           g("%.4g", st.rk4_rate) + " 1/s, for which rk4 is stable only with steps up to " +
+           g("%g", integ::kRk4Stability) + " / rate = " + limit +
+           " s; the results may be inaccurate (use numerics.fixed_step_s <= " + limit +
+           " or an adaptive numerics.method)";
   }
 
  private:
@@ -335,6 +356,7 @@ RunResult simulate(const Scenario& sc, const RunOptions& opt) {
   m.heading_error_end_rad = last_road.e_psi;
   m.path_after_blowout_m = path_since_onset();
   tally.finish(t, m.control_effort_Nms, m.control_chatter_Nmps);
+  if (std::string w = integ.instability(sc.numerics); !w.empty()) res.warnings.push_back(w);
   const Detection& det = controller.detection();
   if (det.fired()) {
     m.detection_time_s = det.since;

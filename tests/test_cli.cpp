@@ -355,6 +355,26 @@ TEST(Cli, NumericalFailureExitsOneAndLeavesNoOutput) {
   EXPECT_FALSE(fs::exists(out));
 }
 
+TEST(Cli, Rk4BeyondItsStabilityLimitWarnsOnceAndStillWrites) {
+  // 4e-4 s is too long for the paper car's wheel spins near the stop (7200 1/s): one
+  // warning line, the run's outputs as usual. 3.8e-4 s is within the limit: none.
+  const fs::path out = scratch() / "out-rk4-unstable";
+  fs::remove_all(out);
+  const Cli r = run_cli("run -q --set numerics.method=rk4 --set numerics.fixed_step_s=4e-4 --out " +
+                        out.string());
+  EXPECT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(r.err,
+            "blowout: warning: paper-default: numerics.fixed_step_s = 0.0004 s is beyond rk4's "
+            "stability limit: the stiffest wheel spin or actuator reached a decay rate of 7200 "
+            "1/s, for which rk4 is stable only with steps up to 2.785 / rate = 0.000387 s; the "
+            "results may be inaccurate (use numerics.fixed_step_s <= 0.000387 or an adaptive "
+            "numerics.method)\n");
+  EXPECT_TRUE(fs::exists(out / "summary.json"));
+  const Cli ok = run_cli("run -q --set numerics.method=rk4 --set numerics.fixed_step_s=3.8e-4");
+  EXPECT_EQ(ok.code, 0) << ok.err;
+  EXPECT_EQ(ok.err, "");
+}
+
 TEST(CliTyreFile, BadTirFilesAreRefusedWithTheirLine) {
   // A .tir file next to the scenario, named relative to it; each defect names the tyre
   // file and its line, exit 2, nothing written.

@@ -80,6 +80,51 @@ TEST(Convergence, FixedStepRk4AgreesWithTheAdaptiveSolution) {
   }
 }
 
+TEST(Convergence, Rk4WarnsWhenItsStepIsBeyondItsStabilityLimit) {
+  // Below the slip-speed floor, near the stop, a rolling paper tyre's wheel spin decays at
+  // R^2 C_kappa / (Iw v_eps), C_kappa = 2 ktx a^2: 7200 1/s. rk4 is stable for h up to
+  // 2.785 / 7200 = 3.87e-4 s; the warning names that rate and step.
+  Scenario s;
+  const TyreParams& t = s.tyre_front;
+  const double rate = t.rolling_radius_m * t.rolling_radius_m * 2.0 * t.tread_stiffness_x_Npm2 *
+                      t.half_contact_length_m * t.half_contact_length_m /
+                      (s.vehicle.wheel_inertia_kgm2 * s.numerics.slip_speed_floor_mps);
+  ASSERT_DOUBLE_EQ(rate, 7200.0);
+  s.numerics.rel_tol = s.numerics.abs_tol = 1e-12;
+  const RunResult ref = simulate(s, {.record = false});
+  EXPECT_TRUE(ref.warnings.empty());  // an adaptive method: no fixed step to warn of
+  s.numerics.method = Method::Rk4;
+  for (double h : {1e-4, 3.8e-4}) {
+    s.numerics.fixed_step_s = h;
+    EXPECT_TRUE(simulate(s, {.record = false}).warnings.empty()) << "h = " << h;
+  }
+  s.numerics.fixed_step_s = 4e-4;
+  const RunResult r = simulate(s, {.record = false});
+  ASSERT_EQ(r.warnings.size(), 1u);
+  EXPECT_NE(r.warnings[0].find("decay rate of 7200 1/s"), std::string::npos) << r.warnings[0];
+  EXPECT_NE(r.warnings[0].find("steps up to 2.785 / rate = 0.000387 s"), std::string::npos)
+      << r.warnings[0];
+  // At 1e-3 s the wheel spins oscillate near the stop: the yaw rate's peak comes out more
+  // than 10% too large; the warning says so.
+  s.numerics.fixed_step_s = 1e-3;
+  const RunResult w = simulate(s, {.record = false});
+  EXPECT_EQ(w.warnings.size(), 1u);
+  s.controller.type = ControllerType::Smc;
+  const RunResult smc = simulate(s, {.record = false});
+  EXPECT_EQ(smc.warnings.size(), 1u);
+  s.numerics.method = Method::Auto;
+  const RunResult smc_ref = simulate(s, {.record = false});
+  EXPECT_GT(smc.metrics.peak_yaw_rate_radps, 1.1 * smc_ref.metrics.peak_yaw_rate_radps);
+  // Without braking the car stays fast and its wheel spins slow (about 267 1/s): even
+  // 1e-2 s is stable, and nothing is said.
+  Scenario fast;
+  fast.brake.front_Nm = fast.brake.rear_Nm = 0.0;
+  fast.simulation.t_end_s = 4.0;
+  fast.numerics.method = Method::Rk4;
+  fast.numerics.fixed_step_s = 1e-2;
+  EXPECT_TRUE(simulate(fast, {.record = false}).warnings.empty());
+}
+
 TEST(Convergence, FixedStepRk4IsFourthOrder) {
   // Without braking the speed stays high and the wheel spin is not stiff: the error of
   // the fixed-step method shows its order, about 16 times smaller per halving of h.

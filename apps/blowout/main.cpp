@@ -86,6 +86,8 @@ int cmd_run(const std::string& file, const std::vector<std::string>& sets, const
   } catch (const SimulationError& e) {
     return fail(s.name + ": " + e.what(), kExitFailure);
   }
+  for (const std::string& w : r.warnings)
+    std::cerr << "blowout: warning: " << s.name << ": " << w << "\n";
   if (staged) {
     staged->write([&](const fs::path& dir) { write_run_outputs(dir, s, r); });
     staged->commit();

@@ -89,6 +89,9 @@ struct RunResult {
   std::vector<Sample> samples;  // empty unless recording was asked for
   long steps = 0;               // accepted integrator steps
   long rejected = 0;            // rejected integrator steps (adaptive methods)
+  // What makes the results doubtful, one line each (rk4 at a step beyond its stability
+  // limit); the command line prints them as warnings.
+  std::vector<std::string> warnings;
 };
 
 struct RunOptions {
