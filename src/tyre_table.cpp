@@ -90,6 +90,7 @@ std::string tyre_points_csv(const Model& model, int wheel, const fs::path& point
     throw InputError(file +
                      ": empty points file; expected a header with the columns Fz_N, sx, sy "
                      "(progress optional)");
+  const int header_line = line_no;
   const std::vector<std::string_view> names = split(header);
   std::array<int, kColumns.size()> where;  // input field index of each quantity, -1: absent
   where.fill(-1);
@@ -115,6 +116,7 @@ std::string tyre_points_csv(const Model& model, int wheel, const fs::path& point
   out += "Fx_N,Fy_N\n";
 
   std::vector<double> values(names.size());
+  bool any = false;
   while (std::getline(in, line)) {
     ++line_no;
     if (trim(line).empty()) continue;
@@ -150,7 +152,12 @@ std::string tyre_points_csv(const Model& model, int wheel, const fs::path& point
                        " N): check the tyre's coefficients");
     for (double v : values) out += shortest(v) + ",";
     out += shortest(F.Fx) + "," + shortest(F.Fy) + "\n";
+    any = true;
   }
+  // A header alone has nothing to compute: a file cut short, or the wrong one.
+  if (!any)
+    throw InputError(file + ":" + std::to_string(header_line) +
+                     ": a header and no points; expected one row a point after it");
   return out;
 }
 

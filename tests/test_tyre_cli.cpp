@@ -179,6 +179,11 @@ INSTANTIATE_TEST_SUITE_P(
         BadTyre{"empty", "\n", kPoints,
                 "@IN: empty points file; expected a header with the columns Fz_N, sx, sy "
                 "(progress optional)"},
+        // Nothing to compute: a header alone (blank lines after it are no rows).
+        BadTyre{"header_only", "Fz_N,sx,sy\n", kPoints,
+                "@IN:1: a header and no points; expected one row a point after it"},
+        BadTyre{"header_only_blank_lines", "\nFz_N,sx,sy,progress\n\n  \n", kPoints,
+                "@IN:2: a header and no points; expected one row a point after it"},
         BadTyre{"unknown_column", "Fz_N,sx,sy,camber\n4000,0,0,0\n", kPoints,
                 "@IN:1: column 4: unknown column 'camber'; allowed: Fz_N, sx, sy, progress"},
         BadTyre{"twice", "Fz_N,sx,sx,sy\n", kPoints, "@IN:1: column 3: column 'sx' appears twice"},

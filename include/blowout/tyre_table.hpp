@@ -23,8 +23,8 @@ std::string tyre_point_problem(TyrePointQuantity q, double v);
 // (the blow-out progress 0..1, as if this wheel burst), in any order, then one row a
 // point. Returns the output CSV: the input columns and Fx_N, Fy_N (N, wheel frame).
 // Bad input (a missing file, an unknown or missing column, a row with the wrong number of
-// fields, a non-number, Fz < 0, progress outside [0, 1]) throws an InputError naming the
-// file, line and column.
+// fields, a non-number, Fz < 0, progress outside [0, 1], a header without rows) throws
+// an InputError naming the file, line and column.
 std::string tyre_points_csv(const Model& model, int wheel, const std::filesystem::path& points);
 
 // The grid `blowout tyre --plot` draws (tools/plot_tyre.py), one row a point, columns
