@@ -114,6 +114,7 @@ struct KeyCollector {
     leaves.push_back(full(k));
   }
   void applies(bool, std::string_view) {}
+  void in_use(bool, std::string_view) {}
 };
 
 const KeyCollector& schema() {
@@ -142,6 +143,8 @@ class Loader {
     applies_ = yes;
     why_not_ = why_not;
   }
+  // Keys that may be unused but are read either way (only the resolved scenario says so).
+  void in_use(bool, std::string_view) {}
 
   void real(std::string_view k, double& out, Range range, std::string_view unit, std::string_view) {
     const std::string key = full(k);
@@ -435,6 +438,7 @@ class TomlWriter {
 
   void section(std::string_view name, std::string_view doc) {
     applies(true, "");
+    in_use(true, "");
     if (name.empty()) return;
     out << "\n[" << name << "]  # " << doc << "\n";
   }
@@ -442,6 +446,11 @@ class TomlWriter {
   void applies(bool yes, std::string_view why_not) {
     applies_ = yes;
     why_not_ = why_not;
+  }
+  // Keys that are read but not used are written as they are, their comment saying so.
+  void in_use(bool yes, std::string_view why_not) {
+    in_use_ = yes;
+    unused_why_ = why_not;
   }
   void pairs(std::string_view k, const std::vector<std::pair<double, double>>& v,
              std::string_view ua, std::string_view ub, std::string_view doc) {
@@ -525,10 +534,12 @@ class TomlWriter {
       out << "# " << k << " = " << value << "  # " << why_not_ << "; " << doc << "\n";
       return;
     }
-    out << k << " = " << value << "  # " << doc << "\n";
+    out << k << " = " << value << "  # " << (in_use_ ? "" : unused_why_ + "; ") << doc << "\n";
   }
   bool applies_ = true;
   std::string why_not_;
+  bool in_use_ = true;
+  std::string unused_why_;
 };
 
 // Every key of the document must be in the schema; unknown ones get a hint.

@@ -383,6 +383,7 @@ TEST(SweepKeys, DottedKeysMayBeQuotedOrNotInEverySection) {
 // A count is written as a whole number (detect_samples = 7, not 7.0) and reads back.
 TEST(RoundTrip, ACountIsWrittenWithoutAFraction) {
   blowout::Scenario s;
+  s.controller.detection = blowout::DetectionMethod::WheelSpeed;
   s.controller.detect_samples = 7;
   const std::string text = blowout::resolved_toml(s);
   EXPECT_NE(text.find("\ndetect_samples = 7  # -, a whole number in [1, 1000]: "),

@@ -4,8 +4,11 @@
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <string>
+#include <vector>
 
 #include "blowout/scenario.hpp"
+#include "blowout/simulator.hpp"
 #include "cli_helpers.hpp"
 
 using namespace blowout;
@@ -61,6 +64,56 @@ TEST(Scenario, ResolvedFileRoundTripsExactly) {
   expect_same(back, s);
   EXPECT_EQ(back.steer.points.size(), 3u);
   EXPECT_EQ(back.blowout.ratio_radius, 1.0 / 3.0);
+}
+
+// The keys the resolved scenario marks "not used unless ..." (a law's gains under another
+// law, the detector's without it, the ABS's with it off) are not used: a run with one of
+// them changed is the same to the bit.
+TEST(Scenario, KeysMarkedNotUsedDoNotChangeTheRun) {
+  const std::vector<std::vector<std::string>> bases = {
+      {},
+      {"controller.type=smc"},
+      {"controller.type=pid", "controller.detection=wheel_speed"},
+      {"controller.type=lqr", "controller.abs=true"}};
+  for (std::vector<std::string> sets : bases) {
+    sets.push_back("simulation.t_end_s=3");
+    const Scenario s = load_scenario("", sets);
+    const Metrics ref = simulate(s, {.record = false}).metrics;
+    std::istringstream text(resolved_toml(s));
+    std::string section, line;
+    int marked = 0;
+    while (std::getline(text, line)) {
+      if (line.starts_with("[")) section = line.substr(1, line.find(']') - 1);
+      const std::size_t eq = line.find(" = "), note = line.find("  # not used unless ");
+      if (line.starts_with("#") || eq == std::string::npos || note == std::string::npos) continue;
+      const std::string key = section + "." + line.substr(0, eq);
+      const std::string value = line.substr(eq + 3, note - eq - 3);
+      std::string changed;
+      if (value == "true" || value == "false")
+        changed = value == "true" ? "false" : "true";
+      else if (value.find_first_of(".e") == std::string::npos)
+        changed = std::to_string(std::stol(value) + 1);  // a count
+      else {
+        std::ostringstream v;
+        v.precision(17);
+        v << (std::stod(value) == 0.0 ? 1.0 : 0.5 * std::stod(value));
+        changed = v.str();
+      }
+      std::vector<std::string> more = sets;
+      more.push_back(key + "=" + changed);
+      SCOPED_TRACE(more.front() + " " + key + "=" + changed);
+      const Metrics m = simulate(load_scenario("", more), {.record = false}).metrics;
+      EXPECT_EQ(m.stop_time_s, ref.stop_time_s);
+      EXPECT_EQ(m.x_end_m, ref.x_end_m);
+      EXPECT_EQ(m.y_end_m, ref.y_end_m);
+      EXPECT_EQ(m.max_lateral_deviation_m, ref.max_lateral_deviation_m);
+      EXPECT_EQ(m.peak_yaw_rate_radps, ref.peak_yaw_rate_radps);
+      EXPECT_EQ(m.control_effort_Nms, ref.control_effort_Nms);
+      EXPECT_EQ(m.control_chatter_Nmps, ref.control_chatter_Nmps);
+      ++marked;
+    }
+    EXPECT_GE(marked, 8) << sets.front();  // two laws' gains at least
+  }
 }
 
 TEST(Scenario, ExampleFileShowsEveryKeyAndIsThePaperConfiguration) {

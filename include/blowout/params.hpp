@@ -269,9 +269,20 @@ struct ControllerParams {
   static void fields(S& s, V& v) {
     v.choice("type", s.type, kControllerChoices, "control law");
     v.real("sample_time_s", s.sample_time_s, kEventInterval, "s", "sample period Ts");
+    // The laws' gains, the detector's and the ABS's keys are read whatever the choices
+    // they depend on (a sweep may vary controller.type over a base that sets gains); the
+    // resolved scenario says which are not used.
+    const auto unless = [](std::string_view key, std::string_view value) {
+      return "not used unless " + std::string(key) + " = " + std::string(value);
+    };
+    const auto unless_type = [&](ControllerType t) {
+      return unless("controller.type", "\"" + std::string(name_of(kControllerChoices, t)) + "\"");
+    };
+    v.in_use(s.type == ControllerType::Smc, unless_type(ControllerType::Smc));
     v.real("gain_k", s.gain_k, kPositive, "rad/s^2", "SMC switching gain k");
     v.real("boundary_layer", s.boundary_layer, kPositive, "rad/s", "SMC boundary layer Phi");
     v.real("lambda", s.lambda, kNonNegative, "1/s", "SMC integral weight (s = e + lambda E)");
+    v.in_use(true, "");
     v.real("detect_delay_s", s.detect_delay_s, kNonNegative, "s",
            "control starts when the blow-out is detected (known: at its onset) + this");
     v.choice("allocation", s.allocation, kAllocationChoices,
@@ -280,9 +291,11 @@ struct ControllerParams {
            "first-order lag of the control brake torque (0: none)");
     v.real("slip_limit", s.slip_limit, kSlipLimit, "-",
            "ABS-like limit on the braking slip of every wheel (0: off)");
+    v.in_use(s.type == ControllerType::Pid, unless_type(ControllerType::Pid));
     v.real("pid_kp_Nms", s.pid_kp_Nms, kNonNegative, "N m s/rad", "PID proportional gain");
     v.real("pid_ki_Nm", s.pid_ki_Nm, kNonNegative, "N m/rad", "PID integral gain");
     v.real("pid_kd_Nms2", s.pid_kd_Nms2, kNonNegative, "N m s^2/rad", "PID derivative gain");
+    v.in_use(s.type == ControllerType::Lqr, unless_type(ControllerType::Lqr));
     v.real("lqr_q_yaw_rate", s.lqr_q_yaw_rate, kPositive, "1/(rad/s)^2",
            "LQR weight on the yaw-rate error");
     v.real("lqr_q_integral", s.lqr_q_integral, kPositive, "1/rad^2",
@@ -290,14 +303,21 @@ struct ControllerParams {
     v.real("lqr_q_lateral_velocity", s.lqr_q_lateral_velocity, kPositive, "1/(m/s)^2",
            "LQR weight on the lateral velocity's departure from its steady value");
     v.real("lqr_r_moment", s.lqr_r_moment, kPositive, "1/(N m)^2", "LQR weight on the yaw moment");
+    v.in_use(true, "");
     v.choice("detection", s.detection, kDetectionChoices,
              "how the controller learns of the blow-out: known (told the wheel and onset, the "
              "paper) or wheel_speed (from the wheel speeds)");
+    v.in_use(
+        s.detection == DetectionMethod::WheelSpeed,
+        unless("controller.detection",
+               "\"" + std::string(name_of(kDetectionChoices, DetectionMethod::WheelSpeed)) + "\""));
     v.real("detect_threshold", s.detect_threshold, kPositive, "-",
            "wheel_speed: a wheel is burst when its speed ratio q exceeds 1 + this");
     v.real("detect_samples", s.detect_samples, kCount, "-",
            "wheel_speed: for this many consecutive samples");
+    v.in_use(true, "");
     v.boolean("abs", s.abs, "anti-lock braking on every wheel (replaces slip_limit)");
+    v.in_use(s.abs, unless("controller.abs", "true"));
     v.real("abs_slip_high", s.abs_slip_high, kOpenUnit, "-",
            "ABS: release a wheel's torque when its slip exceeds this");
     v.real("abs_slip_low", s.abs_slip_low, kOpenUnit, "-",
