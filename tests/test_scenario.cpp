@@ -84,14 +84,24 @@ TEST(Scenario, KeysMarkedNotUsedDoNotChangeTheRun) {
     int marked = 0;
     while (std::getline(text, line)) {
       if (line.starts_with("[")) section = line.substr(1, line.find(']') - 1);
-      const std::size_t eq = line.find(" = "), note = line.find("  # not used unless ");
+      const std::size_t eq = line.find(" = "), note = line.find("  # not used ");
       if (line.starts_with("#") || eq == std::string::npos || note == std::string::npos) continue;
       const std::string key = section + "." + line.substr(0, eq);
       const std::string value = line.substr(eq + 3, note - eq - 3);
       std::string changed;
-      if (value == "true" || value == "false")
+      if (value == "true" || value == "false") {
         changed = value == "true" ? "false" : "true";
-      else if (value.find_first_of(".e") == std::string::npos)
+      } else if (value.starts_with("\"")) {  // a choice: another of those its comment lists
+        const std::size_t list = line.find("; \"", note) + 2;
+        std::istringstream choices(line.substr(list, line.find(':', list) - list));
+        for (std::string c; std::getline(choices, c, ',');) {
+          c = c.substr(c.find('"'));
+          if (c != value) {
+            changed = c;
+            break;
+          }
+        }
+      } else if (value.find_first_of(".e") == std::string::npos)
         changed = std::to_string(std::stol(value) + 1);  // a count
       else {
         std::ostringstream v;

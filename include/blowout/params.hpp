@@ -282,13 +282,16 @@ struct ControllerParams {
     v.real("gain_k", s.gain_k, kPositive, "rad/s^2", "SMC switching gain k");
     v.real("boundary_layer", s.boundary_layer, kPositive, "rad/s", "SMC boundary layer Phi");
     v.real("lambda", s.lambda, kNonNegative, "1/s", "SMC integral weight (s = e + lambda E)");
-    v.in_use(true, "");
+    v.in_use(s.type != ControllerType::None,
+             "not used with controller.type = \"" +
+                 std::string(name_of(kControllerChoices, ControllerType::None)) + "\"");
     v.real("detect_delay_s", s.detect_delay_s, kNonNegative, "s",
            "control starts when the blow-out is detected (known: at its onset) + this");
     v.choice("allocation", s.allocation, kAllocationChoices,
              "which wheels brake: the side opposite the burst tyre, or either side");
     v.real("actuator_time_constant_s", s.actuator_time_constant_s, kNonNegative, "s",
            "first-order lag of the control brake torque (0: none)");
+    v.in_use(true, "");
     v.real("slip_limit", s.slip_limit, kSlipLimit, "-",
            "ABS-like limit on the braking slip of every wheel (0: off)");
     v.in_use(s.type == ControllerType::Pid, unless_type(ControllerType::Pid));
