@@ -95,7 +95,7 @@ void visit_columns(const Sample& s, F&& f) {
   f(ColumnName{"detect_q_max"}, s.ctrl.q_max,
     "the wheel-speed detector's largest ratio q (0 for the known-onset detector)");
   f(ColumnName{"detected"}, s.ctrl.detected ? 1.0 : 0.0, "1 once the detector has fired, else 0");
-  wheels("abs_factor", "", "the ABS's factor on the brake torque (1 without ABS or released)",
+  wheels("abs_factor", "", "the ABS's factor on the brake torque (1 without the ABS or while not released)",
          [&](int w) { return s.hold.abs ? s.hold.brake_factor[w] : 1.0; });
 }
 
