@@ -276,6 +276,7 @@ struct Outcome {
   Metrics m;
   bool ok = false;
   std::string error;
+  std::vector<std::string> warnings;  // the scenario's, then the run's (none expected)
 };
 
 // The final heading a table shows: psi on the straight road (the paper's), the heading
@@ -1023,12 +1024,15 @@ int reproduce(const ReproOptions& opt, std::ostream& progress) {
     if (opt.only.empty() || std::find(opt.only.begin(), opt.only.end(), c.id) != opt.only.end())
       chosen.push_back(&c);
   std::map<std::string, Scenario> scenarios;  // every case's, for the sections' settings
-  for (const auto& c : all) scenarios.emplace(c.id, load_scenario(c.base, c.overrides));
+  std::map<std::string, std::vector<std::string>> load_warnings;  // said with the case run
+  for (const auto& c : all)
+    scenarios.emplace(c.id, load_scenario(c.base, c.overrides, &load_warnings[c.id]));
   std::vector<Outcome> outcomes(chosen.size());
   for (std::size_t k = 0; k < chosen.size(); ++k) {
     outcomes[k].c = chosen[k];
     outcomes[k].s = scenarios.at(chosen[k]->id);
     outcomes[k].s.name = chosen[k]->id;
+    outcomes[k].warnings = load_warnings.at(chosen[k]->id);
   }
   if (opt.plots) check_plotting(opt);
   // Everything (cases, tables, figures) is written into a staging directory and moved
@@ -1055,6 +1059,7 @@ int reproduce(const ReproOptions& opt, std::ostream& progress) {
       Outcome& o = outcomes[k];
       try {
         const RunResult r = simulate(o.s);
+        o.warnings.insert(o.warnings.end(), r.warnings.begin(), r.warnings.end());
         const fs::path dir = out / "cases" / o.c->id;
         fs::create_directories(dir);
         write_run_outputs(dir, o.s, r);
@@ -1067,8 +1072,10 @@ int reproduce(const ReproOptions& opt, std::ostream& progress) {
       const int n = ++done;
       progress << "[" << (n < 10 && outcomes.size() >= 10 ? " " : "") << n << "/" << outcomes.size()
                << "] " << o.c->id << " (" << o.c->section << "): " << o.c->label
-               << (o.ok ? "" : " FAILED: " + o.error) << "\n"
-               << std::flush;
+               << (o.ok ? "" : " FAILED: " + o.error) << "\n";
+      for (const auto& w : o.warnings)
+        progress << "blowout: warning: " << o.c->id << ": " << terminal_safe(w) << "\n";
+      progress << std::flush;
     }
   };
   std::vector<std::thread> pool;
@@ -1105,6 +1112,7 @@ int reproduce(const ReproOptions& opt, std::ostream& progress) {
     c["overrides"] = o.c->overrides;
     c["status"] = o.ok ? "ok" : "failed";
     c["error"] = o.error;
+    if (!o.warnings.empty()) c["warnings"] = o.warnings;  // no case warns today
     if (o.ok) c.update(metrics_json(o.m));
     summary["cases"].push_back(c);
   }
@@ -1188,6 +1196,14 @@ int reproduce(const ReproOptions& opt, std::ostream& progress) {
                    "-torques.png)\n";
         }
   }
+  // What makes a case doubtful, after the tables (no case warns today).
+  std::string warned;
+  for (const auto& o : outcomes)
+    for (const auto& w : o.warnings) warned += "- `" + o.c->id + "`: " + w + "\n";
+  if (!warned.empty()) {
+    md += "\n## Warnings\n\nThese cases' results are doubtful:\n\n" + warned;
+    index += "\n## Warnings\n\nThese cases' results are doubtful:\n\n" + warned;
+  }
   index +=
       "\nEach case's `timeseries.csv`, `summary.json` and `scenario.resolved.toml` are in "
       "`cases/<case>/`.\n";
@@ -1198,11 +1214,14 @@ int reproduce(const ReproOptions& opt, std::ostream& progress) {
     write_file_atomic(dir / "index.md", index);
   });
 
-  int failed = 0;
-  for (const auto& o : outcomes) failed += !o.ok;
+  int failed = 0, warned_cases = 0;
+  for (const auto& o : outcomes) failed += !o.ok, warned_cases += !o.warnings.empty();
   progress << outcomes.size() << " cases in " << fmt("%.2f", wall) << " s on " << jobs
            << (jobs == 1 ? " thread" : " threads")
-           << (failed ? ", " + std::to_string(failed) + " failed" : std::string()) << "\n";
+           << (failed ? ", " + std::to_string(failed) + " failed" : std::string())
+           << (warned_cases ? ", " + std::to_string(warned_cases) + " warned (see summary.md)"
+                            : std::string())
+           << "\n";
 
   if (opt.plots) {
     progress << "drawing figures with " << opt.python << " " << opt.plot_script << "\n"

@@ -1188,23 +1188,31 @@ detail::TomlDoc scenario_doc(const std::string& path, const std::vector<std::str
   return doc;
 }
 
-void print_warnings(const Scenario& s) {
-  for (const auto& w : scenario_warnings(s)) std::cerr << "blowout: warning: " << w << "\n";
+// The scenario's warnings: appended to *to, or printed when to is null.
+void give_warnings(const Scenario& s, std::vector<std::string>* to) {
+  for (auto& w : scenario_warnings(s)) {
+    if (to)
+      to->push_back(std::move(w));
+    else
+      std::cerr << "blowout: warning: " << w << "\n";
+  }
 }
 
 }  // namespace
 
-Scenario load_scenario(const std::string& path, const std::vector<std::string>& sets) {
+Scenario load_scenario(const std::string& path, const std::vector<std::string>& sets,
+                       std::vector<std::string>* warnings) {
   Scenario s = detail::scenario_from(scenario_doc(path, sets));
-  print_warnings(s);
+  give_warnings(s, warnings);
   return s;
 }
 
-Scenario load_run_scenario(const std::string& path, const std::vector<std::string>& sets) {
+Scenario load_run_scenario(const std::string& path, const std::vector<std::string>& sets,
+                           std::vector<std::string>* warnings) {
   const detail::TomlDoc doc = scenario_doc(path, sets);
   Scenario s = detail::scenario_from(doc);
   detail::check_run_bounds_in(doc, s);
-  print_warnings(s);
+  give_warnings(s, warnings);
   return s;
 }
 

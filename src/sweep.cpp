@@ -682,8 +682,11 @@ std::string header(const Sweep& sw) {
   std::string h = "case";
   for (const auto& c : sw.columns()) add(h, csv_field(c));
   for_each_metric(Metrics{}, [&h](const char* name, const auto&) { add(h, name); });
-  return h + ",status,error";
+  return h + ",status,error,warnings";
 }
+
+// Joins a case's warnings in its warnings cell.
+constexpr const char* kWarningSeparator = " | ";
 
 std::size_t metric_count() {
   std::size_t n = 0;
@@ -713,7 +716,8 @@ struct CaseRow {
   long k = -1;
   bool ok = false;
   std::string text;
-  std::optional<SweepCaseRun> run;  // kept when asked for (RunCasesOptions::keep_runs)
+  std::optional<SweepCaseRun> run;    // kept when asked for (RunCasesOptions::keep_runs)
+  std::vector<std::string> warnings;  // the scenario's, then the run's
 };
 
 // Runs case k. A case that fails (an invalid draw, a numerical failure) is a row with
@@ -731,7 +735,9 @@ CaseRow run_case(const Sweep& sw, long k, const fs::path* cases_dir, bool keep) 
     const detail::TomlDoc doc = case_doc(sw, k, &cells);
     s = detail::scenario_from(doc);
     s->name = sw.name + "#" + std::to_string(k);
+    row.warnings = scenario_warnings(*s);
     r = simulate(*s, {.record = cases_dir != nullptr || keep});
+    row.warnings.insert(row.warnings.end(), r.warnings.begin(), r.warnings.end());
     metrics = metrics_cells(r.metrics);
     row.ok = true;
   } catch (const std::bad_alloc&) {
@@ -754,6 +760,9 @@ CaseRow run_case(const Sweep& sw, long k, const fs::path* cases_dir, bool keep) 
   row.text += metrics;
   row.text += row.ok ? ",ok," : ",failed,";
   row.text += csv_field(error);
+  std::string joined;
+  for (const auto& w : row.warnings) joined += (joined.empty() ? "" : kWarningSeparator) + w;
+  add(row.text, csv_field(joined));
   return row;
 }
 
@@ -914,7 +923,7 @@ std::optional<std::string> metric_cell_error(const std::string& cell) {
 }
 
 // Checks the rows of a results file whose header is `head` (case, `ncolumns` varied keys,
-// the metrics, status, error) to be rows as run_case writes them: as many cells as the
+// the metrics, status, error, warnings) to be rows as run_case writes them: as many cells as the
 // header, the case an integer >= 0, status ok or failed, the metrics of an ok case as
 // metrics_cells writes them (an absent lane exit or detection empty), those of a failed
 // case empty. Anything else names the file and line. (Metric columns another version wrote
@@ -923,7 +932,7 @@ class RowChecker {
  public:
   RowChecker(const fs::path& csv, const std::string& head, std::size_t ncolumns)
       : csv_(csv), head_(csv_split(head)), check_(head_.size()) {
-    for (std::size_t i = 1 + ncolumns; i + 2 < head_.size(); ++i)
+    for (std::size_t i = 1 + ncolumns; i + 3 < head_.size(); ++i)
       for_each_metric(Metrics{}, [&](const char* name, const auto& v) {
         using T = std::decay_t<decltype(v)>;
         if (head_[i] == name) check_[i] = &metric_cell_error<T>;
@@ -947,7 +956,7 @@ class RowChecker {
       fail(std::to_string(cells.size()) + " fields, expected " + std::to_string(head_.size()) +
            " as in the header");
     on_case(k);
-    const std::string& status = cells[cells.size() - 2];
+    const std::string& status = cells[cells.size() - 3];
     if (status != "ok" && status != "failed")
       fail("status '" + detail::shown(status) + "': expected ok or failed");
     for (std::size_t i = 0; i < cells.size(); ++i) {
@@ -1109,18 +1118,19 @@ Manifest read_manifest(const fs::path& file, const std::string& missing_hint) {
   }
   m.header = text("header");
   // The header: case, the varied keys ("columns"), the metrics (this version's, when the
-  // file is of this version), status and error.
+  // file is of this version), status, error and warnings.
   const std::vector<std::string> head = csv_split(m.header);
   std::vector<std::string> tail;
   if (m.version == kVersion)
     for_each_metric(Metrics{}, [&tail](const char* name, const auto&) { tail.push_back(name); });
   tail.push_back("status");
   tail.push_back("error");
+  tail.push_back("warnings");
   if (head.size() < tail.size() + 1 || head.front() != "case" ||
       !std::equal(tail.begin(), tail.end(), head.end() - static_cast<std::ptrdiff_t>(tail.size())))
     throw InputError(file.string() +
-                     ": \"header\": expected case, the varied keys, the metrics, status and "
-                     "error, got '" +
+                     ": \"header\": expected case, the varied keys, the metrics, status, "
+                     "error and warnings, got '" +
                      detail::shown(m.header) + "'" + kDoNotEdit);
   const auto cols = m.j.find("columns");
   if (cols == m.j.end() || !cols->is_array() ||
@@ -1326,6 +1336,11 @@ SweepReport run_sweep(const SweepOptions& opt, std::ostream& progress) {
     out.line(row.text, true);
     ++finished;
     (row.ok ? rep.ok : rep.failed)++;
+    if (!row.warnings.empty()) {
+      if (rep.warned++ == 0) rep.first_warning = row.warnings.front();
+      if (rep.warned_cases.size() < SweepReport::kWarnedCasesNamed)
+        rep.warned_cases.push_back(row.k);
+    }
     report(false);
   };
   CaseSet set{first, stride, rep.in_shard, had_results ? &done : nullptr};
@@ -1355,6 +1370,18 @@ SweepReport run_sweep(const SweepOptions& opt, std::ostream& progress) {
   }
   rep.interrupted = opt.stop && opt.stop->load() && skipped + finished < in_shard;
   report(true);
+  if (rep.warned > 0) {
+    // One line, whatever the number of cases: how many, the first few, the first warning.
+    std::string named;
+    for (const long k : rep.warned_cases) named += (named.empty() ? "" : ", ") + std::to_string(k);
+    if (rep.warned > static_cast<long>(rep.warned_cases.size())) named += ", ...";
+    progress << "blowout: warning: sweep " << terminal_safe(sw.name) << ": " << rep.warned
+             << " of the " << finished << " cases run warned (case" << (rep.warned > 1 ? "s " : " ")
+             << named << "); case " << rep.warned_cases.front() << ": "
+             << terminal_safe(rep.first_warning) << "; each case's warnings are in the "
+             << "warnings column of " << csv.string() << "\n"
+             << std::flush;
+  }
   if (had_results || rep.interrupted) {
     const Scan after = scan_results(csv, head, sw.columns().size(), [](long) {});
     sort_results(csv, head, after);

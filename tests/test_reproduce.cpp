@@ -791,3 +791,16 @@ TEST(Reproduce, ReadmeTableIsThatOfTheSummary) {
   }
   fs::remove_all(o.out);
 }
+
+TEST(Reproduce, NoCaseWarns) {
+  // The report lists a case's warnings (the scenario's and the run's: a burst after the
+  // end, rk4 beyond its stability limit) on stderr, in summary.json and in a Warnings
+  // section of summary.md; none of its cases may have one.
+  for (const auto& c : reproduction_cases()) {
+    std::vector<std::string> warnings;
+    const Scenario s = load_scenario(c.base, c.overrides, &warnings);
+    const RunResult r = simulate(s, {.record = false});
+    warnings.insert(warnings.end(), r.warnings.begin(), r.warnings.end());
+    EXPECT_TRUE(warnings.empty()) << c.id << ": " << warnings.front();
+  }
+}

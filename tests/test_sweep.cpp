@@ -115,7 +115,7 @@ TEST(Sweep, ResultsHaveOneRowACaseWithTheVariedKeysAndMetrics) {
       "x_end_m,y_end_m,psi_end_rad,max_lateral_deviation_m,lateral_offset_end_m,"
       "heading_error_end_rad,lane_exit_time_s,peak_yaw_rate_radps,peak_sideslip_rad,spun,"
       "path_after_blowout_m,peak_brake_torque_control_Nm,control_effort_Nms,control_chatter_Nmps,"
-      "detection_time_s,detected_wheel,status,error");
+      "detection_time_s,detected_wheel,status,error,warnings");
   // Case 0: the first grid point, first draw; the last grid axis varies fastest.
   EXPECT_EQ(rows[1].rfind("0,none,20,", 0), 0u) << rows[1];
   EXPECT_EQ(rows[5].rfind("4,none,25,", 0), 0u) << rows[5];
@@ -453,8 +453,9 @@ TEST(Sweep, TheProgressLineShowsTheNameWithoutTerminalCodesAndWhole) {
   for (const auto& [name, shown] :
        {std::pair<std::string, std::string>{"n\\u001b[2J\\u0007", "n\\u001b[2J\\u0007"},
         {long_name, long_name}}) {
-    const fs::path f =
-        write("named.toml", "name = \"" + name + "\"\n[scenario]\nsimulation.t_end_s = 0.2\n");
+    const fs::path f = write(
+        "named.toml",
+        "name = \"" + name + "\"\n[scenario]\nsimulation.t_end_s = 0.2\nblowout.onset_s = 0.1\n");
     const Cli r = run_cli("sweep " + f.string() + " --out " + (scratch() / "named").string());
     ASSERT_EQ(r.code, 0) << r.err;
     EXPECT_EQ(r.err.rfind("sweep " + shown + ": 1/1 cases (100%), ", 0), 0u) << r.err;
@@ -464,6 +465,96 @@ TEST(Sweep, TheProgressLineShowsTheNameWithoutTerminalCodesAndWhole) {
     EXPECT_EQ(r.err.substr(r.err.size() - 6), " left\n");
     fs::remove_all(scratch() / "named");
   }
+}
+
+// The cells of a results.csv row (RFC 4180: a quoted cell may hold commas and quotes).
+std::vector<std::string> csv_cells(const std::string& row) {
+  std::vector<std::string> cells(1);
+  bool quoted = false;
+  for (std::size_t i = 0; i < row.size(); ++i) {
+    const char c = row[i];
+    if (quoted && c == '"' && i + 1 < row.size() && row[i + 1] == '"')
+      cells.back() += '"', ++i;
+    else if (c == '"')
+      quoted = !quoted;
+    else if (c == ',' && !quoted)
+      cells.emplace_back();
+    else
+      cells.back() += c;
+  }
+  return cells;
+}
+
+TEST(SweepWarnings, EachCaseHasItsWarningsInTheLastColumnAndOneLineCountsThem) {
+  // rk4 at 4e-4 s is beyond its stability limit near the stop (7200 1/s: 3.87e-4 s); a
+  // burst at 20 s is after the end (15 s). Case 1 has the scenario's warning, case 2 the
+  // run's, case 3 both (the scenario's first), case 0 none.
+  const fs::path f = write("warn.toml", R"(name = "warn"
+[scenario]
+numerics.method = "rk4"
+[grid]
+"numerics.fixed_step_s" = [1e-4, 4e-4]
+"blowout.onset_s" = [1.0, 20.0]
+)");
+  const fs::path out = scratch() / "warn";
+  const Cli r = run_cli("sweep " + f.string() + " --out " + out.string() + " -j 2");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto rows = lines(slurp(out / "results.csv"));
+  ASSERT_EQ(rows.size(), 5u);
+  EXPECT_EQ(csv_cells(rows[0]).back(), "warnings");
+  const std::string late =
+      "blowout.onset_s = 20 s is at or after simulation.t_end_s = 15 s: the tyre does not "
+      "burst in the run";
+  const std::string rk4 =
+      "numerics.fixed_step_s = 0.0004 s is beyond rk4's stability limit: the stiffest wheel "
+      "spin or actuator reached a decay rate of 7200 1/s, for which rk4 is stable only with "
+      "steps up to 2.785 / rate = 0.000387 s; the results may be inaccurate (use "
+      "numerics.fixed_step_s <= 0.000387 or an adaptive numerics.method)";
+  const std::string expected[] = {"", late, rk4, late + " | " + rk4};
+  for (int k = 0; k < 4; ++k) {
+    const auto cells = csv_cells(rows[k + 1]);
+    ASSERT_EQ(cells.size(), csv_cells(rows[0]).size()) << rows[k + 1];
+    EXPECT_EQ(cells[cells.size() - 3], "ok") << rows[k + 1];  // a warned case is still ok
+    EXPECT_EQ(cells.back(), expected[k]) << "case " << k;
+  }
+  // One line on standard error, after the progress: how many, which, the first warning.
+  const auto err = lines(r.err);
+  ASSERT_FALSE(err.empty());
+  EXPECT_EQ(err.back(),
+            "blowout: warning: sweep warn: 3 of the 4 cases run warned (cases 1, 2, "
+            "3); case 1: " +
+                late + "; each case's warnings are in the warnings column of " +
+                (out / "results.csv").string())
+      << r.err;
+  // Shards carry the column and merge into the same file.
+  const std::string dirs = run_shards(f, 2, "warn-shard");
+  const Cli m = run_cli("merge --out " + (scratch() / "warn-merged").string() + dirs);
+  ASSERT_EQ(m.code, 0) << m.err;
+  EXPECT_EQ(slurp(scratch() / "warn-merged" / "results.csv"), slurp(out / "results.csv"));
+}
+
+TEST(SweepWarnings, ManyWarnedCasesGiveOneLineNamingTheFirstFive) {
+  const fs::path f = write("late.toml", R"(name = "late"
+[scenario]
+simulation.t_end_s = 0.2
+[grid]
+"initial.speed_mps" = { from = 20.0, to = 26.0, count = 7 }
+)");
+  const fs::path out = scratch() / "late";
+  const Cli r = run_cli("sweep " + f.string() + " --out " + out.string() + " -j 2");
+  ASSERT_EQ(r.code, 0) << r.err;
+  std::size_t warned_lines = 0;
+  for (const auto& l : lines(r.err)) warned_lines += l.rfind("blowout: warning: ", 0) == 0;
+  EXPECT_EQ(warned_lines, 1u) << r.err;
+  EXPECT_NE(r.err.find("blowout: warning: sweep late: 7 of the 7 cases run warned (cases 0, 1, "
+                       "2, 3, 4, ...); case 0: blowout.onset_s = 1 s is at or after "
+                       "simulation.t_end_s = 0.2 s: the tyre does not burst in the run; "),
+            std::string::npos)
+      << r.err;
+  // Resumed with nothing left to run: no case run, none warned.
+  const Cli again = run_cli("sweep " + f.string() + " --out " + out.string() + " --resume");
+  ASSERT_EQ(again.code, 0) << again.err;
+  EXPECT_EQ(again.err.find("warning"), std::string::npos) << again.err;
 }
 
 struct BadSweep {
@@ -635,8 +726,8 @@ INSTANTIATE_TEST_SUITE_P(
                  "JSON: \"columns\": expected an array of strings, got nothing" + kDoNotEdit},
         BadShard{"header_tail",
                  [](auto& j) { j["header"] = "case,initial.speed_mps,stop_time_s,error"; }, nullptr,
-                 "JSON: \"header\": expected case, the varied keys, the metrics, status and "
-                 "error, got 'case,initial.speed_mps,stop_time_s,error'" +
+                 "JSON: \"header\": expected case, the varied keys, the metrics, status, "
+                 "error and warnings, got 'case,initial.speed_mps,stop_time_s,error'" +
                      kDoNotEdit}),
     [](const auto& info) { return info.param.name; });
 
@@ -649,8 +740,9 @@ std::function<std::string(std::string)> with_field(std::size_t i, std::string va
   };
 }
 
-// Rows written by blowout sweep are "2,30,0.2,false,30,...,0,,none,ok,": fields 0 case,
-// 2 stop_time_s, 3 stopped, 11 lane_exit_time_s, 20 detected_wheel, 21 status, 22 error.
+// Rows written by blowout sweep are "2,30,0.2,false,30,...,0,,none,ok,,WARNING": fields 0
+// case, 2 stop_time_s, 3 stopped, 11 lane_exit_time_s, 20 detected_wheel, 21 status, 22
+// error, 23 warnings (the burst at 1 s is after the end, 0.2 s).
 INSTANTIATE_TEST_SUITE_P(
     Rows, MergeBadShard,
     ::testing::Values(
@@ -661,9 +753,9 @@ INSTANTIATE_TEST_SUITE_P(
         BadShard{"case_exponent", nullptr, with_field(0, "1e0"),
                  "CSV:3: case '1e0': expected an integer >= 0" + kDoNotEdit},
         BadShard{"extra_field", nullptr, [](std::string r) { return r + ",x"; },
-                 "CSV:3: 24 fields, expected 23 as in the header" + kDoNotEdit},
+                 "CSV:3: 25 fields, expected 24 as in the header" + kDoNotEdit},
         BadShard{"missing_field", nullptr, [](std::string r) { return r.substr(0, r.rfind(',')); },
-                 "CSV:3: 22 fields, expected 23 as in the header" + kDoNotEdit},
+                 "CSV:3: 23 fields, expected 24 as in the header" + kDoNotEdit},
         BadShard{"status", nullptr, with_field(21, "done"),
                  "CSV:3: status 'done': expected ok or failed" + kDoNotEdit},
         BadShard{"metric_nan", nullptr, with_field(2, "nan"),
@@ -683,6 +775,7 @@ INSTANTIATE_TEST_SUITE_P(
 TEST(MergeRows, ADamagedRowIsNamedByItsLineAfterCellsWithNewlinesAndRefusedByResume) {
   const fs::path f = write("lines.toml", R"([scenario]
 simulation.t_end_s = 0.2
+blowout.onset_s = 0.1
 [grid]
 "description" = ["two\nlines", "plain"]
 )");
@@ -690,7 +783,7 @@ simulation.t_end_s = 0.2
   ASSERT_EQ(run_cli("sweep " + f.string() + " --out " + out.string()).code, 0);
   // Case 0's row takes lines 2 and 3; case 1's is line 4.
   std::string csv = slurp(out / "results.csv");
-  const std::size_t at = csv.find(",ok,\n", csv.find("\n1,plain,"));
+  const std::size_t at = csv.find(",ok,,\n", csv.find("\n1,plain,"));
   ASSERT_NE(at, std::string::npos) << csv;
   csv.replace(at, 4, ",done,");
   std::ofstream(out / "results.csv") << csv;

@@ -43,6 +43,14 @@ struct SweepReport {
   long skipped = 0;  // already done (resume)
   long ok = 0, failed = 0;
   bool interrupted = false;  // stopped by SweepOptions::stop before every case ran
+  // The cases run (not those done before) that warned (scenario_warnings, then
+  // RunResult::warnings; results.csv's warnings column holds each case's): how many, the
+  // first kWarnedCasesNamed of them in case order, and the first one's first warning.
+  // run_sweep says so in one line on its progress stream.
+  static constexpr std::size_t kWarnedCasesNamed = 5;
+  long warned = 0;
+  std::vector<long> warned_cases;
+  std::string first_warning;
 };
 
 // Runs the sweep (or its shard) and writes DIR/results.csv and DIR/sweep.json. Bad

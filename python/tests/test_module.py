@@ -305,7 +305,7 @@ def test_sweep_of_a_file_is_the_cli_results_csv(tmp_path):
     assert len(t) == len(rows) == 6
     for row, ref in zip(t, rows):
         for name in ref:
-            if name in ("status", "error", "detected_wheel"):
+            if name in ("status", "error", "warnings", "detected_wheel"):
                 assert row[name] == ref[name]
             elif ref[name] in ("true", "false"):  # the boolean metrics (stopped, spun)
                 assert bool(row[name]) == (ref[name] == "true")
