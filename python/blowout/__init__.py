@@ -20,6 +20,7 @@ import os as _os
 import re as _re
 import tempfile as _tempfile
 import tomllib as _tomllib
+import warnings as _warnings
 
 import numpy as _np
 
@@ -27,7 +28,7 @@ from . import _core
 from ._core import ScenarioError, SimulationError
 
 __all__ = ["defaults", "load", "run", "sweep", "tyre", "Result", "ScenarioError",
-           "SimulationError", "METRICS", "COLUMNS", "KEYS"]
+           "SimulationError", "BlowoutWarning", "METRICS", "COLUMNS", "KEYS"]
 
 #: The metrics of a run, in the order of summary.json.
 METRICS = [name for name, _ in _core.metric_kinds()]
@@ -35,6 +36,27 @@ METRICS = [name for name, _ in _core.metric_kinds()]
 COLUMNS = list(_core.timeseries_columns())
 #: Every scenario key, dotted ("vehicle.mass_kg"), in file order.
 KEYS = list(_core.scenario_keys())
+
+
+
+class BlowoutWarning(UserWarning):
+    """What makes a scenario or a run's results doubtful (the command line's "blowout:
+    warning: ..." lines): a blow-out at or after the end of the run, a stop speed at or
+    above the initial speed, a steer angle beyond 1 rad, rk4 at a step beyond its
+    stability limit. run(), load() and tyre() warn each one; sweep() once for all its
+    cases. Silence them with warnings.filterwarnings("ignore", category=BlowoutWarning)."""
+
+
+def _warn(messages, stacklevel=3):
+    """Each message as a BlowoutWarning at the caller of the public function."""
+    for m in messages:
+        _warnings.warn(m, BlowoutWarning, stacklevel=stacklevel)
+
+
+#: Joins a sweep case's warnings in its warnings cell (as results.csv has it).
+_WARNING_SEPARATOR = " | "
+#: How many of the cases that warned a sweep's warning names (as blowout sweep).
+_WARNED_CASES_NAMED = 5
 
 _BARE_KEY = _re.compile(r"^[A-Za-z0-9_-]+$")
 
@@ -178,8 +200,11 @@ def defaults():
 
 def load(path, overrides=None):
     """A scenario file, validated and resolved (every key, as used), as nested dicts.
-    run(load(path)) gives the same run as run(path), bit for bit."""
-    return _tomllib.loads(_core.resolved_toml(_source(path), _sets(overrides)))
+    run(load(path)) gives the same run as run(path), bit for bit. The scenario's warnings
+    (as `blowout check` prints them) are BlowoutWarnings."""
+    text, warnings = _core.resolved_toml(_source(path), _sets(overrides))
+    _warn(warnings)
+    return _tomllib.loads(text)
 
 
 def _flag(value, where):
@@ -198,17 +223,20 @@ def _flag(value, where):
 class Result:
     """One run: .metrics (dict, the names of summary.json), .timeseries (dict of numpy
     arrays keyed by the timeseries.csv columns; empty with timeseries=False), .scenario
-    (the resolved scenario, nested dicts), .resolved_toml (its text).
+    (the resolved scenario, nested dicts), .resolved_toml (its text), .warnings (a tuple
+    of str, empty when none: the scenario's, then the run's, as `blowout run` prints them).
 
     A Result pickles (multiprocessing, concurrent.futures.ProcessPoolExecutor, copy):
-    its metrics, timeseries and resolved scenario go, not the library's scenario object,
-    which the unpickled one does without."""
+    its metrics, timeseries, warnings and resolved scenario go, not the library's
+    scenario object, which the unpickled one does without."""
 
     # _name: the scenario's name, set only in an unpickled Result (whose _run is None).
-    __slots__ = ("metrics", "_table", "_timeseries", "_run", "_resolved", "_scenario", "_name")
+    __slots__ = ("metrics", "warnings", "_table", "_timeseries", "_run", "_resolved", "_scenario",
+                 "_name")
 
-    def __init__(self, metrics, table, scenario):
+    def __init__(self, metrics, table, scenario, warnings=()):
         self.metrics = metrics
+        self.warnings = tuple(warnings)
         self._table = table
         self._timeseries = None
         self._run = scenario  # the C++ scenario as run: its text is written when asked for
@@ -256,10 +284,12 @@ class Result:
         # The columns go with the table: an unpickled Result names its rows as they were.
         return {"metrics": self.metrics, "name": self._scenario_name,
                 "resolved_toml": self.resolved_toml, "table": self._table,
-                "columns": None if self._table is None else COLUMNS}
+                "columns": None if self._table is None else COLUMNS,
+                "warnings": self.warnings}
 
     def __setstate__(self, state):
         self.metrics = state["metrics"]
+        self.warnings = tuple(state.get("warnings", ()))  # a Result pickled before had none
         self._table = state["table"]
         self._timeseries = None if self._table is None else dict(zip(state["columns"], self._table))
         self._run = None
@@ -278,10 +308,12 @@ def run(scenario=None, overrides=None, *, timeseries=True):
     timeseries=False records nothing (faster; .timeseries is then empty); it is a bool
     (anything else: TypeError).
     Bad input raises ScenarioError with the command line's message; a run that fails
-    numerically raises SimulationError."""
-    metrics, table, ran = _core.run(_source(scenario), _sets(overrides),
-                                    _flag(timeseries, "run: timeseries="))
-    return Result(metrics, table, ran)
+    numerically raises SimulationError. What makes the results doubtful is in .warnings and
+    is warned (BlowoutWarning), each line as `blowout run` prints it."""
+    metrics, table, ran, warnings = _core.run(_source(scenario), _sets(overrides),
+                                              _flag(timeseries, "run: timeseries="))
+    _warn(warnings)
+    return Result(metrics, table, ran, warnings)
 
 
 _WHEELS = {"FL": 0, "FR": 1, "RL": 2, "RR": 3}
@@ -305,8 +337,10 @@ def tyre(scenario=None, overrides=None, *, wheel="FL", Fz_N, sx, sy, progress=No
                                                   e)) from None
     shape = arrays[0].shape
     flat = [_np.ascontiguousarray(a).reshape(-1) for a in arrays]
-    fx, fy = _core.tyre_forces(_source(scenario), _sets(overrides), _WHEELS[wheel], flat[0],
-                               flat[1], flat[2], flat[3] if progress is not None else None)
+    fx, fy, warnings = _core.tyre_forces(_source(scenario), _sets(overrides), _WHEELS[wheel],
+                                         flat[0], flat[1], flat[2],
+                                         flat[3] if progress is not None else None)
+    _warn(warnings)
     return fx.reshape(shape), fy.reshape(shape)
 
 
@@ -382,9 +416,9 @@ def _results_array(text, renamed=None):
             col = _np.array(cells, dtype=str) if cells else _np.array([], dtype="U1")
         elif name in kinds:
             col = _np.array([float(c) if c else _math.nan for c in cells], dtype=float)
-        else:  # a varied key (numbers, or words such as "smc"), or status and error
+        else:  # a varied key (numbers, or words such as "smc"), or status, error, warnings
             col = None
-            if name not in ("status", "error"):
+            if name not in ("status", "error", "warnings"):
                 try:
                     col = _np.array([float(c) for c in cells], dtype=float)
                 except ValueError:
@@ -416,10 +450,13 @@ def sweep(base=None, grid=None, random=None, *, samples=None, seed=None, jobs=0,
     random: {"section.key": {"uniform": [low, high]} or {"normal": [mean, sd]}}, with
     samples= and seed= (or "samples" and "seed" in the dict), as in a sweep file.
     file: a sweep file instead (exactly `blowout sweep FILE`).
-    Failed cases have status "failed" and their message in error.
+    Failed cases have status "failed" and their message in error. A case's warnings (what
+    run() would warn) are in its warnings column, joined by " | " (empty: none); the sweep
+    warns once (BlowoutWarning) how many cases warned, naming the first few.
     jobs: 0 (all cores) to 256 threads, as the command line's --jobs.
     timeseries=True: returns (table, runs), runs[i] the Result of the table's row i, with
-    its timeseries (None for a failed case); every case's timeseries is held in memory.
+    its timeseries and warnings (None for a failed case); every case's timeseries is held
+    in memory.
     Ctrl-C stops the sweep (the running cases finish) and raises KeyboardInterrupt."""
     jobs = _jobs(jobs)
     dataframe = _flag(dataframe, "sweep: dataframe=")
@@ -464,10 +501,21 @@ def sweep(base=None, grid=None, random=None, *, samples=None, seed=None, jobs=0,
     runs = None
     if record:
         text, ran = text
-        by_case = {k: Result(metrics, ts, scenario) for k, metrics, ts, scenario in ran}
     table = _results_array(text, renamed)
+    cells = {int(k): w for k, w in zip(table["case"], table["warnings"])}
+    split = {k: tuple(w.split(_WARNING_SEPARATOR)) if w else () for k, w in cells.items()}
     if record:
+        by_case = {k: Result(metrics, ts, scenario, split[k]) for k, metrics, ts, scenario in ran}
         runs = [by_case.get(int(k)) for k in table["case"]]
+    warned = [k for k in table["case"] if split[int(k)]]
+    if warned:
+        # One warning for the sweep, whatever its size, as `blowout sweep` says it.
+        named = ", ".join(str(k) for k in warned[:_WARNED_CASES_NAMED])
+        _warnings.warn("blowout.sweep: %d of the %d cases run warned (case%s %s%s); case %d: "
+                       "%s; each case's warnings are in the table's warnings column"
+                       % (len(warned), len(table), "s" if len(warned) > 1 else "", named,
+                          ", ..." if len(warned) > _WARNED_CASES_NAMED else "", warned[0],
+                          split[int(warned[0])][0]), BlowoutWarning, stacklevel=2)
     if dataframe:
         try:
             import pandas

@@ -238,9 +238,11 @@ struct Source {
   std::vector<std::string> sets;
 
   // Once: the overrides are applied to the document itself (no copy). The run's bounds
-  // are checked as `blowout run` and `blowout check` check them, located alike.
+  // are checked as `blowout run` and `blowout check` check them, located alike. The
+  // scenario's warnings are not printed: the callers hand scenario_warnings to Python.
   Scenario load() {
-    if (path) return load_run_scenario(*path, sets);
+    std::vector<std::string> unprinted;
+    if (path) return load_run_scenario(*path, sets, &unprinted);
     for (const auto& e : sets) detail::apply_set(doc, e);
     sets.clear();
     Scenario s = detail::scenario_from(doc);
@@ -395,7 +397,8 @@ class TablePool {
 constexpr std::size_t kKeptSamples = 1 << 14;
 
 // What a run gives Python: the metrics, the timeseries (columns x samples, or None),
-// and the scenario as run (its resolved text is written only when asked for). The
+// the scenario as run (its resolved text is written only when asked for) and the
+// warnings (the scenario's, then the run's: a tuple of str). The
 // samples are recorded into the memory of this thread's previous run (RunOptions::
 // storage; docs/performance.md, the Python module).
 py::tuple run(const py::object& scenario, const std::vector<std::string>& sets, bool record) {
@@ -423,8 +426,11 @@ py::tuple run(const py::object& scenario, const std::vector<std::string>& sets, 
   }
   storage = std::move(r.samples);
   if (storage.capacity() > kKeptSamples) std::vector<Sample>().swap(storage);
+  std::vector<std::string> warnings = scenario_warnings(s);
+  warnings.insert(warnings.end(), r.warnings.begin(), r.warnings.end());
   return py::make_tuple(metrics_dict(r.metrics), ts,
-                        py::cast(std::move(s), py::return_value_policy::move));
+                        py::cast(std::move(s), py::return_value_policy::move),
+                        py::tuple(py::cast(warnings)));
 }
 
 }  // namespace
@@ -463,13 +469,19 @@ PYBIND11_MODULE(_core, m) {
       "resolved_toml",
       [](const py::object& scenario, const std::vector<std::string>& sets) {
         const Scenario s = load(scenario, sets);
-        py::gil_scoped_release release;
-        return resolved_toml(s);
+        std::string text;
+        {
+          py::gil_scoped_release release;
+          text = resolved_toml(s);
+        }
+        return py::make_tuple(text, py::tuple(py::cast(scenario_warnings(s))));
       },
       py::arg("scenario"), py::arg("sets") = std::vector<std::string>{},
-      "loads and validates a scenario (a path, a dict or None) and returns it resolved (TOML)");
+      "loads and validates a scenario (a path, a dict or None): (its resolved TOML, its "
+      "warnings as a tuple of str)");
   m.def("run", &run, py::arg("scenario"), py::arg("sets"), py::arg("record"),
-        "runs a scenario: (metrics dict, columns x samples array or None, Scenario)");
+        "runs a scenario: (metrics dict, columns x samples array or None, Scenario, warnings "
+        "tuple)");
   m.def(
       "run_loop",
       [](const py::object& scenario, const std::vector<std::string>& sets, bool record, int n) {
@@ -562,12 +574,12 @@ PYBIND11_MODULE(_core, m) {
                              ": the tyre's forces are not finite there (Fx " +
                              detail::shortest(x[i]) + " N, Fy " + detail::shortest(y[i]) +
                              " N): check the tyre's coefficients");
-        return py::make_tuple(out_x, out_y);
+        return py::make_tuple(out_x, out_y, py::tuple(py::cast(scenario_warnings(s))));
       },
       py::arg("scenario"), py::arg("sets"), py::arg("wheel"), py::arg("Fz"), py::arg("sx"),
       py::arg("sy"), py::arg("progress") = py::none(),
-      "one wheel's steady-state tyre forces (Fx_N, Fy_N arrays) at points of equal-length "
-      "1-D arrays, as blowout tyre --points computes them");
+      "one wheel's steady-state tyre forces (Fx_N, Fy_N arrays, and the scenario's warnings) "
+      "at points of equal-length 1-D arrays, as blowout tyre --points computes them");
   m.def(
       "terminal_safe", [](const py::bytes& text) { return terminal_safe(std::string(text)); },
       py::arg("text"), "text as the command line prints it: control characters as \\uXXXX");
