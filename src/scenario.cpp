@@ -1207,6 +1207,10 @@ Scenario load_scenario(const std::string& path, const std::vector<std::string>& 
   return s;
 }
 
+Scenario load_scenario(const std::string& path, const std::vector<std::string>& sets) {
+  return load_scenario(path, sets, nullptr);
+}
+
 Scenario load_run_scenario(const std::string& path, const std::vector<std::string>& sets,
                            std::vector<std::string>* warnings) {
   const detail::TomlDoc doc = scenario_doc(path, sets);
@@ -1214,6 +1218,10 @@ Scenario load_run_scenario(const std::string& path, const std::vector<std::strin
   detail::check_run_bounds_in(doc, s);
   give_warnings(s, warnings);
   return s;
+}
+
+Scenario load_run_scenario(const std::string& path, const std::vector<std::string>& sets) {
+  return load_run_scenario(path, sets, nullptr);
 }
 
 std::vector<std::string> scenario_warnings(const Scenario& s) {

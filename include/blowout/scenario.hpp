@@ -13,13 +13,15 @@ namespace blowout {
 // Loads a scenario: the paper configuration, overridden by the file (when path is
 // not empty), then by each `section.key=value` expression in order. Its warnings
 // (scenario_warnings) are appended to *warnings, or printed to stderr when it is null.
-Scenario load_scenario(const std::string& path, const std::vector<std::string>& sets = {},
-                       std::vector<std::string>* warnings = nullptr);
+Scenario load_scenario(const std::string& path, const std::vector<std::string>& sets,
+                       std::vector<std::string>* warnings);
+Scenario load_scenario(const std::string& path, const std::vector<std::string>& sets = {});
 // The same, and the run's bounds (check_run_bounds in limits.hpp, which simulate() applies
 // too) checked with the place the file or a --set gave the key: what `blowout run` and
 // `blowout check` load.
-Scenario load_run_scenario(const std::string& path, const std::vector<std::string>& sets = {},
-                           std::vector<std::string>* warnings = nullptr);
+Scenario load_run_scenario(const std::string& path, const std::vector<std::string>& sets,
+                           std::vector<std::string>* warnings);
+Scenario load_run_scenario(const std::string& path, const std::vector<std::string>& sets = {});
 
 // The scenario as a TOML document with every parameter, unit and meaning: loading it
 // gives back the same scenario, bit for bit.
