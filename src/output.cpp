@@ -95,7 +95,8 @@ void visit_columns(const Sample& s, F&& f) {
   f(ColumnName{"detect_q_max"}, s.ctrl.q_max,
     "the wheel-speed detector's largest ratio q (0 for the known-onset detector)");
   f(ColumnName{"detected"}, s.ctrl.detected ? 1.0 : 0.0, "1 once the detector has fired, else 0");
-  wheels("abs_factor", "", "the ABS's factor on the brake torque (1 without the ABS or while not released)",
+  wheels("abs_factor", "",
+         "the ABS's factor on the brake torque (1 without the ABS or while not released)",
          [&](int w) { return s.hold.abs ? s.hold.brake_factor[w] : 1.0; });
 }
 
@@ -185,14 +186,20 @@ nlohmann::ordered_json metrics_json(const Metrics& m) {
   return j;
 }
 
-std::string summary_json(const Scenario& s, const Metrics& m) {
+std::string summary_json(const Scenario& s, const Metrics& m,
+                         const std::vector<std::string>& warnings) {
   nlohmann::ordered_json j;
   j["scenario"] = s.name;
   j["version"] = kVersion;
   j["burst_wheel"] = wheel_name(s.blowout.wheel);
   j["controller"] = controller_name(s.controller.type);
   j.update(metrics_json(m));
+  if (!warnings.empty()) j["warnings"] = warnings;
   return j.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) + "\n";
+}
+
+std::string summary_json(const Scenario& s, const Metrics& m) {
+  return summary_json(s, m, {});
 }
 
 std::string case_label(const Scenario& s) {
@@ -335,12 +342,17 @@ std::string road_csv(const Scenario& s, double s_max) {
 }
 
 void write_run_outputs(const fs::path& dir, const Scenario& s, const RunResult& r) {
+  write_run_outputs(dir, s, r, r.warnings);
+}
+
+void write_run_outputs(const fs::path& dir, const Scenario& s, const RunResult& r,
+                       const std::vector<std::string>& warnings) {
   write_file_atomic(dir / "scenario.resolved.toml", resolved_toml(s));
   write_file_atomic(dir / "timeseries.csv", timeseries_csv(r.samples));
   double s_max = 0.0;
   for (const Sample& smp : r.samples) s_max = std::max(s_max, smp.road.s);
   write_file_atomic(dir / "road.csv", road_csv(s, s_max));
-  write_file_atomic(dir / "summary.json", summary_json(s, r.metrics));
+  write_file_atomic(dir / "summary.json", summary_json(s, r.metrics, warnings));
 }
 
 }  // namespace blowout

@@ -1062,7 +1062,7 @@ int reproduce(const ReproOptions& opt, std::ostream& progress) {
         o.warnings.insert(o.warnings.end(), r.warnings.begin(), r.warnings.end());
         const fs::path dir = out / "cases" / o.c->id;
         fs::create_directories(dir);
-        write_run_outputs(dir, o.s, r);
+        write_run_outputs(dir, o.s, r, o.warnings);
         o.m = r.metrics;
         o.ok = true;
       } catch (const std::exception& e) {

@@ -750,7 +750,7 @@ CaseRow run_case(const Sweep& sw, long k, const fs::path* cases_dir, bool keep) 
     // No scan for stale staging per case (quadratic in a large sweep): --resume removes
     // them all.
     StagedDir dir(*cases_dir / std::to_string(k), false);
-    dir.write([&](const fs::path& d) { write_run_outputs(d, *s, r); });
+    dir.write([&](const fs::path& d) { write_run_outputs(d, *s, r, row.warnings); });
     dir.commit();
   }
   if (row.ok && keep) row.run = SweepCaseRun{k, std::move(*s), std::move(r)};

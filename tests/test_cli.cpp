@@ -375,6 +375,31 @@ TEST(Cli, Rk4BeyondItsStabilityLimitWarnsOnceAndStillWrites) {
   EXPECT_EQ(ok.err, "");
 }
 
+TEST(Cli, ARunDirectoryKeepsItsWarningsInSummaryJson) {
+  // The scenario's warning (a burst after the end), then the run's (rk4 beyond its
+  // limit), in summary.json as on stderr; a run without warnings has no such key.
+  const fs::path out = scratch() / "out-warnings", quiet = scratch() / "out-no-warnings";
+  fs::remove_all(out);
+  fs::remove_all(quiet);
+  const Cli r = run_cli(
+      "run -q --set numerics.method=rk4 --set numerics.fixed_step_s=4e-4 --set "
+      "blowout.onset_s=20 --out " +
+      out.string());
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto j = nlohmann::json::parse(slurp(out / "summary.json"));
+  ASSERT_TRUE(j.contains("warnings")) << j.dump();
+  ASSERT_EQ(j["warnings"].size(), 2u);
+  const std::string late = j["warnings"][0], rk4 = j["warnings"][1];
+  EXPECT_EQ(late,
+            "blowout.onset_s = 20 s is at or after simulation.t_end_s = 15 s: the tyre does not "
+            "burst in the run");
+  EXPECT_EQ(rk4.rfind("numerics.fixed_step_s = 0.0004 s is beyond rk4's stability limit", 0), 0u);
+  EXPECT_EQ(r.err,
+            "blowout: warning: " + late + "\nblowout: warning: paper-default: " + rk4 + "\n");
+  ASSERT_EQ(run_cli("run -q --out " + quiet.string()).code, 0);
+  EXPECT_FALSE(nlohmann::json::parse(slurp(quiet / "summary.json")).contains("warnings"));
+}
+
 TEST(CliTyreFile, BadTirFilesAreRefusedWithTheirLine) {
   // A .tir file next to the scenario, named relative to it; each defect names the tyre
   // file and its line, exit 2, nothing written.

@@ -526,6 +526,19 @@ numerics.method = "rk4"
                 late + "; each case's warnings are in the warnings column of " +
                 (out / "results.csv").string())
       << r.err;
+  // With --save-timeseries, each case's summary.json lists the same warnings.
+  const fs::path saved = scratch() / "warn-saved";
+  const Cli rs =
+      run_cli("sweep " + f.string() + " --out " + saved.string() + " -j 2 --save-timeseries");
+  ASSERT_EQ(rs.code, 0) << rs.err;
+  for (int k = 0; k < 4; ++k) {
+    const auto j =
+        nlohmann::json::parse(slurp(saved / "cases" / std::to_string(k) / "summary.json"));
+    std::string joined;
+    for (const auto& w : j.value("warnings", nlohmann::json::array()))
+      joined += (joined.empty() ? "" : " | ") + w.get<std::string>();
+    EXPECT_EQ(joined, expected[k]) << "case " << k;
+  }
   // Shards carry the column and merge into the same file.
   const std::string dirs = run_shards(f, 2, "warn-shard");
   const Cli m = run_cli("merge --out " + (scratch() / "warn-merged").string() + dirs);

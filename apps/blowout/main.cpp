@@ -77,7 +77,9 @@ void catch_stop_signals() {
 // the end: a run that fails leaves nothing (StagedDir).
 int cmd_run(const std::string& file, const std::vector<std::string>& sets, const std::string& out,
             bool quiet) {
-  const Scenario s = load_run_scenario(file, sets);
+  std::vector<std::string> warnings;  // the scenario's (said at once), then the run's
+  const Scenario s = load_run_scenario(file, sets, &warnings);
+  for (const std::string& w : warnings) std::cerr << "blowout: warning: " << w << "\n";
   std::optional<StagedDir> staged;
   if (!out.empty()) staged.emplace(out);
   RunResult r;
@@ -88,8 +90,9 @@ int cmd_run(const std::string& file, const std::vector<std::string>& sets, const
   }
   for (const std::string& w : r.warnings)
     std::cerr << "blowout: warning: " << s.name << ": " << w << "\n";
+  warnings.insert(warnings.end(), r.warnings.begin(), r.warnings.end());
   if (staged) {
-    staged->write([&](const fs::path& dir) { write_run_outputs(dir, s, r); });
+    staged->write([&](const fs::path& dir) { write_run_outputs(dir, s, r, warnings); });
     staged->commit();
   }
   if (!quiet) {

@@ -28,7 +28,10 @@ std::size_t timeseries_column_count();
 // null when the car stays in its lane).
 nlohmann::ordered_json metrics_json(const Metrics& m);
 
-// summary.json of one run: scenario name, version, and the metrics.
+// summary.json of one run: scenario name, version, the metrics and, when there are some,
+// its warnings (the scenario's, then the run's: "warnings", a list of strings).
+std::string summary_json(const Scenario& s, const Metrics& m,
+                         const std::vector<std::string>& warnings);
 std::string summary_json(const Scenario& s, const Metrics& m);
 
 // A short human-readable table (m, deg, deg/s, s, km/h).
@@ -50,7 +53,10 @@ void write_file_atomic(const std::filesystem::path& path, const std::string& tex
 std::string road_csv(const Scenario& s, double s_max);
 
 // Writes the outputs of a run into dir (scenario.resolved.toml, timeseries.csv, road.csv,
-// summary.json).
+// summary.json); summary.json lists the warnings given (the scenario's and the run's).
+void write_run_outputs(const std::filesystem::path& dir, const Scenario& s, const RunResult& r,
+                       const std::vector<std::string>& warnings);
+// The same with the run's own warnings (r.warnings) only.
 void write_run_outputs(const std::filesystem::path& dir, const Scenario& s, const RunResult& r);
 // The files write_run_outputs() writes.
 inline constexpr const char* kRunOutputFiles[] = {"scenario.resolved.toml", "timeseries.csv",
