@@ -678,11 +678,15 @@ void add(std::string& row, const std::string& field) {
   row += field;
 }
 
+// The columns after the metrics, in results.csv's order.
+constexpr const char* kTailColumns[] = {"status", "error", "warnings"};
+
 std::string header(const Sweep& sw) {
   std::string h = "case";
   for (const auto& c : sw.columns()) add(h, csv_field(c));
   for_each_metric(Metrics{}, [&h](const char* name, const auto&) { add(h, name); });
-  return h + ",status,error,warnings";
+  for (const char* c : kTailColumns) add(h, c);
+  return h;
 }
 
 // Joins a case's warnings in its warnings cell.
@@ -1123,9 +1127,7 @@ Manifest read_manifest(const fs::path& file, const std::string& missing_hint) {
   std::vector<std::string> tail;
   if (m.version == kVersion)
     for_each_metric(Metrics{}, [&tail](const char* name, const auto&) { tail.push_back(name); });
-  tail.push_back("status");
-  tail.push_back("error");
-  tail.push_back("warnings");
+  tail.insert(tail.end(), std::begin(kTailColumns), std::end(kTailColumns));
   if (head.size() < tail.size() + 1 || head.front() != "case" ||
       !std::equal(tail.begin(), tail.end(), head.end() - static_cast<std::ptrdiff_t>(tail.size())))
     throw InputError(file.string() +
