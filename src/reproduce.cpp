@@ -1201,8 +1201,9 @@ int reproduce(const ReproOptions& opt, std::ostream& progress) {
   for (const auto& o : outcomes)
     for (const auto& w : o.warnings) warned += "- `" + o.c->id + "`: " + w + "\n";
   if (!warned.empty()) {
-    md += "\n## Warnings\n\nThese cases' results are doubtful:\n\n" + warned;
-    index += "\n## Warnings\n\nThese cases' results are doubtful:\n\n" + warned;
+    const std::string section = "\n## Warnings\n\nThese cases' results are doubtful:\n\n" + warned;
+    md += section;
+    index += section;
   }
   index +=
       "\nEach case's `timeseries.csv`, `summary.json` and `scenario.resolved.toml` are in "

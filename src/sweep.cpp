@@ -16,6 +16,7 @@
 #include <exception>
 #include <fstream>
 #include <functional>
+#include <iterator>
 #include <map>
 #include <mutex>
 #include <new>
@@ -689,9 +690,6 @@ std::string header(const Sweep& sw) {
   return h;
 }
 
-// Joins a case's warnings in its warnings cell.
-constexpr const char* kWarningSeparator = " | ";
-
 std::size_t metric_count() {
   std::size_t n = 0;
   for_each_metric(Metrics{}, [&n](const char*, const auto&) { ++n; });
@@ -936,7 +934,7 @@ class RowChecker {
  public:
   RowChecker(const fs::path& csv, const std::string& head, std::size_t ncolumns)
       : csv_(csv), head_(csv_split(head)), check_(head_.size()) {
-    for (std::size_t i = 1 + ncolumns; i + 3 < head_.size(); ++i)
+    for (std::size_t i = 1 + ncolumns; i + std::size(kTailColumns) < head_.size(); ++i)
       for_each_metric(Metrics{}, [&](const char* name, const auto& v) {
         using T = std::decay_t<decltype(v)>;
         if (head_[i] == name) check_[i] = &metric_cell_error<T>;
@@ -960,7 +958,7 @@ class RowChecker {
       fail(std::to_string(cells.size()) + " fields, expected " + std::to_string(head_.size()) +
            " as in the header");
     on_case(k);
-    const std::string& status = cells[cells.size() - 3];
+    const std::string& status = cells[cells.size() - std::size(kTailColumns)];  // the first
     if (status != "ok" && status != "failed")
       fail("status '" + detail::shown(status) + "': expected ok or failed");
     for (std::size_t i = 0; i < cells.size(); ++i) {

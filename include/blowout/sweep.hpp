@@ -37,6 +37,9 @@ void parse_shard(const std::string& text, int& index, int& count);
 // that continues the sweep of these options.
 std::string resume_command(const SweepOptions& options);
 
+// Joins a case's warnings in its warnings cell of results.csv.
+inline constexpr const char* kWarningSeparator = " | ";
+
 struct SweepReport {
   long total = 0;  // cases in the whole sweep
   long in_shard = 0;

@@ -54,9 +54,9 @@ def _warn(messages, stacklevel=3):
 
 
 #: Joins a sweep case's warnings in its warnings cell (as results.csv has it).
-_WARNING_SEPARATOR = " | "
+_WARNING_SEPARATOR = _core.WARNING_SEPARATOR
 #: How many of the cases that warned a sweep's warning names (as blowout sweep).
-_WARNED_CASES_NAMED = 5
+_WARNED_CASES_NAMED = _core.WARNED_CASES_NAMED
 
 _BARE_KEY = _re.compile(r"^[A-Za-z0-9_-]+$")
 

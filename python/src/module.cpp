@@ -584,6 +584,8 @@ PYBIND11_MODULE(_core, m) {
       "terminal_safe", [](const py::bytes& text) { return terminal_safe(std::string(text)); },
       py::arg("text"), "text as the command line prints it: control characters as \\uXXXX");
   m.attr("MAX_JOBS") = kMaxJobs;
+  m.attr("WARNING_SEPARATOR") = kWarningSeparator;
+  m.attr("WARNED_CASES_NAMED") = SweepReport::kWarnedCasesNamed;
   m.def("timeseries_columns", &timeseries_columns, "the timeseries column names, in order");
   m.def(
       "metric_kinds",

@@ -78,8 +78,8 @@ struct LqrLaw {
 
 // What the controller asks of a law (the list above).
 template <class L>
-concept ControlLaw = requires(L law, const ControllerParams& p, const Measurement& m,
-                              const YawError& y, const NominalCar& car, double& s) {
+concept ControlLaw = requires(L law, const Measurement& m, const YawError& y, const NominalCar& car,
+                              double& s) {
   { L::kType } -> std::convertible_to<ControllerType>;
   requires std::constructible_from<L, const ControllerParams&>;
   { law.demand(m, y, car, s) } -> std::convertible_to<double>;
