@@ -804,3 +804,53 @@ TEST(Reproduce, NoCaseWarns) {
     EXPECT_TRUE(warnings.empty()) << c.id << ": " << warnings.front();
   }
 }
+
+TEST(ReproduceAccuracy, PaperCasesAtTheDefaultsAreWithinATenthOfTheirLastPrintedDigit) {
+  // Every number the paper's tables print (the 32 cases of its two sections, with and
+  // without braking) comes out of the default integrator within a tenth of its last
+  // printed digit of a Dormand-Prince solution at 1e-12 (docs/model.md, "Accuracy":
+  // 0.055 measured, in the control chatter; 0.022 in the other columns). The digits: the
+  // cases' table (metres to 3 decimals, degrees to 2, N m to whole numbers...).
+  constexpr double kDeg = 180.0 / 3.14159265358979323846;
+  struct Printed {
+    const char* name;
+    double (*value)(const Metrics&);
+    int decimals;
+  };
+  const Printed columns[] = {
+      {"max_lateral_deviation_m", [](const Metrics& m) { return m.max_lateral_deviation_m; }, 3},
+      {"final heading (deg)", [](const Metrics& m) { return m.psi_end_rad * kDeg; }, 2},
+      {"peak yaw rate (deg/s)", [](const Metrics& m) { return m.peak_yaw_rate_radps * kDeg; }, 2},
+      {"peak sideslip (deg)", [](const Metrics& m) { return m.peak_sideslip_rad * kDeg; }, 2},
+      {"path_after_blowout_m", [](const Metrics& m) { return m.path_after_blowout_m; }, 2},
+      {"stop_time_s", [](const Metrics& m) { return m.stop_time_s; }, 3},
+      {"speed at the end (km/h)", [](const Metrics& m) { return m.speed_end_mps * 3.6; }, 1},
+      {"peak_brake_torque_control_Nm",
+       [](const Metrics& m) { return m.peak_brake_torque_control_Nm; }, 0},
+      {"control_effort_Nms", [](const Metrics& m) { return m.control_effort_Nms; }, 0},
+      {"control_chatter_Nmps", [](const Metrics& m) { return m.control_chatter_Nmps; }, 0},
+  };
+  int cases = 0;
+  for (const auto& c : reproduction_cases()) {
+    if (c.section != "paper" && c.section != "paper-nobrake") continue;
+    ++cases;
+    const Scenario s = load_scenario(c.base, c.overrides);
+    Scenario tight = s;
+    tight.numerics.method = Method::Dopri5;
+    tight.numerics.rel_tol = tight.numerics.abs_tol = 1e-12;
+    const Metrics a = simulate(s, {.record = false}).metrics;
+    const Metrics b = simulate(tight, {.record = false}).metrics;
+    for (const auto& col : columns) {
+      const double digit = std::pow(10.0, -col.decimals);
+      EXPECT_LE(std::abs(col.value(a) - col.value(b)), 0.1 * digit)
+          << c.id << ": " << col.name << " " << col.value(a) << " against " << col.value(b);
+    }
+    EXPECT_EQ(a.spun, b.spun) << c.id;
+    EXPECT_EQ(a.stopped, b.stopped) << c.id;
+    ASSERT_EQ(a.lane_exit_time_s.has_value(), b.lane_exit_time_s.has_value()) << c.id;
+    if (a.lane_exit_time_s) {  // a sample time: the same sample
+      EXPECT_NEAR(*a.lane_exit_time_s, *b.lane_exit_time_s, 1e-9) << c.id;
+    }
+  }
+  EXPECT_EQ(cases, 32);
+}
