@@ -41,8 +41,13 @@ Controller::Controller(const Model& model, const ControllerParams& params,
       p_(params),
       detector_(make_detector(params, blowout)),
       law_(make_law(params)),
-      abs_{params.abs_slip_high,    params.abs_slip_low,          params.abs_release_factor,
-           params.abs_reapply_step, params.abs_reapply_speed_mps, params.abs_release_repeat} {
+      abs_{params.abs_slip_high,
+           params.abs_slip_low,
+           params.abs_release_factor,
+           params.abs_reapply_step,
+           params.abs_reapply_speed_mps,
+           params.abs_release_repeat,
+           model.v_eps} {
   sampled_ =
       p_.type != ControllerType::None || p_.abs || p_.detection == DetectionMethod::WheelSpeed;
   // Both-sides allocation without a blow-out acts from detect_delay_s on (a general yaw

@@ -330,6 +330,29 @@ TEST(Abs, ReleasesOnceOrAtEverySampleAboveTheThreshold) {
   }
 }
 
+TEST(Abs, ReapplyStepShrinksWithTheWheelsSpeedAlsoBelowTheSlipSpeedFloor) {
+  // abs_reapply_speed_mps: the step is reapply_step u / reapply_speed, u the wheel's speed
+  // along its heading. The ABS recovers u from the spin and the slip, whose denominator
+  // is max(|u|, v_eps): at 4 m/s and at 0.6 m/s (below v_eps = 1 m/s, where u is not
+  // omega R / (1 - sx)), and at 0.02 m/s with the wheel nearly locked.
+  for (const double u : {4.0, 0.6, 0.02}) {
+    Abs abs;
+    abs.reapply_step = 0.2;
+    abs.reapply_speed = 10.0;
+    abs.v_eps = 1.0;
+    abs.factor = {0.3, 0.3, 0.3, 0.3};
+    Measurement m;
+    m.R = {0.3, 0.3, 0.3, 0.3};
+    const double sx = 0.01;  // below low: reapplied
+    const double omega_R = u - sx * std::max(u, abs.v_eps);
+    m.omega.fill(omega_R / 0.3);
+    m.sx.fill(sx);
+    PerWheel<double> f{};
+    abs.update(m, f);
+    EXPECT_NEAR(f[kFL], 0.3 + 0.2 * u / 10.0, 1e-15) << u;
+  }
+}
+
 TEST(Actuator, AppliedTorqueFollowsTheCommandWithAFirstOrderLag) {
   Scenario s = paper(kFL, ControllerType::Smc);
   const double tau = 0.05, dt = 0.0025;

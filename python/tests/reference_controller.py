@@ -12,9 +12,9 @@ controller should have computed there. Written from the model's description, not
 the C++ controller.
 
 The LQR's model is at the measurement's speed estimate (the mean of omega_i R0_i of the
-second and third fastest wheels): its gains are computed at the estimate and kept until
-it has moved by more than 1 m/s, and the steady lateral velocity vy_ss is taken at the
-current estimate. Its Riccati equation is solved to rounding (scipy, then Newton steps).
+second and third fastest wheels), but at least the slip speed floor v_eps: its gains are
+computed at that speed and kept until it has moved by more than 1 m/s, and the steady
+lateral velocity vy_ss is taken at the current one. Its Riccati equation is solved to rounding (scipy, then Newton steps).
 
 The actuated control torque with a lag is a state: `applied` gives the brake torque at
 every row of a run from the exact solution of the lag's linear equation under the held
@@ -233,7 +233,6 @@ def reference(ts, sc, mutation=None):
     E = 0.0
     rd_prev = None
     e_prev = None
-    released = {w: False for w in WHEELS}
     factor = {w: 1.0 for w in WHEELS}
     sx_prev = {w: 0.0 for w in WHEELS}
     lqr_v, lqr_K, v_est_prev = None, None, None
@@ -300,6 +299,7 @@ def reference(ts, sc, mutation=None):
                     v_now = v_est_prev
                 elif mutation == "lqr_speed_vx":
                     v_now = vx
+                v_now = max(v_now, p.v_eps)  # the model's 1/v terms
                 if lqr_v is None or abs(v_now - lqr_v) > 1.0:
                     lqr_v, lqr_K = v_now, lqr_gains(p, v_now, mutation)
                 out["lqr_v"][n] = lqr_v
@@ -344,12 +344,11 @@ def reference(ts, sc, mutation=None):
                 if mutation == "abs_no_hysteresis":
                     factor[w] = p.abs_release if sx > p.abs_high else 1.0
                 elif sx > p.abs_high:
-                    # released to the factor; with abs_release_repeat, by the factor again
-                    # at every further sample above the threshold
+                    # released to the factor; with abs_release_repeat, the current factor
+                    # times it at every release (again at every further sample above the
+                    # threshold, and from a level a stepped reapply reached)
                     repeat = p.abs_repeat and mutation != "abs_no_repeat"
-                    factor[w] = factor[w] * p.abs_release if repeat and released[w] \
-                        else p.abs_release
-                    released[w] = True
+                    factor[w] = factor[w] * p.abs_release if repeat else p.abs_release
                 elif sx < p.abs_low:
                     # reapplied: at once, or in steps of abs_reapply_step of the command
                     # per sample, the step shrinking in proportion to the wheel's speed
@@ -359,7 +358,6 @@ def reference(ts, sc, mutation=None):
                         u = wheel_heading_speed(p, row, w)
                         step *= clamp(u / p.abs_step_speed, 0.0, 1.0)
                     factor[w] = min(1.0, factor[w] + step)
-                    released[w] = False
             out["abs_" + w][n] = factor[w]
             out["limiter_" + w][n] = p.limiter(row["sx_" + w], mutation)
     tb = applied(ts, sc, out, mutation, rows_only=True)

@@ -32,7 +32,7 @@ import pytest
 
 import blowout
 from reference_controller import (MUTATIONS, WHEELS, Params, applied, lqr_gains,
-                                  reference)
+                                  reference, speed_estimate, wheel_heading_speed)
 
 # Steer: left 0.05 rad from 1.2 to 1.6 s, held, then over to -0.05 rad and back to 0.
 # At 100 km/h the linear bicycle model's yaw rate for 0.05 rad exceeds the friction
@@ -89,6 +89,23 @@ CASES = {
                               "road.friction_factor": 0.5, "driver.brake.front_Nm": 1500.0,
                               "driver.brake.rear_Nm": 800.0,
                               "driver.steer.points": [[0.0, 0.0], [1.5, 0.0], [1.6, 0.02]]},
+    # the stepped reapply after an FL burst: the wheels reapply below the slip speed
+    # floor too, where the ABS recovers u from a slip over v_eps
+    "FL-smc-abs-stepped-wet": {"controller.type": "smc", "controller.abs": True,
+                               "controller.abs_reapply_step": 0.2,
+                               "controller.abs_reapply_speed_mps": 10.0,
+                               "road.friction_factor": 0.55},
+    # the refined law (all three refinements) on a hard-braking car: releases from a
+    # partly reapplied level
+    "abs-refined-wet": {"controller.type": "none", "blowout.wheel": "none",
+                        "controller.abs": True, "controller.abs_release_repeat": True,
+                        "controller.abs_reapply_step": 0.2,
+                        "controller.abs_reapply_speed_mps": 10.0,
+                        "road.friction_factor": 0.5, "driver.brake.front_Nm": 1500.0,
+                        "driver.brake.rear_Nm": 800.0},
+    # the LQR on a wet road: its wheels lock, the speed estimate falls below v_eps while
+    # the car still slides, and the model's speed stays at v_eps
+    "FL-lqr-wet": {"controller.type": "lqr", "road.friction_factor": 0.55},
     # the continuous slip limiter on a wet road (the reproduction's 0.1), with a brake
     # limit low enough that driver + control is clamped where the limiter scales
     "FL-smc-limit-wet": {"controller.type": "smc", "controller.slip_limit": 0.1,
@@ -211,6 +228,35 @@ def test_the_cases_reach_what_they_are_for():
             scaled_steps += int(np.sum(rising < 0.2 - 1e-6))
         assert partial > 20 and released_from_partial > 3, case
         assert full_steps > 3 and scaled_steps > 3, case
+    # the stepped reapply below the slip speed floor: steps scaled by a u < v_eps
+    ts, sc, _ = _run("FL-smc-abs-stepped-wet")
+    ref = reference(ts, sc)
+    p = Params(sc)
+    below_floor = 0
+    for w in WHEELS:
+        f = ref["abs_" + w]
+        for n in np.nonzero((np.diff(f) > 0) & (f[1:] < 1.0))[0] + 1:
+            row = {c: ts[c][ref["rows"][n]] for c in ts}
+            below_floor += int(0.0 < wheel_heading_speed(p, row, w) < p.v_eps)
+    assert below_floor > 3
+    # the refined law: a release from a partly reapplied level goes below 0.3
+    ref = reference(*_run("abs-refined-wet")[:2])
+    deeper = 0
+    for w in WHEELS:
+        f = ref["abs_" + w]
+        deeper += int(np.sum((f[:-1] > 0.3 + 1e-9) & (f[:-1] < 1.0) & (f[1:] < 0.3 - 1e-9)))
+    assert deeper > 3
+    # the LQR on the wet road: samples where the speed estimate is below v_eps while the
+    # car slides faster than 5 m/s, the gains' speed within the 1 m/s hysteresis of v_eps
+    ts, sc, _ = _run("FL-lqr-wet")
+    ref = reference(ts, sc)
+    p = Params(sc)
+    floored = 0
+    for n, k in enumerate(ref["rows"]):
+        row = {c: ts[c][k] for c in ts}
+        floored += int(ref["active"][n] > 0 and speed_estimate(p, row) < p.v_eps
+                       and row["vx_mps"] > 5.0 and ref["lqr_v"][n] <= p.v_eps + 1.0)
+    assert floored > 10
     # the slip limiter scales the torque, and in some samples the clamped one
     ts, sc, _ = _run("FL-smc-limit-wet")
     ref = reference(ts, sc)
