@@ -16,6 +16,7 @@ NominalCar::NominalCar(const Model& md)
       tr(md.tr),
       Tmax(md.Tmax),
       v_eps(md.v_eps),
+      xw(md.xw),
       yw(md.yw),
       Cf(md.Cf),
       Cr(md.Cr),
@@ -41,13 +42,8 @@ Controller::Controller(const Model& model, const ControllerParams& params,
       p_(params),
       detector_(make_detector(params, blowout)),
       law_(make_law(params)),
-      abs_{params.abs_slip_high,
-           params.abs_slip_low,
-           params.abs_release_factor,
-           params.abs_reapply_step,
-           params.abs_reapply_speed_mps,
-           params.abs_release_repeat,
-           model.v_eps} {
+      abs_{params.abs_slip_high,    params.abs_slip_low,          params.abs_release_factor,
+           params.abs_reapply_step, params.abs_reapply_speed_mps, params.abs_release_repeat} {
   sampled_ =
       p_.type != ControllerType::None || p_.abs || p_.detection == DetectionMethod::WheelSpeed;
   // Both-sides allocation without a blow-out acts from detect_delay_s on (a general yaw
@@ -121,7 +117,7 @@ ControlSignals Controller::update(double t, const StateVec& x, const Diagnostics
   }
   if (p_.abs) {
     hold.abs = true;
-    abs_.update(m, hold.brake_factor);
+    abs_.update(m, car_, hold.brake_factor);
   }
   return out;
 }

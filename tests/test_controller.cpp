@@ -305,6 +305,8 @@ TEST(Abs, ReleasesOnceOrAtEverySampleAboveTheThreshold) {
   // Slip above `high` for three samples, then below `low`: the first-generation law holds
   // the release factor; with `repeat` the factor falls by it at each sample. Reapplied in
   // full (reapply_step 1) below `low`.
+  const Model md{Scenario{}};
+  const NominalCar car(md);
   for (const bool repeat : {false, true}) {
     Abs abs;
     abs.repeat = repeat;
@@ -316,7 +318,7 @@ TEST(Abs, ReleasesOnceOrAtEverySampleAboveTheThreshold) {
     const std::array<double, 3> want =
         repeat ? std::array{0.3, 0.09, 0.027} : std::array{0.3, 0.3, 0.3};
     for (double w : want) {
-      abs.update(m, f);
+      abs.update(m, car, f);
       EXPECT_NEAR(f[kFL], w, 1e-15) << repeat;
       EXPECT_NEAR(f[kRR], w, 1e-15) << repeat;
       EXPECT_EQ(f[kFR], 1.0);  // between the thresholds from full: held
@@ -324,33 +326,44 @@ TEST(Abs, ReleasesOnceOrAtEverySampleAboveTheThreshold) {
     }
     m.sx[kFL] = 0.1;   // between the thresholds: held
     m.sx[kRR] = 0.01;  // below low: reapplied
-    abs.update(m, f);
+    abs.update(m, car, f);
     EXPECT_NEAR(f[kFL], want.back(), 1e-15);
     EXPECT_EQ(f[kRR], 1.0);
   }
 }
 
-TEST(Abs, ReapplyStepShrinksWithTheWheelsSpeedAlsoBelowTheSlipSpeedFloor) {
-  // abs_reapply_speed_mps: the step is reapply_step u / reapply_speed, u the wheel's speed
-  // along its heading. The ABS recovers u from the spin and the slip, whose denominator
-  // is max(|u|, v_eps): at 4 m/s and at 0.6 m/s (below v_eps = 1 m/s, where u is not
-  // omega R / (1 - sx)), and at 0.02 m/s with the wheel nearly locked.
-  for (const double u : {4.0, 0.6, 0.02}) {
-    Abs abs;
-    abs.reapply_step = 0.2;
-    abs.reapply_speed = 10.0;
-    abs.v_eps = 1.0;
-    abs.factor = {0.3, 0.3, 0.3, 0.3};
-    Measurement m;
-    m.R = {0.3, 0.3, 0.3, 0.3};
-    const double sx = 0.01;  // below low: reapplied
-    const double omega_R = u - sx * std::max(u, abs.v_eps);
-    m.omega.fill(omega_R / 0.3);
-    m.sx.fill(sx);
-    PerWheel<double> f{};
-    abs.update(m, f);
-    EXPECT_NEAR(f[kFL], 0.3 + 0.2 * u / 10.0, 1e-15) << u;
+TEST(Abs, ReapplyStepShrinksWithEachWheelsSpeedAlongItsHeading) {
+  // abs_reapply_speed_mps: the step is reapply_step u / reapply_speed, u the wheel
+  // centre's speed along the wheel's heading, from the body velocities, the yaw rate and
+  // the steer. Here a slow, yawing, steered car: the four u differ, one is below the
+  // slip speed floor v_eps = 1 m/s (where u is not omega R / (1 - sx)), one is negative
+  // (no step). The spins and slips are set to say otherwise: they are not read.
+  const Model md{Scenario{}};
+  const NominalCar car(md);
+  Abs abs;
+  abs.reapply_step = 0.2;
+  abs.reapply_speed = 10.0;
+  abs.factor = {0.3, 0.3, 0.3, 0.3};
+  Measurement m;
+  m.vx = 1.2;
+  m.vy = -0.5;
+  m.r = 1.8;
+  m.delta = 0.4;
+  m.R = {0.3, 0.3, 0.3, 0.3};
+  m.omega = {20.0, 20.0, 20.0, 20.0};
+  m.sx = {0.01, 0.01, 0.01, 0.01};  // below low: reapplied
+  PerWheel<double> f{};
+  abs.update(m, car, f);
+  int below_floor = 0, negative = 0;
+  for (int i = 0; i < kWheels; ++i) {
+    const double x = md.xw[i], y = md.yw[i], d = is_front(i) ? m.delta : 0.0;
+    const double u = (m.vx - m.r * y) * std::cos(d) + (m.vy + m.r * x) * std::sin(d);
+    EXPECT_NEAR(f[i], 0.3 + 0.2 * std::max(u, 0.0) / 10.0, 1e-15) << kWheelNames[i];
+    below_floor += u > 0.0 && u < md.v_eps;
+    negative += u < 0.0;
   }
+  EXPECT_EQ(below_floor, 1);
+  EXPECT_EQ(negative, 1);
 }
 
 TEST(Actuator, AppliedTorqueFollowsTheCommandWithAFirstOrderLag) {

@@ -47,26 +47,25 @@ struct Abs {
   double high = 0.15, low = 0.05, release_factor = 0.3, reapply_step = 1.0;
   double reapply_speed = 0.0;  // m/s
   bool repeat = false;
-  double v_eps = 1.0;  // m/s: the slips' denominator max(|u|, v_eps), to recover u
   PerWheel<double> factor{1.0, 1.0, 1.0, 1.0};
 
-  // The wheel's speed along its heading from its spin and slip: sx = (u - omega R) /
-  // max(|u|, v_eps), so u = omega R / (1 - sx) where that is at least v_eps (then it is
-  // the only solution), else omega R + sx v_eps.
-  double heading_speed(double omega_R, double sx) const {
-    const double u = omega_R / (1.0 - sx);
-    return u >= v_eps ? u : omega_R + sx * v_eps;
+  // The centre of wheel i's speed along its heading, from the body velocities and the
+  // wheel's position (the front wheels steered by delta).
+  static double heading_speed(const Measurement& m, const NominalCar& car, int i) {
+    const double vxi = m.vx - m.r * car.yw[i], vyi = m.vy + m.r * car.xw[i];
+    return is_front(i) ? vxi * std::cos(m.delta) + vyi * std::sin(m.delta) : vxi;
   }
 
-  void update(const Measurement& m, PerWheel<double>& brake_factor) {
+  void update(const Measurement& m, const NominalCar& car, PerWheel<double>& brake_factor) {
     for (int i = 0; i < kWheels; ++i) {
       if (m.sx[i] > high) {
         factor[i] = repeat ? factor[i] * release_factor : std::min(factor[i], release_factor);
       } else if (m.sx[i] < low) {
-        const double u = heading_speed(m.omega[i] * m.R[i], m.sx[i]);
-        const double step = reapply_speed > 0.0 && u < reapply_speed
-                                ? reapply_step * std::max(u, 0.0) / reapply_speed
-                                : reapply_step;
+        double step = reapply_step;
+        if (reapply_speed > 0.0) {
+          const double u = heading_speed(m, car, i);
+          if (u < reapply_speed) step = reapply_step * std::max(u, 0.0) / reapply_speed;
+        }
         factor[i] = std::min(1.0, factor[i] + step);
       }
       brake_factor[i] = factor[i];

@@ -15,6 +15,7 @@ class Model;
 struct NominalCar {
   double m, Iz, g, lf, lr, L, tf, tr, Tmax, v_eps;
   PerWheel<double> R0;  // m, nominal rolling radii
+  PerWheel<double> xw;  // m, longitudinal wheel positions from the CG (forward positive)
   PerWheel<double> yw;  // m, lateral wheel positions from the CG (left positive)
   double Cf, Cr;        // N/rad, nominal axle cornering stiffnesses
   double K;             // s^2/m^2, understeer factor of the nominal bicycle model
