@@ -63,6 +63,11 @@ struct KeyCollector {
   std::map<std::string, std::string, std::less<>> stems;
   // The ranges of the leaves that take whole numbers (counts).
   std::map<std::string, Range, std::less<>> whole;
+  // The names in each table (the top level: ""), sorted as a document's table sorts its
+  // keys, each a table or a leaf (a table where a name is both): a document's table is
+  // checked against them in one pass over both.
+  enum class Kind : char { Table, Leaf };
+  std::map<std::string, std::vector<std::pair<std::string, Kind>>, std::less<>> children;
   std::string full(std::string_view k) const {
     return sec.empty() ? std::string(k) : sec + "." + std::string(k);
   }
@@ -123,6 +128,17 @@ const KeyCollector& schema() {
     Scenario s;
     visit_fields(s, k);
     k.known.insert(k.leaves.begin(), k.leaves.end());
+    std::map<std::string, KeyCollector::Kind> kinds;
+    for (const auto& leaf : k.leaves) kinds.emplace(leaf, KeyCollector::Kind::Leaf);
+    for (const auto& table : k.tables) kinds.insert_or_assign(table, KeyCollector::Kind::Table);
+    k.children[""];
+    for (const auto& table : k.tables) k.children[table];
+    for (const auto& [key, kind] : kinds) {  // in key order, so each table's names are sorted
+      const std::size_t dot = key.rfind('.');
+      const std::string parent = dot == std::string::npos ? "" : key.substr(0, dot);
+      k.children[parent].emplace_back(key.substr(dot + 1), kind);
+    }
+    for (auto& [table, names] : k.children) std::sort(names.begin(), names.end());
     return k;
   }();
   return keys;
@@ -135,6 +151,9 @@ class Loader {
 
   void section(std::string_view name, std::string_view) {
     sec_ = name;
+    // The section's table, found once for its keys (null when the document has none).
+    const toml::node* t = sec_.empty() ? nullptr : detail::node_at(doc_.root, sec_);
+    table_ = sec_.empty() ? &doc_.root : t ? t->as_table() : nullptr;
     applies(true, "");
   }
   // The keys that follow, up to the next applies() or section, are read only when
@@ -147,47 +166,43 @@ class Loader {
   void in_use(bool, std::string_view) {}
 
   void real(std::string_view k, double& out, Range range, std::string_view unit, std::string_view) {
-    const std::string key = full(k);
-    const toml::node* n = find(key);
+    const toml::node* n = find_here(k);
     if (!n) return;
-    const double v = to_number(key, *n, unit);
+    const double v = to_number(k, *n, unit);
     if (!range.contains(v))
-      fail(key, *n,
+      fail(full(k), *n,
            "must be " + range.describe() + " (" + std::string(unit) + "), got " + detail::repr(*n));
     out = v;
   }
 
   void optional_real(std::string_view k, std::optional<double>& out, double, Range range,
                      std::string_view unit, std::string_view doc) {
-    if (!find(full(k))) return;
+    if (!find_here(k)) return;
     double v = 0.0;
     real(k, v, range, unit, doc);
     out = v;
   }
 
   void text(std::string_view k, std::string& out, std::string_view) {
-    const std::string key = full(k);
-    const toml::node* n = find(key);
+    const toml::node* n = find_here(k);
     if (!n) return;
-    if (!n->is_string()) fail(key, *n, "expected a string, got " + detail::type_name(*n));
+    if (!n->is_string()) fail(full(k), *n, "expected a string, got " + detail::type_name(*n));
     out = n->as_string()->get();
   }
 
   void boolean(std::string_view k, bool& out, std::string_view) {
-    const std::string key = full(k);
-    const toml::node* n = find(key);
+    const toml::node* n = find_here(k);
     if (!n) return;
-    if (!n->is_boolean()) fail(key, *n, "expected true or false, got " + detail::type_name(*n));
+    if (!n->is_boolean()) fail(full(k), *n, "expected true or false, got " + detail::type_name(*n));
     out = n->as_boolean()->get();
   }
 
   template <class E, std::size_t N>
   void choice(std::string_view k, E& out, const Choice<E> (&choices)[N], std::string_view) {
-    const std::string key = full(k);
-    const toml::node* n = find(key);
+    const toml::node* n = find_here(k);
     if (!n) return;
     if (!n->is_string())
-      fail(key, *n,
+      fail(full(k), *n,
            "expected a string, got " + detail::type_name(*n) + "; allowed: " + allowed(choices));
     const std::string& v = n->as_string()->get();
     for (const auto& c : choices)
@@ -195,17 +210,17 @@ class Loader {
         out = c.value;
         return;
       }
-    fail(key, *n, "unknown value \"" + detail::shown(v) + "\"; allowed: " + allowed(choices));
+    fail(full(k), *n, "unknown value \"" + detail::shown(v) + "\"; allowed: " + allowed(choices));
   }
 
   void steer(std::string_view ka, std::string_view kp, DriverSteerParams& out) {
+    const toml::node* na = find_here(ka);
+    const toml::node* np = find_here(kp);
     const std::string key_a = full(ka), key_p = full(kp);
-    const toml::node* na = find(key_a);
-    const toml::node* np = find(key_p);
     if (na && np)
       fail(key_p, *np,
            "give either " + key_a + " (a constant) or " + key_p + " (a profile), not both");
-    if (na) out.angle_rad = to_number(key_a, *na, "rad");
+    if (na) out.angle_rad = to_number(ka, *na, "rad");
     if (!np) return;
     const toml::array* arr = np->as_array();
     const std::string shape = "expected an array of [t_s, delta_rad] pairs";
@@ -215,8 +230,8 @@ class Loader {
     for (const toml::node& item : *arr) {
       const toml::array* pair = item.as_array();
       if (!pair || pair->size() != 2) fail(key_p, item, shape + ", got " + detail::repr(item));
-      const double t = to_number(key_p, *pair->get(0), "s");
-      const double d = to_number(key_p, *pair->get(1), "rad");
+      const double t = to_number(kp, *pair->get(0), "s");
+      const double d = to_number(kp, *pair->get(1), "rad");
       if (!out.points.empty() && !(t > out.points.back().first))
         fail(key_p, item,
              "times must increase strictly, got " + plain(t) + " s after " +
@@ -228,9 +243,9 @@ class Loader {
   // A piecewise-linear table [[a, b], ...], a increasing strictly.
   void pairs(std::string_view k, std::vector<std::pair<double, double>>& out, std::string_view ua,
              std::string_view ub, std::string_view) {
-    const std::string key = full(k);
-    const toml::node* n = find(key);
+    const toml::node* n = find_here(k);
     if (!n) return;
+    const std::string key = full(k);
     const toml::array* arr = n->as_array();
     const std::string shape =
         "expected an array of [" + std::string(ua) + ", " + std::string(ub) + "] pairs";
@@ -240,8 +255,8 @@ class Loader {
     for (const toml::node& item : *arr) {
       const toml::array* pair = item.as_array();
       if (!pair || pair->size() != 2) fail(key, item, shape + ", got " + detail::repr(item));
-      const double a = to_number(key, *pair->get(0), ua);
-      const double b = to_number(key, *pair->get(1), ub);
+      const double a = to_number(k, *pair->get(0), ua);
+      const double b = to_number(k, *pair->get(1), ub);
       if (!out.empty() && !(a > out.back().first))
         fail(key, item,
              std::string(ua) + " must increase strictly, got " + plain(a) + " after " +
@@ -260,16 +275,24 @@ class Loader {
     if (n && !applies_) fail(key, *n, why_not_);
     return n;
   }
+  // The same for a key k of the current section (find(full(k)), its table found once).
+  const toml::node* find_here(std::string_view k) const {
+    const toml::node* n = table_ ? detail::node_at(*table_, k) : nullptr;
+    if (n && !applies_) fail(full(k), *n, why_not_);
+    return n;
+  }
 
-  double to_number(const std::string& key, const toml::node& n, std::string_view unit) const {
+  // The number of the current section's key k (its full name only for a message).
+  double to_number(std::string_view k, const toml::node& n, std::string_view unit) const {
     double v;
     if (const auto* f = n.as_floating_point())
       v = f->get();
     else if (const auto* i = n.as_integer())
       v = static_cast<double>(i->get());
     else
-      fail(key, n, "expected a number (" + std::string(unit) + "), got " + detail::type_name(n));
-    if (!std::isfinite(v)) fail(key, n, "must be a finite number, got " + detail::repr(n));
+      fail(full(k), n,
+           "expected a number (" + std::string(unit) + "), got " + detail::type_name(n));
+    if (!std::isfinite(v)) fail(full(k), n, "must be a finite number, got " + detail::repr(n));
     return v;
   }
 
@@ -287,6 +310,7 @@ class Loader {
  private:
   const detail::TomlDoc& doc_;
   std::string sec_;
+  const toml::table* table_ = &doc_.root;  // the section's (null: the document has none)
   bool applies_ = true;
   std::string why_not_;
 };
@@ -545,8 +569,18 @@ class TomlWriter {
 // Every key of the document must be in the schema; unknown ones get a hint.
 void check_known_keys(const detail::TomlDoc& doc, const toml::table& tbl, const std::string& path) {
   const KeyCollector& sch = schema();
+  // The schema's names in this table, walked beside the document's (both sorted).
+  const auto& names = sch.children.find(path)->second;
+  auto name = names.begin();
+  std::string key;  // an entry's dotted key, built in the one buffer when it is needed
   for (const auto& [k, node] : tbl) {
-    const std::string key = path.empty() ? std::string(k.str()) : path + "." + std::string(k.str());
+    // A leaf of the schema needs no more than its name (which has no dot).
+    while (name != names.end() && std::string_view(name->first) < k.str()) ++name;
+    const bool known = name != names.end() && name->first == k.str();
+    if (known && name->second == KeyCollector::Kind::Leaf) continue;
+    key.assign(path);
+    if (!path.empty()) key += '.';
+    key.append(k.str());
     // Where the key was given: built only for a message.
     // (The source is captured by name: clang 14 does not capture structured bindings.)
     const auto where_of = [&doc, &key, &src = k.source()] {
@@ -562,14 +596,13 @@ void check_known_keys(const detail::TomlDoc& doc, const toml::table& tbl, const 
                        "\": a quoted key with a dot names no scenario key; write it unquoted (" +
                        dotted + " = ...) or as a table ([" + table + "])");
     }
-    if (sch.tables.count(key)) {
+    if (known) {  // a table
       if (!node.is_table())
         throw InputError(where_of() + ": " + key + ": expected a table [" + key + "], got " +
                          detail::type_name(node));
       check_known_keys(doc, *node.as_table(), key);
       continue;
     }
-    if (sch.known.count(key)) continue;
 
     // Unknown: suggest the closest valid key, first among the siblings (a name with a
     // unit also without it: mass is 0 from mass_kg), then anywhere (by the name, or a
