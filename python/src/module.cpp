@@ -16,6 +16,7 @@
 #include <mutex>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <thread>
 #include <type_traits>
 #include <vector>
@@ -39,14 +40,14 @@ namespace {
 // Built only for a dict the loader refused: the first try goes without them.
 struct Where {
   const Where* parent = nullptr;
-  std::string key;
+  std::string_view key;  // the caller's string, which outlives this
   // How many dicts and lists hold the value here, the scenario's dict the first (1).
   int level = parent ? parent->level + 1 : 1;
   std::string str() const {
-    if (!parent) return key;
+    if (!parent) return std::string(key);
     // Appends (GCC 12 warns falsely on "[\"" + key + ..., PR 105329).
     std::string s = parent->str();
-    if (key.front() == '[') return s.append(key);
+    if (!key.empty() && key.front() == '[') return s.append(key);
     return s.append("[\"").append(key).append("\"]");
   }
 };
@@ -67,12 +68,13 @@ void check_level(const Where& where, bool located) {
                    " levels of dicts and lists)");
 }
 
-// A str as UTF-8; one that has none (a lone surrogate, as os.fsdecode makes of a byte
-// that is not UTF-8) is refused at where, as a value or as a key ("key").
-std::string utf8(const py::handle& s, const Where& where, bool located, const char* what) {
+// A str as UTF-8 (the str's own, valid while it lives); one that has none (a lone
+// surrogate, as os.fsdecode makes of a byte that is not UTF-8) is refused at where, as a
+// value or as a key ("key").
+std::string_view utf8(const py::handle& s, const Where& where, bool located, const char* what) {
   Py_ssize_t size = 0;
   const char* data = PyUnicode_AsUTF8AndSize(s.ptr(), &size);
-  if (data) return std::string(data, static_cast<std::size_t>(size));
+  if (data) return {data, static_cast<std::size_t>(size)};
   PyErr_Clear();
   if (!located) throw Retry{};
   Py_UCS4 c = 0;
@@ -110,7 +112,7 @@ std::string int_text(const py::handle& v) {
 }
 
 // t[key] = the Python value v as a TOML node.
-void insert_value(toml::table& t, const std::string& key, const py::handle& v, const Where& where,
+void insert_value(toml::table& t, std::string_view key, const py::handle& v, const Where& where,
                   bool located) {
   if (py::isinstance<py::bool_>(v)) {
     t.insert_or_assign(key, v.cast<bool>());
@@ -127,7 +129,7 @@ void insert_value(toml::table& t, const std::string& key, const py::handle& v, c
   } else if (py::isinstance<py::float_>(v)) {
     t.insert_or_assign(key, v.cast<double>());
   } else if (py::isinstance<py::str>(v)) {
-    t.insert_or_assign(key, utf8(v, where, located, "value"));
+    t.insert_or_assign(key, std::string(utf8(v, where, located, "value")));
   } else if (is_numpy_scalar(v)) {
     insert_value(t, key, v.attr("item")(), where, located);
   } else if (py::isinstance<py::list>(v) || py::isinstance<py::tuple>(v) ||
@@ -142,7 +144,7 @@ void insert_value(toml::table& t, const std::string& key, const py::handle& v, c
         if (!located) throw Retry{};
         throw InputError(where.str() + ": keys are strings, got " + std::string(py::repr(k)));
       }
-      const std::string name = utf8(k, where, located, "key");
+      const std::string name(utf8(k, where, located, "key"));
       insert_value(sub, name, x, Where{&where, name}, located);
     }
     t.insert_or_assign(key, std::move(sub));
@@ -171,9 +173,9 @@ toml::array to_array(const py::handle& seq, const Where& where, bool located) {
   std::size_t i = 0;
   for (const py::handle item : py::iter(seq)) {
     toml::table tmp;
-    Where at{&where, "["};
-    at.key.append(std::to_string(i++)).append("]");
-    insert_value(tmp, "v", item, at, located);
+    std::string index = "[";  // appended: GCC 12 warns falsely on "[" + ... (PR 105329)
+    index.append(std::to_string(i++)).append("]");
+    insert_value(tmp, "v", item, Where{&where, index}, located);
     arr.push_back(std::move(*tmp.get("v")));
   }
   return arr;
@@ -188,12 +190,15 @@ void add_dict(detail::TomlDoc& doc, toml::table& t, const py::dict& d, const std
       if (!located) throw Retry{};
       throw InputError(where.str() + ": keys are strings, got " + std::string(py::repr(k)));
     }
-    const std::string key = utf8(k, where, located, "key");
+    // The key's text is the str's: held, so that it lives while it is used (a value's
+    // __float__ or item() is Python code, which could take it out of the dict).
+    const auto held = py::reinterpret_borrow<py::object>(k);
+    const std::string_view key = utf8(held, where, located, "key");
     const Where at{&where, key};
-    if (key.find('.') != std::string::npos) {
+    if (key.find('.') != std::string_view::npos) {
       // {"vehicle.mass_kg": 1} is not mass_kg in vehicle: refused, with the dict's ways.
       if (!located) throw Retry{};
-      const std::string path = dotted.empty() ? key : dotted + "." + key;
+      const std::string path = dotted.empty() ? std::string(key) : dotted + "." + std::string(key);
       std::string nested = where.str();
       for (std::size_t b = 0, e; b <= key.size(); b = e + 1) {
         e = std::min(key.find('.', b), key.size());
@@ -204,7 +209,7 @@ void add_dict(detail::TomlDoc& doc, toml::table& t, const py::dict& d, const std
     }
     std::string full;
     if (located) {
-      full = dotted.empty() ? key : dotted + "." + key;
+      full = dotted.empty() ? std::string(key) : dotted + "." + std::string(key);
       doc.origins[full] = at.str();
     }
     if (py::isinstance<py::dict>(v)) {
