@@ -267,7 +267,8 @@ def parse_args(argv):
     ap.add_argument("--split", help="one panel (heat map) or line per value of this key")
     ap.add_argument("--metric", default="max_lateral_deviation_m", help="the metric to plot")
     ap.add_argument("--threshold", type=float,
-                    help="a horizontal line (line plot) or contour (heat map), in the metric's "
+                    help="a horizontal line (line plot) or contour (heat map; a panel whose "
+                    "values all lie on one side says so in its title), in the metric's "
                     "unit in results.csv (rad/s for peak_yaw_rate_radps: drawn in deg/s)")
     ap.add_argument("--where", action="append", metavar="KEY=VALUE",
                     help="plot only the cases with this value of a key (repeatable)")
@@ -275,6 +276,21 @@ def parse_args(argv):
                     help="average over the grid keys that are not plotted (said in the title)")
     ap.add_argument("--out", help="output PNG (default DIR/<metric>.png)")
     return ap.parse_args(argv[1:])
+
+
+def threshold_side(values, level):
+    """None when the contour at `level` crosses these values (some below it, some at or
+    above it); else "below" or "above" (all of them on that side), or "" when no value is
+    finite: the panels where a contour has no line, which matplotlib would only warn of."""
+    v = np.asarray(values, dtype=float)
+    v = v[np.isfinite(v)]
+    if v.size == 0:
+        return ""
+    if v.max() < level:
+        return "below"
+    if v.min() > level:
+        return "above"
+    return None
 
 
 def main(argv):
@@ -327,17 +343,24 @@ def main(argv):
         cmap, norm = color_scale(a.metric, [v for gv in grids for v in gv.flat])
         for ax, g, grid_v in zip(axes[0], groups, grids):
             im = ax.pcolormesh(xs, ys, grid_v, shading="nearest", cmap=cmap, norm=norm)
+            side = None
             if a.threshold is not None and len(xs) > 1 and len(ys) > 1:
-                cs = ax.contour(xs, ys, grid_v, levels=[shown(a.metric, a.threshold)],
-                                colors="w", linewidths=1.5)
-                ax.clabel(cs, fmt="%.3g")
+                level = shown(a.metric, a.threshold)
+                side = threshold_side(grid_v, level)
+                if side is None:  # the threshold crosses the panel's values: draw it
+                    cs = ax.contour(xs, ys, grid_v, levels=[level], colors="w", linewidths=1.5)
+                    ax.clabel(cs, fmt="%.3g")
             if is_log_spaced(xs):
                 ax.set_xscale("log")
             if is_log_spaced(ys):
                 ax.set_yscale("log")
             ax.set_xlabel(label(a.x))
             ax.set_ylabel(label(a.y))
-            ax.set_title(value_label(a.split, g) if a.split else "")
+            panel = value_label(a.split, g) if a.split else ""
+            if side:  # no contour to draw: say so instead of leaving the reader to guess
+                note = "all %s the threshold %.3g" % (side, shown(a.metric, a.threshold))
+                panel = panel + "\n(" + note + ")" if panel else note
+            ax.set_title(panel)
             fig.colorbar(im, ax=ax, label=label(a.metric))
     else:
         fig, ax = plt.subplots(figsize=(8, 5.3))

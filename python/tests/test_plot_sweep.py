@@ -3,6 +3,7 @@ colour scales spanning the data (diverging and centred on 0 for signed metrics).
 import os
 import subprocess
 import sys
+import warnings
 
 import numpy as np
 import pytest
@@ -166,6 +167,41 @@ def test_heat_map_panels_are_named_and_angles_are_in_degrees(sweep_dir, monkeypa
                                       and float(r["initial.speed_mps"]) == x
                                       and float(r["blowout.onset_s"]) == y]))
         np.testing.assert_allclose(drawn, np.degrees(means), rtol=1e-12)
+
+
+def test_heat_map_threshold_is_a_contour_where_it_crosses_and_a_note_where_it_does_not(
+        sweep_dir, monkeypatch):
+    # A threshold between the uncontrolled panel's values, above every SMC value: the first
+    # panel gets the contour, the second says all its values are below it (matplotlib,
+    # asked for a contour there, would draw nothing and warn "No contour levels were found").
+    rows = ok_rows(sweep_dir)
+    def cell_means(ctrl):
+        cells = {}
+        for r in rows:
+            if r["controller.type"] == ctrl:
+                cells.setdefault((r["initial.speed_mps"], r["blowout.onset_s"]), []).append(
+                    float(r["max_lateral_deviation_m"]))
+        return [np.mean(v) for v in cells.values()]
+    none, smc = cell_means("none"), cell_means("smc")
+    level = 0.5 * (min(none) + max(none))
+    assert max(smc) < level < max(none)
+    args = [sweep_dir, "--x", "initial.speed_mps", "--y", "blowout.onset_s", "--split",
+            "controller.type", "--metric", "max_lateral_deviation_m", "--out", "unused.png"]
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        fig = captured_figure(monkeypatch, *args, "--threshold", repr(level))
+    panels = [ax for ax in fig.axes if ax.get_xlabel()]
+    assert [ax.get_title() for ax in panels] == [
+        "no control", "SMC\n(all below the threshold %.3g)" % level]
+    assert len(panels[0].collections) > len(panels[1].collections) == 1  # the mesh alone
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        fig = captured_figure(monkeypatch, *args, "--threshold", "-1")
+    panels = [ax for ax in fig.axes if ax.get_xlabel()]
+    assert [ax.get_title() for ax in panels] == [
+        "no control\n(all above the threshold -1)", "SMC\n(all above the threshold -1)"]
+    assert plot_sweep.threshold_side([np.nan, np.nan], 1.0) == ""
+    assert plot_sweep.threshold_side([0.5, np.nan, 1.5], 1.0) is None
 
 
 def test_split_values_are_ordered_by_value_and_controllers_as_everywhere():
