@@ -11,7 +11,10 @@ A metric against one varied key, one line per value of --split (and a threshold 
 A grid key that is neither plotted nor split is never averaged silently: pick a slice
 with --where KEY=VALUE (repeatable), or average over it with --average (the title says
 so). Random draws ([random]) sharing the plotted keys are averaged (the title says how
-many; the line plot shades their range). The colour scale spans the data; signed
+many; the line plot shades their range). A drawn key on an axis has a value of its own in
+every case, so there is nothing to average or grid: each case is a point (the heat map a
+scatter coloured by the metric, with --threshold as a contour through the points; the line
+plot its cases as markers, no line). The colour scale spans the data; signed
 metrics (and any metric with values of both signs) get a diverging map centred on 0.
 Log-spaced values go on a log axis. Controllers keep their colours (tools/plot_style.py)
 and their names ("no control", "SMC"). Angles and yaw rates are drawn in deg and deg/s, as
@@ -318,13 +321,44 @@ def main(argv):
     draws = [k for k in drawn if k not in plotted]
     groups = split_values(a.split, ok) if a.split else [None]
 
+    scattered = [k for k in (a.x, a.y) if k and k in drawn]  # a case a point
     title = sweep_title(sweep_name(a.dir), a, len(rows), failed)
-    if draws:
+    if draws and not scattered:
         per = len(ok) / max(1, len({tuple(r[k] for k in plotted) for r in ok}))
         notes.append("mean of %.0f random draws of %s" % (per, ", ".join(draws)))
+    if scattered:
+        notes.append("each point a case (%s drawn at random)" % ", ".join(scattered))
     if notes:
         title += "\n" + "; ".join(notes)
-    if a.y:
+    if a.y and scattered:
+        fig, axes = plt.subplots(1, len(groups), figsize=(5.5 * len(groups), 4.8), squeeze=False)
+        pts = [[(shown(a.x, as_number(r[a.x])), shown(a.y, as_number(r[a.y])),
+                 shown(a.metric, as_number(r[a.metric])))
+                for r in ok if not a.split or r[a.split] == g] for g in groups]
+        cmap, norm = color_scale(a.metric, [p[2] for ps in pts for p in ps])
+        for ax, g, ps in zip(axes[0], groups, pts):
+            x, y, v = (np.array([p[i] for p in ps], dtype=float) for i in range(3))
+            im = ax.scatter(x, y, c=v, cmap=cmap, norm=norm, s=18, edgecolors="none")
+            side = None
+            if a.threshold is not None and len(ps) >= 3:
+                level = shown(a.metric, a.threshold)
+                side = threshold_side(v, level)
+                if side is None:
+                    cs = ax.tricontour(x, y, v, levels=[level], colors="k", linewidths=1.2)
+                    ax.clabel(cs, fmt="%.3g")
+            if is_log_spaced(sorted(set(x))):
+                ax.set_xscale("log")
+            if is_log_spaced(sorted(set(y))):
+                ax.set_yscale("log")
+            ax.set_xlabel(label(a.x))
+            ax.set_ylabel(label(a.y))
+            panel = value_label(a.split, g) if a.split else ""
+            if side:
+                note = "all %s the threshold %.3g" % (side, shown(a.metric, a.threshold))
+                panel = panel + "\n(" + note + ")" if panel else note
+            ax.set_title(panel)
+            fig.colorbar(im, ax=ax, label=label(a.metric))
+    elif a.y:
         fig, axes = plt.subplots(1, len(groups), figsize=(5.5 * len(groups), 4.8), squeeze=False)
         xs = sorted({shown(a.x, as_number(r[a.x])) for r in ok})
         ys = sorted({shown(a.y, as_number(r[a.y])) for r in ok})
@@ -373,6 +407,8 @@ def main(argv):
             xs = sorted(acc)
             mean = [np.nanmean(acc[x]) for x in xs]
             st = controller_style(g) if a.split == "controller.type" else group_style(i)
+            if scattered:  # the cases as markers: no line through draws
+                st = dict(st, ls="none")
             line, = ax.plot(xs, mean, marker="o", ms=3,
                             label=value_label(a.split, g) if a.split else None, **st)
             if any(len(acc[x]) > 1 for x in xs):

@@ -212,3 +212,32 @@ def test_split_values_are_ordered_by_value_and_controllers_as_everywhere():
     assert plot_sweep.value_label("blowout.onset_s", "1.0") == "blow-out onset = 1 s"
     assert plot_sweep.value_label("initial.psi_rad", "0.1") == "initial.psi = 5.73 deg"
     assert plot_sweep.value_label("controller.type", "none") == "no control"
+
+
+def test_a_drawn_key_on_an_axis_plots_each_case_as_a_point(sweep_dir, monkeypatch):
+    # tyre.rear.friction is drawn at random: every case has its own value, so a heat map
+    # over it is a scatter of the cases coloured by the metric (a grid of one-case cells
+    # before), and a line plot over it shows the cases as markers without a line.
+    rows = ok_rows(sweep_dir)
+    fig = captured_figure(monkeypatch, sweep_dir, "--x", "tyre.rear.friction", "--y",
+                          "initial.speed_mps", "--split", "controller.type", "--where",
+                          "blowout.onset_s=1.0", "--out", "unused.png")
+    assert "each point a case (tyre.rear.friction drawn at random)" in fig._suptitle.get_text()
+    assert "mean of" not in fig._suptitle.get_text()
+    panels = [ax for ax in fig.axes if ax.get_xlabel()]
+    for ax, ctrl in zip(panels, ["none", "smc"]):
+        (points,) = ax.collections
+        mine = [r for r in rows if r["controller.type"] == ctrl and float(r["blowout.onset_s"]) == 1.0]
+        assert len(points.get_offsets()) == len(mine) == 4
+        want = {(float(r["tyre.rear.friction"]), float(r["initial.speed_mps"])):
+                float(r["max_lateral_deviation_m"]) for r in mine}
+        got = {tuple(o): v for o, v in zip(points.get_offsets().tolist(),
+                                           np.asarray(points.get_array()).ravel())}
+        assert got.keys() == want.keys()
+        np.testing.assert_allclose([got[k] for k in want], list(want.values()), rtol=1e-12)
+    fig = captured_figure(monkeypatch, sweep_dir, "--x", "tyre.rear.friction", "--split",
+                          "controller.type", "--where", "blowout.onset_s=1.0", "--where",
+                          "initial.speed_mps=20.0", "--out", "unused.png")
+    (ax,) = [a for a in fig.axes if a.get_xlabel()]
+    for line in ax.get_lines():
+        assert line.get_linestyle() == "None" and len(line.get_xdata()) == 2
