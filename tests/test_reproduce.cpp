@@ -854,3 +854,28 @@ TEST(ReproduceAccuracy, PaperCasesAtTheDefaultsAreWithinATenthOfTheirLastPrinted
   }
   EXPECT_EQ(cases, 32);
 }
+
+TEST(Reproduce, TheShippedLiteratureScenarioIsTheFlatTyreDragCase) {
+  // scenarios/blowout-literature.toml is the report's lit-fl-none case as a file: the
+  // same run to the bit, and the drag it is for (rolling resistance 0.013, x30 on the
+  // burst tyre, no friction ratio).
+  const Scenario file =
+      load_scenario((blowout::testing::kSource / "scenarios/blowout-literature.toml").string(), {});
+  EXPECT_EQ(file.tyre_front.rolling_resistance, 0.013);
+  EXPECT_EQ(file.tyre_rear.rolling_resistance, 0.013);
+  EXPECT_EQ(file.blowout.ratio_rolling_resistance, 30.0);
+  EXPECT_EQ(file.blowout.ratio_friction, 1.0);
+  EXPECT_EQ(file.controller.type, ControllerType::None);
+  int found = 0;
+  for (const auto& c : reproduction_cases()) {
+    if (c.id != "lit-fl-none") continue;
+    ++found;
+    const Metrics a = simulate(file, {.record = false}).metrics;
+    const Metrics b = simulate(load_scenario(c.base, c.overrides), {.record = false}).metrics;
+    EXPECT_EQ(a.max_lateral_deviation_m, b.max_lateral_deviation_m);
+    EXPECT_EQ(a.stop_time_s, b.stop_time_s);
+    EXPECT_EQ(a.psi_end_rad, b.psi_end_rad);
+    EXPECT_EQ(a.path_after_blowout_m, b.path_after_blowout_m);
+  }
+  EXPECT_EQ(found, 1);
+}
