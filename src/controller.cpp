@@ -16,7 +16,6 @@ NominalCar::NominalCar(const Model& md)
       tr(md.tr),
       Tmax(md.Tmax),
       v_eps(md.v_eps),
-      xw(md.xw),
       yw(md.yw),
       Cf(md.Cf),
       Cr(md.Cr),
@@ -80,6 +79,7 @@ Measurement Controller::measure(double t, const StateVec& x, const Diagnostics& 
   m.Fz = d.Fz;
   m.R = d.R;
   m.sx = d.sx;
+  m.u = d.u;
   return m;
 }
 
@@ -117,7 +117,7 @@ ControlSignals Controller::update(double t, const StateVec& x, const Diagnostics
   }
   if (p_.abs) {
     hold.abs = true;
-    abs_.update(m, car_, hold.brake_factor);
+    abs_.update(m, hold.brake_factor);
   }
   return out;
 }

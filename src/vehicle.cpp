@@ -562,6 +562,7 @@ void tyre_diagnostics(const TyreSolution& ts, Diagnostics& diag) {
   diag.Fy = ts.Fy;
   diag.sx = ts.sx;
   diag.sy = ts.sy;
+  diag.u = ts.u;
   diag.R = ts.R;
   diag.load_iterations = ts.load_iterations;
 }

@@ -305,8 +305,6 @@ TEST(Abs, ReleasesOnceOrAtEverySampleAboveTheThreshold) {
   // Slip above `high` for three samples, then below `low`: the first-generation law holds
   // the release factor; with `repeat` the factor falls by it at each sample. Reapplied in
   // full (reapply_step 1) below `low`.
-  const Model md{Scenario{}};
-  const NominalCar car(md);
   for (const bool repeat : {false, true}) {
     Abs abs;
     abs.repeat = repeat;
@@ -318,7 +316,7 @@ TEST(Abs, ReleasesOnceOrAtEverySampleAboveTheThreshold) {
     const std::array<double, 3> want =
         repeat ? std::array{0.3, 0.09, 0.027} : std::array{0.3, 0.3, 0.3};
     for (double w : want) {
-      abs.update(m, car, f);
+      abs.update(m, f);
       EXPECT_NEAR(f[kFL], w, 1e-15) << repeat;
       EXPECT_NEAR(f[kRR], w, 1e-15) << repeat;
       EXPECT_EQ(f[kFR], 1.0);  // between the thresholds from full: held
@@ -326,7 +324,7 @@ TEST(Abs, ReleasesOnceOrAtEverySampleAboveTheThreshold) {
     }
     m.sx[kFL] = 0.1;   // between the thresholds: held
     m.sx[kRR] = 0.01;  // below low: reapplied
-    abs.update(m, car, f);
+    abs.update(m, f);
     EXPECT_NEAR(f[kFL], want.back(), 1e-15);
     EXPECT_EQ(f[kRR], 1.0);
   }
@@ -335,29 +333,36 @@ TEST(Abs, ReleasesOnceOrAtEverySampleAboveTheThreshold) {
 TEST(Abs, ReapplyStepShrinksWithEachWheelsSpeedAlongItsHeading) {
   // abs_reapply_speed_mps: the step is reapply_step u / reapply_speed, u the wheel
   // centre's speed along the wheel's heading, from the body velocities, the yaw rate and
-  // the steer. Here a slow, yawing, steered car: the four u differ, one is below the
-  // slip speed floor v_eps = 1 m/s (where u is not omega R / (1 - sx)), one is negative
-  // (no step). The spins and slips are set to say otherwise: they are not read.
+  // the steer. Here a slow, yawing, steered car, measured as the controller measures it
+  // (the derivative's diagnostics): the four u differ, one is below the slip speed floor
+  // v_eps = 1 m/s (where u is not omega R / (1 - sx)), one is negative (no step). The
+  // slips are set below the low threshold, so every wheel reapplies.
   const Model md{Scenario{}};
-  const NominalCar car(md);
+  StateVec x = initial_state(md, 1.2);
+  x[st::Vy] = -0.5;
+  x[st::R] = 1.8;
+  Inputs in;
+  in.delta = 0.4;
+  Data data;
+  StateVec dxdt;
+  Diagnostics d;
+  derivative(md, in, x, data, dxdt, &d);
+  ControllerParams p;
+  p.abs = true;
+  const Controller ctl(md, p, BlowoutParams{});
+  Measurement m = ctl.measure(0.0, x, d, Hold{});
+  m.sx = {0.01, 0.01, 0.01, 0.01};  // below low: reapplied
   Abs abs;
   abs.reapply_step = 0.2;
   abs.reapply_speed = 10.0;
   abs.factor = {0.3, 0.3, 0.3, 0.3};
-  Measurement m;
-  m.vx = 1.2;
-  m.vy = -0.5;
-  m.r = 1.8;
-  m.delta = 0.4;
-  m.R = {0.3, 0.3, 0.3, 0.3};
-  m.omega = {20.0, 20.0, 20.0, 20.0};
-  m.sx = {0.01, 0.01, 0.01, 0.01};  // below low: reapplied
   PerWheel<double> f{};
-  abs.update(m, car, f);
+  abs.update(m, f);
   int below_floor = 0, negative = 0;
   for (int i = 0; i < kWheels; ++i) {
-    const double x = md.xw[i], y = md.yw[i], d = is_front(i) ? m.delta : 0.0;
-    const double u = (m.vx - m.r * y) * std::cos(d) + (m.vy + m.r * x) * std::sin(d);
+    const double xi = md.xw[i], yi = md.yw[i], di = is_front(i) ? in.delta : 0.0;
+    const double u =
+        (x[st::Vx] - x[st::R] * yi) * std::cos(di) + (x[st::Vy] + x[st::R] * xi) * std::sin(di);
     EXPECT_NEAR(f[i], 0.3 + 0.2 * std::max(u, 0.0) / 10.0, 1e-15) << kWheelNames[i];
     below_floor += u > 0.0 && u < md.v_eps;
     negative += u < 0.0;

@@ -62,6 +62,7 @@ struct Diagnostics {
   double ax = 0.0;     // m/s^2, CG acceleration (all external forces / m)
   double ay = 0.0;
   PerWheel<double> Fz{}, Fx{}, Fy{}, sx{}, sy{};  // N, N, N, -, -
+  PerWheel<double> u{};         // m/s, each wheel centre's speed along the wheel's heading
   PerWheel<double> Tb{};        // N m, applied brake torque (limited, lagged, slip-limited)
   PerWheel<double> R{};         // m, rolling radius
   PerWheel<double> Tdriver{};   // N m, the driver's torque

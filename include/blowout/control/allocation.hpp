@@ -49,23 +49,15 @@ struct Abs {
   bool repeat = false;
   PerWheel<double> factor{1.0, 1.0, 1.0, 1.0};
 
-  // The centre of wheel i's speed along its heading, from the body velocities and the
-  // wheel's position (the front wheels steered by delta).
-  static double heading_speed(const Measurement& m, const NominalCar& car, int i) {
-    const double vxi = m.vx - m.r * car.yw[i], vyi = m.vy + m.r * car.xw[i];
-    return is_front(i) ? vxi * std::cos(m.delta) + vyi * std::sin(m.delta) : vxi;
-  }
-
-  void update(const Measurement& m, const NominalCar& car, PerWheel<double>& brake_factor) {
+  void update(const Measurement& m, PerWheel<double>& brake_factor) {
     for (int i = 0; i < kWheels; ++i) {
       if (m.sx[i] > high) {
         factor[i] = repeat ? factor[i] * release_factor : std::min(factor[i], release_factor);
       } else if (m.sx[i] < low) {
-        double step = reapply_step;
-        if (reapply_speed > 0.0) {
-          const double u = heading_speed(m, car, i);
-          if (u < reapply_speed) step = reapply_step * std::max(u, 0.0) / reapply_speed;
-        }
+        const double u = m.u[i];
+        const double step = reapply_speed > 0.0 && u < reapply_speed
+                                ? reapply_step * std::max(u, 0.0) / reapply_speed
+                                : reapply_step;
         factor[i] = std::min(1.0, factor[i] + step);
       }
       brake_factor[i] = factor[i];

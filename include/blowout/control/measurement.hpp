@@ -15,7 +15,6 @@ class Model;
 struct NominalCar {
   double m, Iz, g, lf, lr, L, tf, tr, Tmax, v_eps;
   PerWheel<double> R0;  // m, nominal rolling radii
-  PerWheel<double> xw;  // m, longitudinal wheel positions from the CG (forward positive)
   PerWheel<double> yw;  // m, lateral wheel positions from the CG (left positive)
   double Cf, Cr;        // N/rad, nominal axle cornering stiffnesses
   double K;             // s^2/m^2, understeer factor of the nominal bicycle model
@@ -37,10 +36,10 @@ struct Measurement {
   double speed = 0.0;
   // Estimates this simulator gives exactly (an ideal observer; a real car estimates
   // them from the sensors above): the body velocities (the paper's SMC reads vx, vy),
-  // the wheels' vertical loads and rolling radii (the allocation) and the wheels'
-  // longitudinal slips (the ABS).
+  // the wheels' vertical loads and rolling radii (the allocation), the wheels'
+  // longitudinal slips and their centres' speeds along their headings (the ABS).
   double vx = 0.0, vy = 0.0;
-  PerWheel<double> Fz{}, R{}, sx{};
+  PerWheel<double> Fz{}, R{}, sx{}, u{};
 };
 
 }  // namespace blowout
