@@ -296,6 +296,23 @@ def threshold_side(values, level):
     return None
 
 
+def finish_panel(fig, ax, im, a, group, xs, ys, side):
+    """A heat-map panel's axes, title and colour bar. side: where all its values lie
+    against --threshold when it draws no contour (said in the title), else None."""
+    if is_log_spaced(xs):
+        ax.set_xscale("log")
+    if is_log_spaced(ys):
+        ax.set_yscale("log")
+    ax.set_xlabel(label(a.x))
+    ax.set_ylabel(label(a.y))
+    panel = value_label(a.split, group) if a.split else ""
+    if side:  # no contour to draw: say so instead of leaving the reader to guess
+        note = "all %s the threshold %.3g" % (side, shown(a.metric, a.threshold))
+        panel = panel + "\n(" + note + ")" if panel else note
+    ax.set_title(panel)
+    fig.colorbar(im, ax=ax, label=label(a.metric))
+
+
 def main(argv):
     a = parse_args(argv)
     path = os.path.join(a.dir, "results.csv")
@@ -346,18 +363,7 @@ def main(argv):
                 if side is None:
                     cs = ax.tricontour(x, y, v, levels=[level], colors="k", linewidths=1.2)
                     ax.clabel(cs, fmt="%.3g")
-            if is_log_spaced(sorted(set(x))):
-                ax.set_xscale("log")
-            if is_log_spaced(sorted(set(y))):
-                ax.set_yscale("log")
-            ax.set_xlabel(label(a.x))
-            ax.set_ylabel(label(a.y))
-            panel = value_label(a.split, g) if a.split else ""
-            if side:
-                note = "all %s the threshold %.3g" % (side, shown(a.metric, a.threshold))
-                panel = panel + "\n(" + note + ")" if panel else note
-            ax.set_title(panel)
-            fig.colorbar(im, ax=ax, label=label(a.metric))
+            finish_panel(fig, ax, im, a, g, sorted(set(x)), sorted(set(y)), side)
     elif a.y:
         fig, axes = plt.subplots(1, len(groups), figsize=(5.5 * len(groups), 4.8), squeeze=False)
         xs = sorted({shown(a.x, as_number(r[a.x])) for r in ok})
@@ -384,18 +390,7 @@ def main(argv):
                 if side is None:  # the threshold crosses the panel's values: draw it
                     cs = ax.contour(xs, ys, grid_v, levels=[level], colors="w", linewidths=1.5)
                     ax.clabel(cs, fmt="%.3g")
-            if is_log_spaced(xs):
-                ax.set_xscale("log")
-            if is_log_spaced(ys):
-                ax.set_yscale("log")
-            ax.set_xlabel(label(a.x))
-            ax.set_ylabel(label(a.y))
-            panel = value_label(a.split, g) if a.split else ""
-            if side:  # no contour to draw: say so instead of leaving the reader to guess
-                note = "all %s the threshold %.3g" % (side, shown(a.metric, a.threshold))
-                panel = panel + "\n(" + note + ")" if panel else note
-            ax.set_title(panel)
-            fig.colorbar(im, ax=ax, label=label(a.metric))
+            finish_panel(fig, ax, im, a, g, xs, ys, side)
     else:
         fig, ax = plt.subplots(figsize=(8, 5.3))
         for i, g in enumerate(groups):
