@@ -1,11 +1,42 @@
 #pragma once
 // Internal: the wording rules of the reproduction report (src/reproduce.cpp) that its
 // tests check value by value.
+#include <optional>
+#include <span>
 #include <string>
 
+#include "blowout/scenario.hpp"
 #include "blowout/simulator.hpp"
 
 namespace blowout::detail {
+
+// The cases' table of the report: its columns, in order, the one place that says what
+// each shows and how it prints (the table's rows, its header, the legend under the
+// report's title and the tests read them).
+enum class CellKind {
+  Case,        // the case's name (from the case, not its metrics)
+  Controller,  // the case's label
+  Number,      // value with `decimals`
+  TimeOrNone,  // value with `decimals`, or "none" where it has none (the lane exit)
+  StopTime,    // value with `decimals`, and " (not stopped)" where the run did not stop
+  YesNo,       // value 1: "yes", 0: "no"
+  Detection,   // "<wheel> at <value with decimals>", or "never"
+};
+struct ReportColumn {
+  const char* header;
+  CellKind kind;
+  const char* meaning;
+  // The number the cell prints, in the header's unit (none: the cell prints a word).
+  std::optional<double> (*value)(const Scenario&, const Metrics&) = nullptr;
+  int decimals = 0;
+  // printf's format for the value: "%.<decimals>f".
+  std::string format() const { return "%." + std::to_string(decimals) + "f"; }
+};
+std::span<const ReportColumn> report_columns();
+// The column with this header (std::logic_error if none has it).
+const ReportColumn& report_column(std::string_view header);
+// A cell of a case's row (not for the Case and Controller columns).
+std::string report_cell(const ReportColumn& c, const Scenario& s, const Metrics& m);
 
 // The change from `before` to `now` as text: "+12%", "-3%", "0%" (a change that rounds
 // to zero has no sign); growth beyond +300% (both of one sign) as the factor to two

@@ -7,11 +7,15 @@
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <limits>
 #include <map>
 #include <mutex>
 #include <nlohmann/json.hpp>
 #include <numbers>
+#include <optional>
 #include <ostream>
+#include <span>
+#include <stdexcept>
 #include <system_error>
 #include <thread>
 
@@ -281,57 +285,83 @@ struct Outcome {
 
 // The final heading a table shows: psi on the straight road (the paper's), the heading
 // error against the road on a curved one.
+double final_heading(const Scenario& s, const Metrics& m) {
+  return s.road.type == RoadType::Straight ? m.psi_end_rad : m.heading_error_end_rad;
+}
 double final_heading(const Outcome& o) {
-  return o.s.road.type == RoadType::Straight ? o.m.psi_end_rad : o.m.heading_error_end_rad;
+  return final_heading(o.s, o.m);
 }
 
-// The cases' table: its columns, in order, each with what it shows (the legend under the
-// report's title). table_row fills them in the same order.
-struct Column {
-  const char* header;
-  bool number;  // right-aligned
-  const char* meaning;
-};
-constexpr Column kColumns[] = {
-    {"case", false, "the case's name; its time series and resolved scenario are in cases/<case>/"},
-    {"controller", false, "what controls the car, and what differs from the section's setting"},
-    {"max lateral deviation (m)", true,
+using detail::CellKind;
+using detail::ReportColumn;
+using Value = std::optional<double>;
+using Sc = const Scenario&;
+using Me = const Metrics&;
+constexpr ReportColumn kColumns[] = {
+    {"case", CellKind::Case,
+     "the case's name; its time series and resolved scenario are in cases/<case>/"},
+    {"controller", CellKind::Controller,
+     "what controls the car, and what differs from the section's setting"},
+    {"max lateral deviation (m)", CellKind::Number,
      "the largest distance of the CG from the lane's centre line (the road's centre line on a "
-     "curve or with the driver)"},
-    {"lane exit (s)", true,
+     "curve or with the driver)",
+     [](Sc, Me m) -> Value { return m.max_lateral_deviation_m; }, 3},
+    {"lane exit (s)", CellKind::TimeOrNone,
      "the first output sample where that distance exceeds (lane width − car width) / 2, for the "
-     "case's own car and lane; none: the car stays in its lane"},
-    {"final heading (deg)", true,
-     "ψ at the end on a straight road, the heading error against the road on a curved one"},
-    {"peak yaw rate (deg/s)", true,
-     "the largest |r| over the whole run, a manoeuvre before the blow-out included"},
-    {"peak sideslip (deg)", true,
-     "the largest |atan2(vy, vx)| over the whole run, at speeds of at least 5 m/s"},
-    {"spun", false, "yes: the heading turned more than 90° from the road's at some sample"},
-    {"path after blow-out (m)", true, "the distance the CG travels from the onset to the end"},
-    {"stop time (s)", true,
-     "when the speed √(vx² + vy²) fell to v_stop; (not stopped): the end of the run, t_end"},
-    {"speed at the end (km/h)", true, "√(vx² + vy²) at the end"},
-    {"peak commanded control torque (N m)", true,
+     "case's own car and lane; none: the car stays in its lane",
+     [](Sc, Me m) -> Value { return m.lane_exit_time_s; }, 2},
+    {"final heading (deg)", CellKind::Number,
+     "ψ at the end on a straight road, the heading error against the road on a curved one",
+     [](Sc s, Me m) -> Value { return final_heading(s, m) * kDeg; }, 2},
+    {"peak yaw rate (deg/s)", CellKind::Number,
+     "the largest |r| over the whole run, a manoeuvre before the blow-out included",
+     [](Sc, Me m) -> Value { return m.peak_yaw_rate_radps * kDeg; }, 2},
+    {"peak sideslip (deg)", CellKind::Number,
+     "the largest |atan2(vy, vx)| over the whole run, at speeds of at least 5 m/s",
+     [](Sc, Me m) -> Value { return m.peak_sideslip_rad * kDeg; }, 2},
+    {"spun", CellKind::YesNo,
+     "yes: the heading turned more than 90° from the road's at some sample",
+     [](Sc, Me m) -> Value { return m.spun ? 1.0 : 0.0; }},
+    {"path after blow-out (m)", CellKind::Number,
+     "the distance the CG travels from the onset to the end",
+     [](Sc, Me m) -> Value { return m.path_after_blowout_m; }, 2},
+    {"stop time (s)", CellKind::StopTime,
+     "when the speed √(vx² + vy²) fell to v_stop; (not stopped): the end of the run, t_end",
+     [](Sc, Me m) -> Value { return m.stop_time_s; }, 3},
+    {"speed at the end (km/h)", CellKind::Number, "√(vx² + vy²) at the end",
+     [](Sc, Me m) -> Value { return m.speed_end_mps * 3.6; }, 1},
+    {"peak commanded control torque (N m)", CellKind::Number,
      "the largest brake torque the controller commands on one wheel; a brake applies at most "
      "brake_torque_max_Nm (3000 N m on the paper's car), so a saturated controller shows more "
-     "than that"},
-    {"detected (wheel at s)", true,
+     "than that",
+     [](Sc, Me m) -> Value { return m.peak_brake_torque_control_Nm; }, 0},
+    {"detected (wheel at s)", CellKind::Detection,
      "the wheel the controller takes for the burst one, and when it knew: at the onset when it "
      "is told (shown for every told case, with or without a controller), when the wheel-speed "
-     "detector fired, or never"},
-    {"control effort (N m s)", true,
-     "the integral over time of the commanded control torques, summed over the wheels"},
-    {"control chatter (N m/s)", true,
+     "detector fired, or never",
+     [](Sc, Me m) -> Value { return m.detection_time_s; }, 2},
+    {"control effort (N m s)", CellKind::Number,
+     "the integral over time of the commanded control torques, summed over the wheels",
+     [](Sc, Me m) -> Value { return m.control_effort_Nms; }, 0},
+    {"control chatter (N m/s)", CellKind::Number,
      "the total variation of the commanded control torques over the controller's samples, "
-     "divided by the controlled time"},
+     "divided by the controlled time",
+     [](Sc, Me m) -> Value { return m.control_chatter_Nmps; }, 0},
 };
+
+const ReportColumn& column(std::string_view header) {
+  for (const ReportColumn& c : kColumns)
+    if (header == c.header) return c;
+  throw std::logic_error("the report has no column '" + std::string(header) + "'");
+}
 
 std::string table_header() {
   std::string h = "|", rule = "|";
-  for (const Column& c : kColumns) {
+  for (const ReportColumn& c : kColumns) {
     h += " " + std::string(c.header) + " |";
-    rule += c.number ? "---:|" : "---|";
+    const bool text =
+        c.kind == CellKind::Case || c.kind == CellKind::Controller || c.kind == CellKind::YesNo;
+    rule += text ? "---|" : "---:|";
   }
   return h + "\n" + rule + "\n";
 }
@@ -339,7 +369,8 @@ std::string table_header() {
 // The legend of the tables, under the report's title.
 std::string legend() {
   std::string t = "How to read the tables (docs/model.md, \"Metrics\", defines each metric):\n\n";
-  for (const Column& c : kColumns) t += "- **" + std::string(c.header) + "**: " + c.meaning + ".\n";
+  for (const ReportColumn& c : kColumns)
+    t += "- **" + std::string(c.header) + "**: " + c.meaning + ".\n";
   t += "- The comparison tables under them show a metric before → after, and the change "
        "relative to before, computed from the numbers as printed; their final heading is its "
        "size, |ψ| or |e_ψ|.\n";
@@ -348,21 +379,16 @@ std::string legend() {
 
 std::string table_row(const Outcome& o) {
   if (!o.ok)
-    return "| " + o.c->id + " | " + o.c->label + " | failed: " + o.error + " |||||||||||||\n";
-  const Metrics& m = o.m;
-  return "| " + o.c->id + " | " + o.c->label + " | " + fmt("%.3f", m.max_lateral_deviation_m) +
-         " | " + (m.lane_exit_time_s ? fmt("%.2f", *m.lane_exit_time_s) : std::string("none")) +
-         " | " + fmt("%.2f", final_heading(o) * kDeg) + " | " +
-         fmt("%.2f", m.peak_yaw_rate_radps * kDeg) + " | " +
-         fmt("%.2f", m.peak_sideslip_rad * kDeg) + " | " + (m.spun ? "yes" : "no") + " | " +
-         fmt("%.2f", m.path_after_blowout_m) + " | " + fmt("%.3f", m.stop_time_s) +
-         (m.stopped ? "" : " (not stopped)") + " | " + fmt("%.1f", m.speed_end_mps * 3.6) + " | " +
-         fmt("%.0f", m.peak_brake_torque_control_Nm) + " | " +
-         (m.detection_time_s
-              ? std::string(m.detected_wheel) + " at " + fmt("%.2f", *m.detection_time_s)
-              : std::string("never")) +
-         " | " + fmt("%.0f", m.control_effort_Nms) + " | " + fmt("%.0f", m.control_chatter_Nmps) +
-         " |\n";
+    return "| " + o.c->id + " | " + o.c->label + " | failed: " + o.error + " |" +
+           std::string(std::size(kColumns) - 3, '|') + "\n";
+  std::string row = "|";
+  for (const ReportColumn& c : kColumns) {
+    const std::string cell = c.kind == CellKind::Case         ? o.c->id
+                             : c.kind == CellKind::Controller ? o.c->label
+                                                              : detail::report_cell(c, o.s, o.m);
+    row += " " + cell + " |";
+  }
+  return row + "\n";
 }
 
 std::string comparison_header() {
@@ -375,13 +401,21 @@ std::string change(double before, double now, const char* f) {
   return fmt(f, before) + " → " + fmt(f, now) + " (" + pct_shown(now, before, f) + ")";
 }
 
+// The change of a column's value, printed as the cases' table prints it (size: of its
+// absolute value).
+std::string column_change(const char* header, const Outcome& base, const Outcome& o,
+                          bool size = false) {
+  const ReportColumn& c = column(header);
+  const double a = *c.value(base.s, base.m), b = *c.value(o.s, o.m);
+  return change(size ? std::abs(a) : a, size ? std::abs(b) : b, c.format().c_str());
+}
+
 std::string comparison_row(const Outcome& base, const Outcome& o) {
-  const Metrics &a = base.m, &b = o.m;
   return "| " + base.c->id + " | " + o.c->id + " | " +
-         change(a.max_lateral_deviation_m, b.max_lateral_deviation_m, "%.3f") + " | " +
-         change(std::abs(final_heading(base)) * kDeg, std::abs(final_heading(o)) * kDeg, "%.2f") +
-         " | " + change(a.path_after_blowout_m, b.path_after_blowout_m, "%.2f") + " | " +
-         change(a.peak_yaw_rate_radps * kDeg, b.peak_yaw_rate_radps * kDeg, "%.2f") + " |\n";
+         column_change("max lateral deviation (m)", base, o) + " | " +
+         column_change("final heading (deg)", base, o, true) + " | " +
+         column_change("path after blow-out (m)", base, o) + " | " +
+         column_change("peak yaw rate (deg/s)", base, o) + " |\n";
 }
 
 json comparison_json(const Outcome& base, const Outcome& o) {
@@ -854,6 +888,36 @@ const std::vector<std::string> kSetOrder = {"paper", "paper-nobrake", "wet", "fr
 }  // namespace
 
 namespace detail {
+
+std::span<const ReportColumn> report_columns() {
+  return kColumns;
+}
+
+const ReportColumn& report_column(std::string_view header) {
+  return column(header);
+}
+
+std::string report_cell(const ReportColumn& c, const Scenario& s, const Metrics& m) {
+  const std::optional<double> v = c.value ? c.value(s, m) : std::nullopt;
+  const double x = v.value_or(std::numeric_limits<double>::quiet_NaN());
+  const std::string f = c.format();
+  switch (c.kind) {
+    case CellKind::Case:
+    case CellKind::Controller:
+      break;
+    case CellKind::Number:
+      return fmt(f.c_str(), x);
+    case CellKind::TimeOrNone:
+      return v ? fmt(f.c_str(), x) : "none";
+    case CellKind::StopTime:
+      return fmt(f.c_str(), x) + (m.stopped ? "" : " (not stopped)");
+    case CellKind::YesNo:
+      return x != 0.0 ? "yes" : "no";
+    case CellKind::Detection:
+      return v ? std::string(m.detected_wheel) + " at " + fmt(f.c_str(), x) : "never";
+  }
+  throw std::logic_error(std::string("report_cell: column '") + c.header + "' is not a metric");
+}
 
 std::string relative_change(double now, double before) {
   if (before == 0.0) return "n/a";

@@ -613,6 +613,37 @@ TEST(ReproduceReport, EveryColumnHasALegendAndEverySectionItsSetting) {
   fs::remove_all(r.out);
 }
 
+TEST(ReproduceReport, CellsPrintTheirColumnsDigitsAndWords) {
+  // The cases' table's cells, each from its column's declaration: the number with the
+  // column's decimals, and the words for what has no number.
+  using detail::report_cell;
+  using detail::report_column;
+  const Scenario s = load_scenario("", {});
+  Metrics m;
+  m.max_lateral_deviation_m = 0.35149;
+  m.psi_end_rad = -1e-7;  // rounds to zero: no sign
+  m.stop_time_s = 6.2774;
+  m.stopped = false;
+  m.spun = true;
+  m.detected_wheel = "FL";
+  m.detection_time_s = 1.1;
+  EXPECT_EQ(report_cell(report_column("max lateral deviation (m)"), s, m), "0.351");
+  EXPECT_EQ(report_cell(report_column("final heading (deg)"), s, m), "0.00");
+  EXPECT_EQ(report_cell(report_column("lane exit (s)"), s, m), "none");
+  EXPECT_EQ(report_cell(report_column("stop time (s)"), s, m), "6.277 (not stopped)");
+  EXPECT_EQ(report_cell(report_column("spun"), s, m), "yes");
+  EXPECT_EQ(report_cell(report_column("detected (wheel at s)"), s, m), "FL at 1.10");
+  m.lane_exit_time_s = 3.4249;
+  m.stopped = true;
+  m.spun = false;
+  m.detection_time_s.reset();
+  EXPECT_EQ(report_cell(report_column("lane exit (s)"), s, m), "3.42");
+  EXPECT_EQ(report_cell(report_column("stop time (s)"), s, m), "6.277");
+  EXPECT_EQ(report_cell(report_column("spun"), s, m), "no");
+  EXPECT_EQ(report_cell(report_column("detected (wheel at s)"), s, m), "never");
+  EXPECT_THROW(report_column("no such column"), std::logic_error);
+}
+
 TEST(ReproduceReport, ChangesAsPercentagesAndGrowthAsFactors) {
   using detail::relative_change;
   EXPECT_EQ(relative_change(1.0, 1.0), "0%");
@@ -809,27 +840,13 @@ TEST(ReproduceAccuracy, PaperCasesAtTheDefaultsAreWithinATenthOfTheirLastPrinted
   // Every number the paper's tables print (the 32 cases of its two sections, with and
   // without braking) comes out of the default integrator within a tenth of its last
   // printed digit of a Dormand-Prince solution at 1e-12 (docs/model.md, "Accuracy":
-  // 0.055 measured, in the control chatter; 0.022 in the other columns). The digits: the
-  // cases' table (metres to 3 decimals, degrees to 2, N m to whole numbers...).
-  constexpr double kDeg = 180.0 / 3.14159265358979323846;
-  struct Printed {
-    const char* name;
-    double (*value)(const Metrics&);
-    int decimals;
-  };
-  const Printed columns[] = {
-      {"max_lateral_deviation_m", [](const Metrics& m) { return m.max_lateral_deviation_m; }, 3},
-      {"final heading (deg)", [](const Metrics& m) { return m.psi_end_rad * kDeg; }, 2},
-      {"peak yaw rate (deg/s)", [](const Metrics& m) { return m.peak_yaw_rate_radps * kDeg; }, 2},
-      {"peak sideslip (deg)", [](const Metrics& m) { return m.peak_sideslip_rad * kDeg; }, 2},
-      {"path_after_blowout_m", [](const Metrics& m) { return m.path_after_blowout_m; }, 2},
-      {"stop_time_s", [](const Metrics& m) { return m.stop_time_s; }, 3},
-      {"speed at the end (km/h)", [](const Metrics& m) { return m.speed_end_mps * 3.6; }, 1},
-      {"peak_brake_torque_control_Nm",
-       [](const Metrics& m) { return m.peak_brake_torque_control_Nm; }, 0},
-      {"control_effort_Nms", [](const Metrics& m) { return m.control_effort_Nms; }, 0},
-      {"control_chatter_Nmps", [](const Metrics& m) { return m.control_chatter_Nmps; }, 0},
-  };
+  // 0.055 measured, in the control chatter; 0.022 in the other columns). The digits are
+  // those the cases' table prints each number with (its columns' declaration).
+  using blowout::detail::CellKind;
+  std::vector<const blowout::detail::ReportColumn*> columns;
+  for (const auto& col : blowout::detail::report_columns())
+    if (col.kind == CellKind::Number || col.kind == CellKind::StopTime) columns.push_back(&col);
+  ASSERT_EQ(columns.size(), 10u);
   int cases = 0;
   for (const auto& c : reproduction_cases()) {
     if (c.section != "paper" && c.section != "paper-nobrake") continue;
@@ -840,10 +857,11 @@ TEST(ReproduceAccuracy, PaperCasesAtTheDefaultsAreWithinATenthOfTheirLastPrinted
     tight.numerics.rel_tol = tight.numerics.abs_tol = 1e-12;
     const Metrics a = simulate(s, {.record = false}).metrics;
     const Metrics b = simulate(tight, {.record = false}).metrics;
-    for (const auto& col : columns) {
-      const double digit = std::pow(10.0, -col.decimals);
-      EXPECT_LE(std::abs(col.value(a) - col.value(b)), 0.1 * digit)
-          << c.id << ": " << col.name << " " << col.value(a) << " against " << col.value(b);
+    for (const auto* col : columns) {
+      const double digit = std::pow(10.0, -col->decimals);
+      const double va = *col->value(s, a), vb = *col->value(tight, b);
+      EXPECT_LE(std::abs(va - vb), 0.1 * digit)
+          << c.id << ": " << col->header << " " << va << " against " << vb;
     }
     EXPECT_EQ(a.spun, b.spun) << c.id;
     EXPECT_EQ(a.stopped, b.stopped) << c.id;
