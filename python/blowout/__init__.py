@@ -125,10 +125,13 @@ def _float(v, where):
                      % (where, type(v).__name__, e)) from None
 
 
-def _toml_value(v, where="value", level=1):
+def _toml_value(v, where="value", level=1, int64=False):
     """A Python value as TOML text (numbers exactly: repr is the shortest round trip).
     where: its location, for the messages; level: the level of the dicts and lists that
-    hold it, itself included if it is one (the scenario's dict is 1)."""
+    hold it, itself included if it is one (the scenario's dict is 1). int64: refuse an
+    integer beyond 64 bits at where, as _core does in a dict (a sweep file's text, whose
+    TOML error would name only the temporary file's line); else such an integer is
+    written out for the reader's own message (a --set's)."""
     v = _plain(v)
     if isinstance(v, bool):
         return "true" if v else "false"
@@ -137,6 +140,8 @@ def _toml_value(v, where="value", level=1):
         if v.bit_length() > 256:
             raise _error("%s: an integer of %d bits is not representable in 64 bits"
                                 % (where, v.bit_length()))
+        if int64 and not -2**63 <= v < 2**63:
+            raise _error("%s: %d is not representable in 64 bits" % (where, v))
         return str(int(v))
     if isinstance(v, float) or (not isinstance(v, (str, bytes, dict, list, tuple, _np.ndarray))
                                 and hasattr(type(v), "__float__")):
@@ -147,11 +152,13 @@ def _toml_value(v, where="value", level=1):
         return _json.dumps(_text(v, where), ensure_ascii=False)
     if isinstance(v, dict):
         _too_deep(where, level)
-        return "{ " + ", ".join("%s = %s" % (_toml_key(k, where), _toml_value(x, _at(where, k), level + 1))
+        return "{ " + ", ".join("%s = %s" % (_toml_key(k, where),
+                                             _toml_value(x, _at(where, k), level + 1, int64))
                                 for k, x in v.items()) + " }"
     if isinstance(v, (list, tuple, _np.ndarray)):
         _too_deep(where, level)
-        return "[" + ", ".join(_toml_value(x, _at(where, i), level + 1) for i, x in enumerate(v)) + "]"
+        return "[" + ", ".join(_toml_value(x, _at(where, i), level + 1, int64)
+                               for i, x in enumerate(v)) + "]"
     raise _error("%s: cannot be a scenario value: a %s %s" % (where, type(v).__name__, _ALLOWED))
 
 
@@ -356,7 +363,7 @@ def _sweep_file_text(base, grid, random, name):
                     _too_deep(at, len(key) + 1)
                     walk(v, key, at)
                 else:
-                    flat.append("%s = %s" % (".".join(key), _toml_value(v, at, len(key) + 1)))
+                    flat.append("%s = %s" % (".".join(key), _toml_value(v, at, len(key) + 1, True)))
 
         walk(base, [], "base")
         scenario_lines = ["", "[scenario]"] + flat
@@ -382,7 +389,7 @@ def _sweep_file_text(base, grid, random, name):
             # A value's alternatives (a list, or {"from": ...}) hold values of the key's
             # level.
             lines += ["%s = %s" % (_json.dumps(_key(k, section), ensure_ascii=False),
-                                   _toml_value(v, _at(section, k), _levels(k) - 1))
+                                   _toml_value(v, _at(section, k), _levels(k) - 1, True))
                       for k, v in table.items()]
     return "\n".join(lines) + "\n"
 

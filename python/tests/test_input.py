@@ -45,6 +45,32 @@ def test_an_integer_beyond_64_bits_in_a_dict_is_refused_where_it_is():
     assert s["driver"]["steer"]["angle_rad"] == float(-2**63)
 
 
+def test_an_integer_beyond_64_bits_in_a_sweep_is_refused_where_it_is():
+    # sweep()'s dicts and keywords become a sweep file's text: refused at their keys, as a
+    # dict's are, not as a TOML error of the temporary file that names no key.
+    random = {"blowout.onset_s": {"uniform": [0.5, 1.5]}}
+    for v in (2**63, 2**70, -2**63 - 1):
+        assert error(blowout.sweep, random=random, samples=v) == (
+            'random["samples"]: %d is not representable in 64 bits' % v)
+        assert error(blowout.sweep, random=random, samples=2, seed=v) == (
+            'random["seed"]: %d is not representable in 64 bits' % v)
+        assert error(blowout.sweep, grid={"controller.detect_samples": [3, v]}) == (
+            'grid["controller.detect_samples"][1]: %d is not representable in 64 bits' % v)
+        assert error(blowout.sweep, grid={"initial.speed_mps": {"from": 20, "to": 25,
+                                                                "count": v}}) == (
+            'grid["initial.speed_mps"]["count"]: %d is not representable in 64 bits' % v)
+        assert error(blowout.sweep, random={"initial.speed_mps": {"uniform": [20, v]}},
+                     samples=2) == (
+            'random["initial.speed_mps"]["uniform"][1]: %d is not representable in 64 bits' % v)
+        assert error(blowout.sweep, base={"controller": {"detect_samples": v}}) == (
+            'base["controller"]["detect_samples"]: %d is not representable in 64 bits' % v)
+    assert error(blowout.sweep, random=random, samples=2, seed=np.uint64(2**64 - 1)) == (
+        'random["seed"]: %d is not representable in 64 bits' % (2**64 - 1))
+    # The ends of the range are integers: seeds as a sweep file takes them.
+    assert len(blowout.sweep(random=random, samples=2, seed=2**63 - 1, jobs=1)) == 2
+    assert len(blowout.sweep(random=random, samples=2, seed=-2**63, jobs=1)) == 2
+
+
 # --- numpy values -----------------------------------------------------------------------
 
 def test_numpy_scalars_and_0d_arrays_are_their_python_values():
