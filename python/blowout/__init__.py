@@ -18,6 +18,7 @@ import json as _json
 import math as _math
 import os as _os
 import re as _re
+import reprlib as _reprlib
 import tempfile as _tempfile
 import tomllib as _tomllib
 import warnings as _warnings
@@ -326,6 +327,29 @@ def run(scenario=None, overrides=None, *, timeseries=True):
 _WHEELS = {"FL": 0, "FR": 1, "RL": 2, "RR": 3}
 
 
+def _points(name, a):
+    """A tyre() point array (flat, broadcast) as floats. Numbers only: None, a bool, a
+    string, a date, a complex number are refused at their index, where float() would
+    make NaN of None, 1 of True and a number of "4000" or of a date."""
+    if a.dtype.kind in "iuf":
+        return a.astype(float)
+    for i, x in enumerate(a):
+        v = _plain(x)
+        if isinstance(v, bool) or not (isinstance(v, (int, float)) or (
+                not isinstance(v, (str, bytes, complex)) and hasattr(type(v), "__float__"))):
+            raise _error("tyre: %s[%d]: expected a number, got %s (%s)"
+                         % (name, i, _reprlib.repr(v), type(v).__name__))
+    out = _np.empty(len(a))
+    for i, x in enumerate(a):
+        try:
+            out[i] = float(_plain(x))
+        except (ValueError, OverflowError, TypeError) as e:
+            raise _error("tyre: %s[%d]: expected a number, got a value of type %s that float() "
+                         "refuses (%s)"
+                         % (name, i, type(_plain(x)).__name__, e)) from None
+    return out
+
+
 def tyre(scenario=None, overrides=None, *, wheel="FL", Fz_N, sx, sy, progress=None):
     """One wheel's steady-state tyre forces, as `blowout tyre --points` computes them:
     returns (Fx_N, Fy_N), numpy arrays of the broadcast shape of Fz_N, sx, sy (and
@@ -336,14 +360,14 @@ def tyre(scenario=None, overrides=None, *, wheel="FL", Fz_N, sx, sy, progress=No
     values raise ScenarioError naming the array and the (flat) index."""
     if not isinstance(wheel, str) or wheel not in _WHEELS:
         raise _error("tyre: wheel=: unknown wheel %r; allowed: FL, FR, RL, RR" % (wheel,))
+    names = ["Fz_N", "sx", "sy"] + ([] if progress is None else ["progress"])
     arrays = [Fz_N, sx, sy] + ([] if progress is None else [progress])
     try:
-        arrays = _np.broadcast_arrays(*[_np.asarray(a, dtype=float) for a in arrays])
+        arrays = _np.broadcast_arrays(*[_np.asarray(a) for a in arrays])
     except (TypeError, ValueError) as e:
-        raise _error("tyre: Fz_N, sx, sy%s: %s" % ("" if progress is None else ", progress",
-                                                  e)) from None
+        raise _error("tyre: %s: %s" % (", ".join(names), e)) from None
     shape = arrays[0].shape
-    flat = [_np.ascontiguousarray(a).reshape(-1) for a in arrays]
+    flat = [_points(n, _np.ascontiguousarray(a).reshape(-1)) for n, a in zip(names, arrays)]
     fx, fy, warnings = _core.tyre_forces(_source(scenario), _sets(overrides), _WHEELS[wheel],
                                          flat[0], flat[1], flat[2],
                                          flat[3] if progress is not None else None)

@@ -1,5 +1,6 @@
 """blowout.tyre(): one wheel's steady-state tyre forces, the command's `blowout tyre`."""
 import csv
+import fractions
 
 import numpy as np
 import pytest
@@ -99,7 +100,34 @@ def test_bad_points_are_refused_as_the_command_refuses_them(tmp_path):
         blowout.tyre(wheel="fl", Fz_N=1.0, sx=0.0, sy=0.0)
     with pytest.raises(blowout.ScenarioError, match=r"^tyre: Fz_N, sx, sy: shape mismatch"):
         blowout.tyre(wheel="FL", Fz_N=[1.0, 2.0, 3.0], sx=[0.0, 1.0], sy=0.0)
-    with pytest.raises(blowout.ScenarioError, match=r"^tyre: sx\[0\]: could not|^tyre: Fz_N, sx"):
-        blowout.tyre(wheel="FL", Fz_N=1.0, sx="abc", sy=0.0)
+    # Numbers only, each other value at its index in the broadcast arrays: float() would
+    # make NaN of None ("must be a finite number, got nan"), 1 of True, a number of "4000"
+    # or of a date, and raise OverflowError of an integer beyond the doubles.
+    for kw, message in (
+            (dict(sx="abc"), "sx[0]: expected a number, got 'abc' (str)"),
+            (dict(Fz_N=None), "Fz_N[0]: expected a number, got None (NoneType)"),
+            (dict(Fz_N=[4000.0, None]), "Fz_N[1]: expected a number, got None (NoneType)"),
+            (dict(sx=[[0.0], [None]], sy=[0.0, 0.1]),
+             "sx[2]: expected a number, got None (NoneType)"),
+            (dict(Fz_N="4000"), "Fz_N[0]: expected a number, got '4000' (str)"),
+            (dict(Fz_N=True), "Fz_N[0]: expected a number, got True (bool)"),
+            (dict(sx=np.array([0.0, 0.1]), sy=np.array([False, True])),
+             "sy[0]: expected a number, got False (bool)"),
+            (dict(Fz_N=np.array(["2020-01-01"], dtype="datetime64[D]")),
+             "Fz_N[0]: expected a number, got datetime.date(2020, 1, 1) (date)"),
+            (dict(sy=0.1j), "sy[0]: expected a number, got 0.1j (complex)"),
+            (dict(progress=[0.5, None]), "progress[1]: expected a number, got None (NoneType)"),
+            (dict(Fz_N=2**2000), "Fz_N[0]: expected a number, got a value of type int that "
+                                 "float() refuses (int too large to convert to float)")):
+        args = dict(dict(Fz_N=4000.0, sx=0.0, sy=0.0), **kw)
+        with pytest.raises(blowout.ScenarioError) as e:
+            blowout.tyre(wheel="FL", **args)
+        assert str(e.value) == "tyre: " + message
+    # Other numbers are their floats: ints, numpy scalars, Fractions, an object array of them.
+    ref = blowout.tyre(wheel="FL", Fz_N=4000.0, sx=[0.1, 0.0], sy=0.0)
+    for fz, sx in ((4000, [fractions.Fraction(1, 10), 0]),
+                   (np.float32(4000.0), np.array([0.1, 0], dtype=object))):
+        got = blowout.tyre(wheel="FL", Fz_N=fz, sx=sx, sy=0.0)
+        assert np.array_equal(got[0], ref[0]) and np.array_equal(got[1], ref[1])
     with pytest.raises(blowout.ScenarioError, match=r"vehicle.mass_kg: must be > 0"):
         blowout.tyre(None, {"vehicle.mass_kg": -1}, wheel="FL", Fz_N=1.0, sx=0.0, sy=0.0)
