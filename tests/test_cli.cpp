@@ -610,6 +610,12 @@ INSTANTIATE_TEST_SUITE_P(
                  "check: missing the scenario file; usage: blowout check SCENARIO.toml [--set "
                  "SECTION.KEY=VALUE]..."},
         BadInput{"check_empty", "", "check ''", "scenario file: empty path"},
+        BadInput{"plot_missing", "", "plot",
+                 "plot: missing the run directory; usage: blowout plot RUN_DIR... [--out "
+                 "FIGURE.png]"},
+        BadInput{"plot_empty", "", "plot ''", "run directory: empty path"},
+        // An empty --out is refused, not taken for the default DIR/run.png.
+        BadInput{"plot_out_empty", "x", "plot FILE --out ''", "--out: empty path"},
         BadInput{"run_empty", "", "run ''", "scenario file: empty path"},
         BadInput{"reproduce_missing", "", "reproduce --no-plots",
                  "reproduce: missing --out DIR; usage: blowout reproduce --out DIR [--only "

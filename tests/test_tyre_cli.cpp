@@ -224,6 +224,11 @@ INSTANTIATE_TEST_SUITE_P(
                 "tyre: --points and --plot exclude each other; give one"},
         BadTyre{"no_out", "Fz_N,sx,sy\n", "--wheel FL --points @IN",
                 "tyre: --points needs --out OUT.csv"},
+        // An empty name is refused as one, not taken for a missing option.
+        BadTyre{"points_empty", "", "--wheel FL --points '' --out @OUT", "--points: empty path"},
+        BadTyre{"out_empty", "Fz_N,sx,sy\n4000,0,0\n", "--wheel FL --points @IN --out ''",
+                "--out: empty path"},
+        BadTyre{"plot_empty", "", "--wheel FL --plot ''", "--plot: empty path"},
         BadTyre{"out_with_plot", "", "--wheel FL --plot x.png --out @OUT",
                 "tyre: --out goes with --points; --plot names its own file"},
         BadTyre{"progress_with_points", "Fz_N,sx,sy\n", kPoints + " --progress 1",

@@ -350,16 +350,19 @@ int main(int argc, char** argv) {
       "scenario", file, "scenario file (TOML); default: the paper configuration");
   tyre_cmd->add_option("--set", sets, set_help)->allow_extra_args(false);
   tyre_cmd->add_option("--wheel,-w", tyre.wheel, "the wheel: FL, FR, RL or RR")->required();
-  tyre_cmd->add_option("--points", tyre.points,
-                       "CSV file of points: a header with the columns Fz_N, sx, sy (sx > 0 "
-                       "braking, sy = tan(slip angle)) and optionally progress (blow-out "
-                       "progress 0..1, as if this wheel burst), in any order");
-  tyre_cmd->add_option("--out,-o", tyre.out,
-                       "with --points: the output CSV, the input columns and Fx_N, Fy_N (N, "
-                       "wheel frame, Fx > 0 forward, Fy > 0 left)");
-  tyre_cmd->add_option("--plot", tyre.plot,
-                       "draw Fx(sx), Fy(slip angle) at 0.5, 1, 1.5 times the static load and "
-                       "the combined-slip envelope into this PNG file");
+  CLI::Option* tyre_points =
+      tyre_cmd->add_option("--points", tyre.points,
+                           "CSV file of points: a header with the columns Fz_N, sx, sy (sx > 0 "
+                           "braking, sy = tan(slip angle)) and optionally progress (blow-out "
+                           "progress 0..1, as if this wheel burst), in any order");
+  CLI::Option* tyre_out =
+      tyre_cmd->add_option("--out,-o", tyre.out,
+                           "with --points: the output CSV, the input columns and Fx_N, Fy_N (N, "
+                           "wheel frame, Fx > 0 forward, Fy > 0 left)");
+  CLI::Option* tyre_plot =
+      tyre_cmd->add_option("--plot", tyre.plot,
+                           "draw Fx(sx), Fy(slip angle) at 0.5, 1, 1.5 times the static load and "
+                           "the combined-slip envelope into this PNG file");
   tyre_cmd
       ->add_option("--progress", tyre.progress,
                    "with --plot: also draw the tyre as if it burst, at this blow-out progress "
@@ -376,9 +379,10 @@ int main(int argc, char** argv) {
       "plot",
       "draw the figure of a run directory (blowout run --out DIR), or overlay several: yaw "
       "rate, sideslip, lateral deviation, trajectory and lane, speed, heading, brake torques");
-  plot_cmd->add_option("run_dirs", plot.dirs, "run directories")->required();
-  plot_cmd->add_option("--out,-o", plot.out,
-                       "the PNG file (default: DIR/run.png for one run, runs.png for several)");
+  CLI::Option* plot_dirs = plot_cmd->add_option("run_dirs", plot.dirs, "run directories");
+  CLI::Option* plot_out =
+      plot_cmd->add_option("--out,-o", plot.out,
+                           "the PNG file (default: DIR/run.png for one run, runs.png for several)");
   plot_cmd->add_option("--python", plot.python, "Python 3 with numpy and matplotlib")
       ->capture_default_str();
   plot_cmd->add_option("--plot-script", plot.plot_script, "the plotting script")
@@ -421,7 +425,19 @@ int main(int argc, char** argv) {
               "blowout check SCENARIO.toml [--set SECTION.KEY=VALUE]...");
       check_not_empty(check_file, file, "scenario file");
     }
-    if (*tyre_cmd) check_not_empty(tyre_file, file, "scenario file");
+    if (*tyre_cmd) {
+      check_not_empty(tyre_file, file, "scenario file");
+      check_not_empty(tyre_points, tyre.points, "--points");
+      check_not_empty(tyre_out, tyre.out, "--out");
+      check_not_empty(tyre_plot, tyre.plot, "--plot");
+    }
+    if (*plot_cmd) {
+      require(plot_dirs->count() > 0, "plot", "the run directory",
+              "blowout plot RUN_DIR... [--out FIGURE.png]");
+      check_not_empty(plot_out, plot.out, "--out");
+      for (const auto& d : plot.dirs)
+        if (d.empty()) throw InputError("run directory: empty path");
+    }
     if (*reproduce_cmd) {
       require(repro_out->count() > 0, "reproduce", "--out DIR",
               "blowout reproduce --out DIR [--only CASE]... [--jobs N] [--no-plots]");
