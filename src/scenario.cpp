@@ -1139,9 +1139,13 @@ void apply_set(TomlDoc& doc, const std::string& expr) {
       throw InputError(origin + ": '" + shown(value) + "' is not a number" +
                        (pe ? " (" + shown(pe->description(), 120) + ")" : std::string()));
     }
-    if (!is_bare_word(value))
-      throw InputError(origin + ": '" + shown(value) +
-                       "' is not a TOML value (a number, \"string\", bare word, boolean or array)");
+    if (!is_bare_word(value)) {
+      const auto* pe = dynamic_cast<const toml::parse_error*>(&e);
+      throw InputError(origin + ": '" + shown(value) + "' is not a TOML value" +
+                       (pe ? " (" + shown(pe->description(), 120) + ")" : std::string()) +
+                       "; allowed: a number, \"string\", bare word, boolean, array or inline "
+                       "table");
+    }
     set_value(doc, key, toml::value<std::string>(value), origin);
   }
 }

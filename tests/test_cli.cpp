@@ -258,8 +258,15 @@ INSTANTIATE_TEST_SUITE_P(
         BadInput{"set_syntax", "", "run --set blowout.wheel",
                  "--set 'blowout.wheel': expected section.key=value, e.g. blowout.wheel=RL"},
         BadInput{"set_value", "", "run --set 'initial.speed_mps=[1,'",
-                 "--set 'initial.speed_mps=[1,': '[1,' is not a TOML value (a number, \"string\", "
-                 "bare word, boolean or array)"},
+                 "--set 'initial.speed_mps=[1,': '[1,' is not a TOML value (Error while parsing "
+                 "array: encountered end-of-file); allowed: a number, \"string\", bare word, "
+                 "boolean, array or inline table"},
+        // An inline table is a value a --set takes: what is wrong with this one is said.
+        BadInput{"set_inline_table", "", "run --set 'vehicle={mass_kg=1500, mass_kg=1600}'",
+                 "--set 'vehicle={mass_kg=1500, mass_kg=1600}': '{mass_kg=1500, mass_kg=1600}' "
+                 "is not a TOML value (Error while parsing key-value pair: cannot redefine "
+                 "existing integer 'mass_kg'); allowed: a number, \"string\", bare word, "
+                 "boolean, array or inline table"},
         BadInput{
             "set_key", "", "run --set blowout.whel=RL",
             "--set 'blowout.whel=RL': unknown key 'blowout.whel'; did you mean 'blowout.wheel'?"},

@@ -282,8 +282,8 @@ TEST(SetValues, AnyBareWordIsAString) {
              "--set 'initial.speed_mps=12abc': '12abc' is not a number (Error while parsing "
              "decimal integer: expected digit, saw 'a')");
   expect_bad("run --set \"$(printf 'name=\\377')\"",
-             "--set 'name=\\xff': '\\xff' is not a TOML value (a number, \"string\", bare word, "
-             "boolean or array)");
+             "--set 'name=\\xff': '\\xff' is not a TOML value; allowed: a number, \"string\", bare "
+             "word, boolean, array or inline table");
 }
 
 TEST(TomlReader, Toml330DefectsAreBadInput) {
