@@ -192,6 +192,14 @@ class CsvWriter {
 // ---------------------------------------------------------------------------------------
 // The sweep file.
 
+// A value where an integer is expected: as repr, but a float that is a whole number with
+// its ".0" ("got 2.0", not "got 2", which reads as the integer it is refused for).
+std::string shown_for_integer(const toml::node& n) {
+  std::string r = detail::repr(n);
+  if (n.is_floating_point() && r.find_first_not_of("-0123456789") == std::string::npos) r += ".0";
+  return r;
+}
+
 // A node's value as it goes into a results column.
 std::string cell(const toml::node& n) {
   if (const auto* s = n.as_string()) return s->get();
@@ -466,7 +474,9 @@ Sweep parse_sweep_table(const toml::table& root, const std::string& where, const
                   "\": a range needs from, to and count: { from = 15.0, to = 40.0, count = 11 }");
         const double from = number_of(*f, "[grid] \"" + ax.key + "\" from"),
                      to = number_of(*t, "[grid] \"" + ax.key + "\" to");
-        if (!c->is_integer()) bad(*c, "[grid] \"" + ax.key + "\" count: expected an integer >= 1");
+        if (!c->is_integer())
+          bad(*c, "[grid] \"" + ax.key + "\" count: expected an integer >= 1, got " +
+                      shown_for_integer(*c));
         const std::int64_t count = c->as_integer()->get();
         if (count < 1)
           bad(*c, "[grid] \"" + ax.key + "\": empty range (count = " + std::to_string(count) +
@@ -500,13 +510,13 @@ Sweep parse_sweep_table(const toml::table& root, const std::string& where, const
       const toml::node& node = *np;
       if (key == "samples") {
         if (!node.is_integer() || node.as_integer()->get() < 1)
-          bad(node, "[random] samples: expected an integer >= 1, got " + detail::repr(node));
+          bad(node, "[random] samples: expected an integer >= 1, got " + shown_for_integer(node));
         sw.samples = static_cast<long>(node.as_integer()->get());
         continue;
       }
       if (key == "seed") {
         if (!node.is_integer())
-          bad(node, "[random] seed: expected an integer, got " + detail::repr(node));
+          bad(node, "[random] seed: expected an integer, got " + shown_for_integer(node));
         sw.seed = node.as_integer()->get();
         continue;
       }

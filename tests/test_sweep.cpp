@@ -623,6 +623,15 @@ INSTANTIATE_TEST_SUITE_P(
                  "FILE:3:25: [random] \"tyre.front.friction\": normal needs sd > 0, got 0"},
         BadSweep{"samples", "[random]\nsamples = 0\n", "",
                  "FILE:2:11: [random] samples: expected an integer >= 1, got 0"},
+        // A whole-number float is shown as the float it is.
+        BadSweep{"samples_float", "[random]\nsamples = 2.0\n", "",
+                 "FILE:2:11: [random] samples: expected an integer >= 1, got 2.0"},
+        BadSweep{"seed_float", "[random]\nseed = -3.0\n", "",
+                 "FILE:2:8: [random] seed: expected an integer, got -3.0"},
+        BadSweep{
+            "count_float",
+            "[grid]\n\"initial.speed_mps\" = { from = 10.0, to = 20.0, count = 3.0 }\n", "",
+            "FILE:2:57: [grid] \"initial.speed_mps\" count: expected an integer >= 1, got 3.0"},
         BadSweep{"shard_syntax", "", "--shard 3",
                  "--shard '3': expected I/N with 1 <= I <= N, e.g. --shard 2/8"},
         BadSweep{"shard_range", "", "--shard 4/3",

@@ -216,7 +216,7 @@ RANDOM = {"blowout.onset_s": {"uniform": [0.5, 1.5]}}
 
 
 def test_sweep_samples_and_seed_follow_the_sweep_files_rules(tmp_path):
-    for samples, shown in ((2.7, "2.7"), (True, "true"), (0, "0"), (np.float64(2.0), "2")):
+    for samples, shown in ((2.7, "2.7"), (True, "true"), (0, "0"), (np.float64(2.0), "2.0")):
         f = tmp_path / "s.toml"
         f.write_text('[random]\nsamples = %s\n"blowout.onset_s" = { uniform = [0.5, 1.5] }\n'
                      % blowout._toml_value(samples))
