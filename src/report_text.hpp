@@ -44,6 +44,15 @@ std::string report_cell(const ReportColumn& c, const Scenario& s, const Metrics&
 // that the numbers beside it do not have); "n/a" from 0.
 std::string relative_change(double now, double before);
 
+// What the paper's twentyfold friction of the burst tyre does on one road, from the
+// no-control cases with it (x20) and without it (x1), the words chosen from the numbers:
+// "decides the outcome: the car spins with x20 and not with x1" (or the other way) where
+// one of the two spins; else, from the max lateral deviations as the tables print them
+// (0.001 m), "matters little: with x1 the max lateral deviation changes by only -4%
+// (3.514 → 3.376 m)" (or "stays at ...") within a tenth of the x20 one's, "changes the
+// deviation from 1.14 to 2.13 m" (x1 → x20) beyond it.
+std::string friction_effect(const Metrics& x20, const Metrics& x1);
+
 // Whether mb is the mirror image of ma: every metric the same to 1e-9 of its size, but
 // those of a side, which change sign (y, the heading, the final lateral offset and
 // heading error), and the detected wheel, which changes side.

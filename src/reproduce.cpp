@@ -805,24 +805,9 @@ std::string findings(const std::string& set, const std::map<std::string, const O
              ".\n";
       }
       if (!pair[0][0] || !pair[1][0]) continue;
-      const double dry20 = pair[0][0]->m.max_lateral_deviation_m,
-                   dry1 = pair[0][1]->m.max_lateral_deviation_m;
-      // As the table below: the x1 case against the paper's, as printed.
-      const double d20 = std::stod(fmt("%.3f", dry20)), d1 = std::stod(fmt("%.3f", dry1));
-      const bool dry_small = std::abs(d1 - d20) <= 0.1 * std::abs(d20);
       t += "- " + upper(w) + " burst: on a dry road the x20 " +
-           (dry_small
-                ? "matters little: with x1 the max lateral deviation changes by only " +
-                      pct(d1, d20) + " (" + fmt("%.3f", dry20) + " → " + fmt("%.3f", dry1) + " m)"
-                : "changes the deviation from " + fmt("%.2f", dry1) + " to " + fmt("%.2f", dry20) +
-                      " m") +
-           "; on a wet road " +
-           (pair[1][0]->m.spun && !pair[1][1]->m.spun
-                ? std::string("it decides the outcome: the car spins with x20 and not with x1")
-                : "it changes the deviation from " +
-                      fmt("%.2f", pair[1][1]->m.max_lateral_deviation_m) + " to " +
-                      fmt("%.2f", pair[1][0]->m.max_lateral_deviation_m) + " m") +
-           ".\n";
+           detail::friction_effect(pair[0][0]->m, pair[0][1]->m) + "; on a wet road it " +
+           detail::friction_effect(pair[1][0]->m, pair[1][1]->m) + ".\n";
     }
   } else if (set == "driver") {
     const Outcome* d = get(driver_case(kManoeuvres.front(), "1.0", "none"));
@@ -929,6 +914,26 @@ std::string relative_change(double now, double before) {
     return two < 10.0 ? fmt("×%.1f", two) : fmt("×%.0f", two);
   }
   return p == 0.0 ? "0%" : fmt("%+.0f%%", p);
+}
+
+std::string friction_effect(const Metrics& x20, const Metrics& x1) {
+  if (x20.spun != x1.spun)
+    return std::string("decides the outcome: the car spins with ") +
+           (x20.spun ? "x20 and not with x1" : "x1 and not with x20");
+  // As the comparison table beside it: the x1 case against the paper's, as printed.
+  const std::string s20 = fmt("%.3f", x20.max_lateral_deviation_m),
+                    s1 = fmt("%.3f", x1.max_lateral_deviation_m);
+  const double d20 = std::stod(s20), d1 = std::stod(s1);
+  if (d1 == d20) return "matters little: with x1 the max lateral deviation stays at " + s20 + " m";
+  if (std::abs(d1 - d20) <= 0.1 * std::abs(d20))
+    return "matters little: with x1 the max lateral deviation changes by only " + pct(d1, d20) +
+           " (" + s20 + " → " + s1 + " m)";
+  // A change of more than a tenth: shown to 0.01 m, or to 0.001 m where that hides it.
+  const char* f =
+      fmt("%.2f", x1.max_lateral_deviation_m) == fmt("%.2f", x20.max_lateral_deviation_m) ? "%.3f"
+                                                                                          : "%.2f";
+  return "changes the deviation from " + fmt(f, x1.max_lateral_deviation_m) + " to " +
+         fmt(f, x20.max_lateral_deviation_m) + " m";
 }
 
 bool mirrored_metrics(const Metrics& ma, const Metrics& mb) {

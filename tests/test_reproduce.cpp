@@ -663,6 +663,42 @@ TEST(ReproduceReport, ChangesAsPercentagesAndGrowthAsFactors) {
   EXPECT_EQ(relative_change(3.0, 0.0), "n/a");
 }
 
+TEST(ReproduceReport, FrictionEffectIsWordedFromItsNumbers) {
+  // The burst tyre's x20 friction against x1, on one road (no control in both).
+  using detail::friction_effect;
+  Metrics x20, x1;
+  // Today's dry FL case: within a tenth, neither spins.
+  x20.max_lateral_deviation_m = 3.5144;
+  x1.max_lateral_deviation_m = 3.3764;
+  EXPECT_EQ(friction_effect(x20, x1),
+            "matters little: with x1 the max lateral deviation changes by only -4% "
+            "(3.514 → 3.376 m)");
+  // Neither spins and the deviations print the same: nothing "changes".
+  x20.max_lateral_deviation_m = 0.4402;
+  x1.max_lateral_deviation_m = 0.4398;
+  EXPECT_EQ(friction_effect(x20, x1),
+            "matters little: with x1 the max lateral deviation stays at 0.440 m");
+  // A deviation within a tenth is not "matters little" when only one of the cars spins.
+  x20.max_lateral_deviation_m = 3.5144;
+  x1.max_lateral_deviation_m = 3.3764;
+  x20.spun = true;
+  EXPECT_EQ(friction_effect(x20, x1),
+            "decides the outcome: the car spins with x20 and not with x1");
+  x20.spun = false;
+  x1.spun = true;
+  EXPECT_EQ(friction_effect(x20, x1),
+            "decides the outcome: the car spins with x1 and not with x20");
+  // Both spin: the deviation says the rest.
+  x20.spun = true;
+  x20.max_lateral_deviation_m = 2.127;
+  x1.max_lateral_deviation_m = 1.140;
+  EXPECT_EQ(friction_effect(x20, x1), "changes the deviation from 1.14 to 2.13 m");
+  // Beyond a tenth, but the same to 0.01 m: the third decimal shows the change.
+  x20.max_lateral_deviation_m = 0.0440;
+  x1.max_lateral_deviation_m = 0.0380;
+  EXPECT_EQ(friction_effect(x20, x1), "changes the deviation from 0.038 to 0.044 m");
+}
+
 TEST(ReproduceReport, MirrorImagesAreSameMetricsWithTheSidesSwapped) {
   Metrics a;
   a.stop_time_s = 6.2;
