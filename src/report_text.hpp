@@ -4,6 +4,8 @@
 #include <optional>
 #include <span>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "blowout/scenario.hpp"
 #include "blowout/simulator.hpp"
@@ -52,6 +54,15 @@ std::string relative_change(double now, double before);
 // (3.514 → 3.376 m)" (or "stays at ...") within a tenth of the x20 one's, "changes the
 // deviation from 1.14 to 2.13 m" (x1 → x20) beyond it.
 std::string friction_effect(const Metrics& x20, const Metrics& x1);
+
+// The path follower's setting in the driver section, from each road's scenario (its name
+// in a sentence, "the curve"): " (preview 1.0 s, lag 0.2 s); after the blow-out it holds
+// its command for the reaction time, and brakes with the paper's torques 1.0 s after the
+// onset (on the straight road at 1.5 s, 0.5 s after it, as in the paper)." The preview
+// and lag where the roads share them; the torques ("the paper's" where they are, each
+// road's where they differ); the first road's braking start against its onset, and that of
+// each road with another in brackets.
+std::string driver_setting(const std::vector<std::pair<std::string, const Scenario*>>& roads);
 
 // Whether mb is the mirror image of ma: every metric the same to 1e-9 of its size, but
 // those of a side, which change sign (y, the heading, the final lateral offset and

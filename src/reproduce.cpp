@@ -98,14 +98,15 @@ struct Manoeuvre {
   const char* id;
   const char* file;
   const char* title;
+  const char* road;  // "the curve": in a sentence
 };
 const std::vector<Manoeuvre> kManoeuvres = {
     {"curve", "builtin:manoeuvres/curve-400m.toml",
-     "400 m left curve, RL (inner) burst in the curve"},
+     "400 m left curve, RL (inner) burst in the curve", "the curve"},
     {"dlc", "builtin:manoeuvres/double-lane-change.toml",
-     "double lane change (3.5 m), FL burst in the middle"},
+     "double lane change (3.5 m), FL burst in the middle", "the double lane change"},
     {"straight", "builtin:manoeuvres/straight-path-follower.toml",
-     "straight road (the paper's FL case), path follower"}};
+     "straight road (the paper's FL case), path follower", "the straight road"}};
 const std::vector<std::string> kReactionTimes = {"0.5", "1.0", "1.5"};
 // The controllers of the set: the first three of the paper's.
 constexpr std::size_t kDriverControllers = 3;
@@ -810,16 +811,14 @@ std::string findings(const std::string& set, const std::map<std::string, const O
            detail::friction_effect(pair[1][0]->m, pair[1][1]->m) + ".\n";
     }
   } else if (set == "driver") {
-    const Outcome* d = get(driver_case(kManoeuvres.front(), "1.0", "none"));
+    // The setting, from the scenarios of the reaction the control cases share.
+    std::vector<std::pair<std::string, const Scenario*>> roads;
+    for (const auto& mv : kManoeuvres)
+      if (const Scenario* sc = scenario(driver_case(mv, "1.0", "none")))
+        roads.emplace_back(mv.road, sc);
     t += "- The path follower (docs/model.md, the driver) steers along the centre line" +
-         (d ? " (preview " + fmt("%.1f", d->s.driver.preview_time_s) + " s, lag " +
-                  fmt("%.1f", d->s.driver.lag_s) + " s)"
-            : std::string()) +
-         "; after the blow-out it holds its command for the "
-         "reaction time, and brakes with the paper's torques 1.0 s after the onset (on the "
-         "straight road "
-         "at 1.5 s, 0.5 s after it, as in the paper). "
-         "Lateral deviation and lane exit are measured from the road's centre line; the final "
+         detail::driver_setting(roads) +
+         " Lateral deviation and lane exit are measured from the road's centre line; the final "
          "heading is the heading error against the road.\n";
     for (const auto& mv : kManoeuvres) {
       std::vector<const Outcome*> r;
@@ -934,6 +933,74 @@ std::string friction_effect(const Metrics& x20, const Metrics& x1) {
                                                                                           : "%.2f";
   return "changes the deviation from " + fmt(f, x1.max_lateral_deviation_m) + " to " +
          fmt(f, x20.max_lateral_deviation_m) + " m";
+}
+
+std::string driver_setting(const std::vector<std::pair<std::string, const Scenario*>>& roads) {
+  if (roads.empty()) return ".";
+  // Seconds to 0.1 s, or to as many more digits as they need.
+  const auto secs = [](double v) {
+    std::string t;
+    for (int digits = 1; digits <= 6; ++digits) {
+      char buf[64];
+      std::snprintf(buf, sizeof buf, "%.*f", digits, v);
+      t = buf;
+      if (std::abs(std::stod(t) - v) <= 1e-9 * std::max(1.0, std::abs(v))) break;
+    }
+    return t;
+  };
+  const auto when = [&](double delay, const char* onset) {
+    return secs(std::abs(delay)) + " s " + (delay < 0.0 ? "before " : "after ") + onset;
+  };
+  const Scenario& s0 = *roads.front().second;
+  const DriverParams& first = s0.driver;
+  bool same_steer = true, same_torques = true;
+  for (const auto& [road, sc] : roads) {
+    same_steer = same_steer && sc->driver.preview_time_s == first.preview_time_s &&
+                 sc->driver.lag_s == first.lag_s;
+    same_torques = same_torques && sc->brake.front_Nm == s0.brake.front_Nm &&
+                   sc->brake.rear_Nm == s0.brake.rear_Nm;
+  }
+  std::string t = same_steer ? " (preview " + secs(first.preview_time_s) + " s, lag " +
+                                   secs(first.lag_s) + " s)"
+                             : std::string();
+  t += "; after the blow-out it holds its command for the reaction time, and ";
+  const DriverBrakeParams paper;
+  const BlowoutParams paper_burst;
+  const auto torques = [](const DriverBrakeParams& b) {
+    return fmt("%g", b.front_Nm) + " / " + fmt("%g", b.rear_Nm) + " N m";
+  };
+  if (!same_torques) {
+    t += "brakes with each road's torques (";
+    for (std::size_t k = 0; k < roads.size(); ++k)
+      t += (k ? ", " : "") + roads[k].first + " " + torques(roads[k].second->brake);
+    t += ") ";
+  } else if (s0.brake.front_Nm == 0.0 && s0.brake.rear_Nm == 0.0) {
+    return t + "does not brake.";
+  } else {
+    t += "brakes with " +
+         (s0.brake.front_Nm == paper.front_Nm && s0.brake.rear_Nm == paper.rear_Nm
+              ? std::string("the paper's torques")
+              : torques(s0.brake)) +
+         " ";
+  }
+  // When each road's braking starts, against its onset: the first road's delay, and the
+  // roads with another one in brackets.
+  const auto start = [](const Scenario& sc) {
+    const DriverBrakeParams& b = sc.brake;
+    return b.start_after_onset_s ? sc.blowout.onset_s + *b.start_after_onset_s : b.start_s;
+  };
+  const std::string delay0 = when(start(s0) - s0.blowout.onset_s, "the onset");
+  std::string others;
+  for (const auto& [road, sc] : roads) {
+    const std::string delay = when(start(*sc) - sc->blowout.onset_s, "it");
+    if (delay == when(start(s0) - s0.blowout.onset_s, "it")) continue;
+    others += (others.empty() ? "" : "; ") + std::string("on ") + road + " at " + secs(start(*sc)) +
+              " s, " + delay +
+              (start(*sc) == paper.start_s && sc->blowout.onset_s == paper_burst.onset_s
+                   ? ", as in the paper"
+                   : "");
+  }
+  return t + delay0 + (others.empty() ? "" : " (" + others + ")") + ".";
 }
 
 bool mirrored_metrics(const Metrics& ma, const Metrics& mb) {

@@ -699,6 +699,41 @@ TEST(ReproduceReport, FrictionEffectIsWordedFromItsNumbers) {
   EXPECT_EQ(friction_effect(x20, x1), "changes the deviation from 0.038 to 0.044 m");
 }
 
+TEST(ReproduceReport, DriverSettingIsThatOfTheScenarios) {
+  // The driver section's setting sentence reads the roads' scenarios: change one, and the
+  // sentence says so.
+  Scenario curve = load_scenario("builtin:manoeuvres/curve-400m.toml"),
+           dlc = load_scenario("builtin:manoeuvres/double-lane-change.toml"),
+           straight = load_scenario("builtin:manoeuvres/straight-path-follower.toml");
+  const auto said = [&] {
+    return detail::driver_setting({{"the curve", &curve},
+                                   {"the double lane change", &dlc},
+                                   {"the straight road", &straight}});
+  };
+  EXPECT_EQ(said(),
+            " (preview 1.0 s, lag 0.2 s); after the blow-out it holds its command for the reaction "
+            "time, and brakes with the paper's torques 1.0 s after the onset (on the straight road "
+            "at 1.5 s, 0.5 s after it, as in the paper).");
+  curve.brake.start_after_onset_s = 2.0;
+  straight.brake.start_s = 1.25;
+  EXPECT_EQ(said(),
+            " (preview 1.0 s, lag 0.2 s); after the blow-out it holds its command for the reaction "
+            "time, and brakes with the paper's torques 2.0 s after the onset (on the double lane "
+            "change at 5.5 s, 1.0 s after it; on the straight road at 1.25 s, 0.25 s after it).");
+  curve.brake.start_after_onset_s.reset();
+  curve.brake.start_s = 5.5;  // before the onset at 6.0 s
+  dlc.brake.front_Nm = 1000.0;
+  dlc.driver.lag_s = 0.3;
+  EXPECT_EQ(said(),
+            "; after the blow-out it holds its command for the reaction time, and brakes with each "
+            "road's torques (the curve 700 / 350 N m, the double lane change 1000 / 350 N m, the "
+            "straight road 700 / 350 N m) 0.5 s before the onset (on the double lane change at "
+            "5.5 s, 1.0 s after it; on the straight road at 1.25 s, 0.25 s after it).");
+  for (Scenario* sc : {&curve, &dlc, &straight}) sc->brake.front_Nm = sc->brake.rear_Nm = 0.0;
+  EXPECT_EQ(said(),
+            "; after the blow-out it holds its command for the reaction time, and does not brake.");
+}
+
 TEST(ReproduceReport, MirrorImagesAreSameMetricsWithTheSidesSwapped) {
   Metrics a;
   a.stop_time_s = 6.2;
