@@ -64,6 +64,13 @@ std::string friction_effect(const Metrics& x20, const Metrics& x1);
 // each road with another in brackets.
 std::string driver_setting(const std::vector<std::pair<std::string, const Scenario*>>& roads);
 
+// When the wheel-speed detector fired in the dry and the wet case, against each one's
+// onset, from the detection times as the tables print them: "fires 0.10 s after the onset
+// (FL) dry, 0.10 s after the onset (FL) wet"; "... before the onset ..." for a detection
+// before the burst; "does not fire dry and fires ... wet" where one never fired.
+std::string detector_timing(const Metrics& dry, double dry_onset_s, const Metrics& wet,
+                            double wet_onset_s);
+
 // Whether mb is the mirror image of ma: every metric the same to 1e-9 of its size, but
 // those of a side, which change sign (y, the heading, the final lateral offset and
 // heading error), and the detected wheel, which changes side.

@@ -733,19 +733,12 @@ std::string findings(const std::string& set, const std::map<std::string, const O
       const Outcome *dk = get(k + "dry-known"), *dw = get(k + "dry-wheel"),
                     *wk = get(k + "wet-known"), *ww = get(k + "wet-wheel");
       if (!dk || !dw || !wk || !ww) continue;
-      auto delay = [](const Outcome* o) {
-        return o->m.detection_time_s ? fmt("%.2f", *o->m.detection_time_s - o->s.blowout.onset_s) +
-                                           " s after the "
-                                           "onset (" +
-                                           std::string(o->m.detected_wheel) + ")"
-                                     : std::string("never");
-      };
-      t += "- " + upper(w) + " burst: the wheel-speed detector fires " + delay(dw) + " dry, " +
-           delay(ww) + " wet; the max lateral deviation is " +
-           fmt("%.3f", dw->m.max_lateral_deviation_m) + " m against " +
-           fmt("%.3f", dk->m.max_lateral_deviation_m) + " m told the onset (dry), " +
-           fmt("%.3f", ww->m.max_lateral_deviation_m) + " m against " +
-           fmt("%.3f", wk->m.max_lateral_deviation_m) + " m (wet).\n";
+      t += "- " + upper(w) + " burst: the wheel-speed detector " +
+           detail::detector_timing(dw->m, dw->s.blowout.onset_s, ww->m, ww->s.blowout.onset_s) +
+           "; the max lateral deviation is " + fmt("%.3f", dw->m.max_lateral_deviation_m) +
+           " m against " + fmt("%.3f", dk->m.max_lateral_deviation_m) +
+           " m told the onset (dry), " + fmt("%.3f", ww->m.max_lateral_deviation_m) +
+           " m against " + fmt("%.3f", wk->m.max_lateral_deviation_m) + " m (wet).\n";
     }
     for (const char* w : {"fl", "rl"}) {
       const std::string k = std::string("know-") + w + "-wet-";
@@ -1001,6 +994,23 @@ std::string driver_setting(const std::vector<std::pair<std::string, const Scenar
                    : "");
   }
   return t + delay0 + (others.empty() ? "" : " (" + others + ")") + ".";
+}
+
+std::string detector_timing(const Metrics& dry, double dry_onset_s, const Metrics& wet,
+                            double wet_onset_s) {
+  // The delay as the numbers beside it give it: the detection time as the table prints
+  // it (0.01 s) less the onset as the section's setting prints it.
+  const auto when = [](const Metrics& m, double onset_s) {
+    const double d = std::stod(fmt("%.2f", *m.detection_time_s)) - std::stod(fmt("%.2f", onset_s));
+    return fmt("%.2f", std::abs(d)) + " s " + (d < 0.0 ? "before" : "after") + " the onset (" +
+           std::string(m.detected_wheel) + ")";
+  };
+  if (dry.detection_time_s && wet.detection_time_s)
+    return "fires " + when(dry, dry_onset_s) + " dry, " + when(wet, wet_onset_s) + " wet";
+  const auto fate = [&](const Metrics& m, double onset_s) {
+    return m.detection_time_s ? "fires " + when(m, onset_s) : std::string("does not fire");
+  };
+  return fate(dry, dry_onset_s) + " dry and " + fate(wet, wet_onset_s) + " wet";
 }
 
 bool mirrored_metrics(const Metrics& ma, const Metrics& mb) {

@@ -734,6 +734,32 @@ TEST(ReproduceReport, DriverSettingIsThatOfTheScenarios) {
             "; after the blow-out it holds its command for the reaction time, and does not brake.");
 }
 
+TEST(ReproduceReport, DetectorTimingIsWordedFromItsNumbers) {
+  using detail::detector_timing;
+  Metrics dry, wet;
+  dry.detection_time_s = 1.1;
+  dry.detected_wheel = "FL";
+  wet.detection_time_s = 1.1 - 1e-12;  // prints 1.10 as the table does
+  wet.detected_wheel = "FL";
+  EXPECT_EQ(detector_timing(dry, 1.0, wet, 1.0),
+            "fires 0.10 s after the onset (FL) dry, 0.10 s after the onset (FL) wet");
+  // The delay is that of the printed numbers: a detection at 1.104 s (printed 1.10) of a
+  // burst at 0.996 s (printed 1.00) is 0.10 s after it, not the 0.11 of 0.108 s.
+  dry.detection_time_s = 1.104;
+  EXPECT_EQ(detector_timing(dry, 0.996, wet, 1.0),
+            "fires 0.10 s after the onset (FL) dry, 0.10 s after the onset (FL) wet");
+  // A detection before the burst (a false alarm) is not "-0.50 s after" it.
+  dry.detection_time_s = 0.5;
+  dry.detected_wheel = "RR";
+  EXPECT_EQ(detector_timing(dry, 1.0, wet, 1.0),
+            "fires 0.50 s before the onset (RR) dry, 0.10 s after the onset (FL) wet");
+  // Never: not "fires never".
+  wet.detection_time_s.reset();
+  wet.detected_wheel = "none";
+  EXPECT_EQ(detector_timing(dry, 1.0, wet, 1.0),
+            "fires 0.50 s before the onset (RR) dry and does not fire wet");
+}
+
 TEST(ReproduceReport, MirrorImagesAreSameMetricsWithTheSidesSwapped) {
   Metrics a;
   a.stop_time_s = 6.2;
