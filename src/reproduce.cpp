@@ -515,17 +515,22 @@ std::string comparison_sentence(const std::string& lead, const Outcome& base, co
          ".";
 }
 
-// What happened to a car, in words from its metrics: "spins, leaves its lane at 3.15 s,
-// deviates 9.35 m and is still going at 20.3 km/h at the end (15.000 s)".
+// What happened to a car, in words from its metrics, each number as the cases' table
+// prints it: "spins, leaves its lane at 3.15 s, deviates 9.351 m and is still going at
+// 20.3 km/h at the end (15.000 s)".
 std::string fate(const Outcome* o) {
   const Metrics& m = o->m;
+  const auto shown = [&](const char* header) {
+    const ReportColumn& c = column(header);
+    return fmt(c.format().c_str(), *c.value(o->s, m));
+  };
   std::string t = m.spun ? "spins" : "does not spin";
-  t += m.lane_exit_time_s ? ", leaves its lane at " + fmt("%.2f", *m.lane_exit_time_s) + " s"
+  t += m.lane_exit_time_s ? ", leaves its lane at " + shown("lane exit (s)") + " s"
                           : std::string(", stays in its lane");
-  t += ", deviates " + fmt("%.2f", m.max_lateral_deviation_m) + " m";
-  t += m.stopped ? " and stops at " + fmt("%.2f", m.stop_time_s) + " s"
-                 : " and is still going at " + fmt("%.1f", m.speed_end_mps * 3.6) +
-                       " km/h when the run ends (" + fmt("%.2f", m.stop_time_s) + " s)";
+  t += ", deviates " + shown("max lateral deviation (m)") + " m";
+  t += m.stopped ? " and stops at " + shown("stop time (s)") + " s"
+                 : " and is still going at " + shown("speed at the end (km/h)") +
+                       " km/h when the run ends (" + shown("stop time (s)") + " s)";
   return t;
 }
 

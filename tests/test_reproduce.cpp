@@ -452,12 +452,15 @@ TEST(Reproduce, SectionSettingsStayWithOnlySomeOfTheirCases) {
 
 TEST(Reproduce, WetRoadSentencesSayWhatTheirCarsDid) {
   // Each wet case's fate in words (spins or not, leaves its lane or not, how far, whether
-  // it stopped) agrees with its own metrics.
+  // it stopped) agrees with its own metrics, each number as the cases' table prints it.
   SectionRun r;
   run_section("wet", {}, r);
   const auto& cases = r.cases;
   const std::string& md = r.md;
   char buf[64];
+  const auto format = [](const char* header) {
+    return blowout::detail::report_column(header).format();
+  };
   for (const char* w : {"fl", "rl"}) {
     const std::string W = w == std::string("fl") ? "FL" : "RL";
     const std::size_t at = md.find("- " + W + " burst on a wet road: ");
@@ -475,17 +478,20 @@ TEST(Reproduce, WetRoadSentencesSayWhatTheirCarsDid) {
       if (m["lane_exit_time_s"].is_null()) {
         expect = "stays in its lane";
       } else {
-        std::snprintf(buf, sizeof buf, "leaves its lane at %.2f s",
+        std::snprintf(buf, sizeof buf,
+                      ("leaves its lane at " + format("lane exit (s)") + " s").c_str(),
                       m["lane_exit_time_s"].get<double>());
         expect = buf;
       }
       EXPECT_NE(line.find(expect, p), std::string::npos) << c << ": " << expect;
-      std::snprintf(buf, sizeof buf, "deviates %.2f m", m["max_lateral_deviation_m"].get<double>());
+      std::snprintf(buf, sizeof buf,
+                    ("deviates " + format("max lateral deviation (m)") + " m").c_str(),
+                    m["max_lateral_deviation_m"].get<double>());
       EXPECT_NE(line.find(buf, p), std::string::npos) << c << ": " << buf;
-      EXPECT_EQ(line.find(m["stopped"].get<bool>() ? " and stops at " : "is still going at", p) !=
-                    std::string::npos,
-                true)
-          << c;
+      ASSERT_TRUE(m["stopped"].get<bool>()) << c;  // every wet case stops
+      std::snprintf(buf, sizeof buf, (" and stops at " + format("stop time (s)") + " s").c_str(),
+                    m["stop_time_s"].get<double>());
+      EXPECT_NE(line.find(buf, p), std::string::npos) << c << ": " << buf;
       from = p + 1;
     }
   }
