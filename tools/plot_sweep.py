@@ -24,6 +24,7 @@ Failed cases are left out and counted in the title. Writes DIR/<metric>.png unle
 says otherwise.
 """
 import argparse
+import collections
 import csv
 import json
 import math
@@ -341,8 +342,11 @@ def main(argv):
     scattered = [k for k in (a.x, a.y) if k and k in drawn]  # a case a point
     title = sweep_title(sweep_name(a.dir), a, len(rows), failed)
     if draws and not scattered:
-        per = len(ok) / max(1, len({tuple(r[k] for k in plotted) for r in ok}))
-        notes.append("mean of %.0f random draws of %s" % (per, ", ".join(draws)))
+        per = collections.Counter(tuple(r[k] for k in plotted) for r in ok).values()
+        lo, hi = min(per, default=0), max(per, default=0)
+        # (fewer where draws failed: then the range, not a rounded mean count)
+        notes.append("mean of %s random draws of %s"
+                     % (lo if lo == hi else "%d to %d" % (lo, hi), ", ".join(draws)))
     if scattered:
         notes.append("each point a case (%s drawn at random)" % ", ".join(scattered))
     if notes:

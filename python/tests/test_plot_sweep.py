@@ -1,6 +1,7 @@
 """tools/plot_sweep.py: no silent averaging (refusal, --where, --average), log axes,
 colour scales spanning the data (diverging and centred on 0 for signed metrics)."""
 import os
+import shutil
 import subprocess
 import sys
 import warnings
@@ -202,6 +203,25 @@ def test_heat_map_threshold_is_a_contour_where_it_crosses_and_a_note_where_it_do
         "no control\n(all above the threshold -1)", "SMC\n(all above the threshold -1)"]
     assert plot_sweep.threshold_side([np.nan, np.nan], 1.0) == ""
     assert plot_sweep.threshold_side([0.5, np.nan, 1.5], 1.0) is None
+
+
+def test_the_title_counts_the_draws_each_point_averages(sweep_dir, monkeypatch, tmp_path):
+    # Where a draw failed, its point averages fewer draws: the title gives the range, not
+    # a mean count rounded to a whole number.
+    d = tmp_path / "out"
+    shutil.copytree(sweep_dir, d)
+    with open(d / "results.csv", newline="") as f:
+        reader = plot_sweep.csv.DictReader(f)
+        fields, rows = reader.fieldnames, list(reader)
+    next(r for r in rows if float(r["blowout.onset_s"]) == 1.0)["status"] = "failed"
+    with open(d / "results.csv", "w", newline="") as f:
+        w = plot_sweep.csv.DictWriter(f, fieldnames=fields)
+        w.writeheader()
+        w.writerows(rows)
+    fig = captured_figure(monkeypatch, d, "--x", "initial.speed_mps", "--split",
+                          "controller.type", "--where", "blowout.onset_s=1", "--average",
+                          "--metric", "peak_yaw_rate_radps", "--out", "unused.png")
+    assert fig._suptitle.get_text().endswith("mean of 1 to 2 random draws of tyre.rear.friction")
 
 
 def test_split_values_are_ordered_by_value_and_controllers_as_everywhere():
