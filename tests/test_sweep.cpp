@@ -13,6 +13,7 @@
 #include <thread>
 #include <vector>
 
+#include "blowout/sweep.hpp"
 #include "cli_helpers.hpp"
 
 using namespace blowout::testing;
@@ -133,6 +134,30 @@ TEST(Sweep, ResultsHaveOneRowACaseWithTheVariedKeysAndMetrics) {
   EXPECT_TRUE(fs::exists(out / "cases" / "7" / "timeseries.csv"));
   EXPECT_NE(slurp(out / "cases" / "7" / "scenario.resolved.toml").find("speed_mps = 25.0"),
             std::string::npos);
+}
+
+TEST(Sweep, AVariedKeyOverridesItsValueInTheScenarioTable) {
+  // [scenario] is part of the base: a key it sets and [grid] or [random] varies runs at
+  // the varied values (as a base dict's key does in Python's sweep); the others as set.
+  const fs::path f = write("override.toml", R"([scenario]
+simulation.t_end_s = 2.0
+initial.speed_mps = 10.0
+blowout.onset_s = 0.2
+[grid]
+"initial.speed_mps" = [20.0, 30.0]
+[random]
+samples = 2
+"blowout.onset_s" = { uniform = [0.5, 1.5] }
+)");
+  std::vector<blowout::SweepCaseRun> runs;
+  blowout::sweep_results_csv(f, 1, nullptr, nullptr, &runs);
+  ASSERT_EQ(runs.size(), 4u);
+  for (const auto& r : runs) {
+    EXPECT_EQ(r.scenario.initial.speed_mps, r.k < 2 ? 20.0 : 30.0) << r.k;
+    EXPECT_GE(r.scenario.blowout.onset_s, 0.5) << r.k;
+    EXPECT_LE(r.scenario.blowout.onset_s, 1.5) << r.k;
+    EXPECT_EQ(r.scenario.simulation.t_end_s, 2.0) << r.k;
+  }
 }
 
 TEST(Sweep, SameResultsWhateverTheNumberOfThreads) {
