@@ -283,18 +283,23 @@ def parse_args(argv):
 
 
 def threshold_side(values, level):
-    """None when the contour at `level` crosses these values (some below it, some at or
-    above it); else "below" or "above" (all of them on that side), or "" when no value is
-    finite: the panels where a contour has no line, which matplotlib would only warn of."""
+    """None when the contour at `level` crosses these values (some below it and some above
+    it: matplotlib draws a level only strictly inside the values' range); else where all
+    of them lie, "below", "at or below", "at", "at or above" or "above"; or "" when no
+    value is finite: the panels where a contour has no line, which matplotlib would only
+    warn of."""
     v = np.asarray(values, dtype=float)
     v = v[np.isfinite(v)]
     if v.size == 0:
         return ""
-    if v.max() < level:
-        return "below"
-    if v.min() > level:
-        return "above"
-    return None
+    lo, hi = v.min(), v.max()
+    if lo < level < hi:
+        return None
+    if lo == hi == level:
+        return "at"
+    if hi <= level:
+        return "below" if hi < level else "at or below"
+    return "above" if lo > level else "at or above"
 
 
 def finish_panel(fig, ax, im, a, group, xs, ys, side):

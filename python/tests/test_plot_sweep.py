@@ -13,6 +13,7 @@ from conftest import SOURCE_DIR, cli
 
 sys.path.insert(0, os.path.join(SOURCE_DIR, "tools"))
 import plot_sweep  # noqa: E402
+import matplotlib.pyplot as plt  # noqa: E402
 
 SCRIPT = os.path.join(SOURCE_DIR, "tools", "plot_sweep.py")
 
@@ -203,6 +204,22 @@ def test_heat_map_threshold_is_a_contour_where_it_crosses_and_a_note_where_it_do
         "no control\n(all above the threshold -1)", "SMC\n(all above the threshold -1)"]
     assert plot_sweep.threshold_side([np.nan, np.nan], 1.0) == ""
     assert plot_sweep.threshold_side([0.5, np.nan, 1.5], 1.0) is None
+    # matplotlib draws a level only strictly inside the range (else it warns): a level at
+    # an end of the values is a side too.
+    assert plot_sweep.threshold_side([1.0, 1.5], 1.0) == "at or above"
+    assert plot_sweep.threshold_side([0.5, 1.0], 1.0) == "at or below"
+    assert plot_sweep.threshold_side([1.0, 1.0], 1.0) == "at"
+    for values in ([1.0, 1.5, 2.0], [0.5, 1.0, 1.0], [0.5, 1.0, 1.5]):
+        with warnings.catch_warnings():
+            warnings.simplefilter("error")
+            fig, ax = plt.subplots()
+            try:
+                ax.tricontour([0, 1, 0], [0, 0, 1], values, levels=[1.0])
+                crossed = True
+            except UserWarning:
+                crossed = False
+            plt.close(fig)
+        assert crossed == (plot_sweep.threshold_side(values, 1.0) is None), values
 
 
 def test_the_title_counts_the_draws_each_point_averages(sweep_dir, monkeypatch, tmp_path):
