@@ -22,6 +22,7 @@ add_executable(blowout_tests
   test_road_driver.cpp
   test_input_hardening.cpp
   test_toml_config.cpp
+  test_energy.cpp
 )
 target_link_libraries(blowout_tests PRIVATE blowout::study blowout::io blowout::model GTest::gtest_main)
 blowout_target_options(blowout_tests)
