@@ -337,14 +337,35 @@ template <class Pass, class Converged>
   return converged(lp);
 }
 
-// The time as the integrator's failures print it (six digits), and what to try.
-[[noreturn, gnu::noinline, gnu::cold]] void throw_load_loop(double t) {
-  char text[320];
-  std::snprintf(text, sizeof text,
-                "numerical failure at t = %g s: the load-transfer loop did not converge to "
-                "numerics.load_transfer_tol of m g (try a looser numerics.load_transfer_tol; "
-                "the default is %g)",
-                t, NumericsParams{}.load_transfer_tol);
+// A tyre force that grows faster with the load than this (N per N: a friction of 2, above
+// any real tyre on any road) can leave the load-transfer loop without a solution.
+constexpr double kTippingLoadSlope = 2.0;
+
+// The time as the integrator's failures print it (six digits), and what to try. `wheel`
+// is the wheel whose force grows the most with its load at the last good accelerations,
+// `slope` by how much (N per N); where that is beyond any real friction, the loop has
+// likely no solution at all (the quasi-static loads cannot balance a tyre that pulls the
+// car over its own axle), and a tolerance does not help.
+[[noreturn, gnu::noinline, gnu::cold]] void throw_load_loop(double t, int wheel, double slope,
+                                                            bool burst) {
+  char text[640];
+  if (wheel >= 0 && slope > kTippingLoadSlope) {
+    const std::string name(kWheelNames[static_cast<std::size_t>(wheel)]);
+    std::snprintf(text, sizeof text,
+                  "numerical failure at t = %g s: the load-transfer loop did not converge to "
+                  "numerics.load_transfer_tol of m g: the %s tyre's force grows by %.3g N per N "
+                  "of its load (its friction%s), and with a friction that high the loads can "
+                  "have no solution (the tyre would tip the car over it), whatever the tolerance "
+                  "(try a lower %s)",
+                  t, name.c_str(), slope, burst ? ", raised by blowout.ratio_friction" : "",
+                  burst ? "blowout.ratio_friction" : "tyre friction or road.friction_factor");
+  } else {
+    std::snprintf(text, sizeof text,
+                  "numerical failure at t = %g s: the load-transfer loop did not converge to "
+                  "numerics.load_transfer_tol of m g (try a looser numerics.load_transfer_tol; "
+                  "the default is %g)",
+                  t, NumericsParams{}.load_transfer_tol);
+  }
   throw SimulationError(text);
 }
 
@@ -474,7 +495,19 @@ void solve_impl(const Model& md, const Front& front, const Rear& rear, const Inp
     }
   }
   if (!done) done = bracket_loads(md, guess, pass, converged, lp, iter);
-  if (!done) throw_load_loop(in.t);
+  if (!done) {
+    // Which tyre's force grows the most with its load, at the accelerations of the last
+    // evaluation that converged (the state the run was in), for the message.
+    LoopPass at;
+    pass(guess.ax, guess.ay, at);
+    int steepest = -1;
+    double slope = 0.0;
+    for (int i = 0; i < kWheels; ++i) {
+      const double d = std::hypot(at.dfbx[i], at.dfby[i]);
+      if (d > slope) steepest = i, slope = d;
+    }
+    throw_load_loop(in.t, steepest, slope, steepest == md.burst_wheel && in.blowout_progress > 0.0);
+  }
   ax = lp.ax_f;
   ay = lp.ay_f;
   guess = {ax, ay};

@@ -6,6 +6,7 @@
 #include <numbers>
 #include <vector>
 
+#include "blowout/scenario.hpp"
 #include "blowout/simulator.hpp"
 #include "test_cases.hpp"
 
@@ -285,6 +286,33 @@ TEST(Simulator, AnUnreachableLoadToleranceIsReportedWithTheKeyToChange) {
                      "numerics.load_transfer_tol of m g (try a looser "
                      "numerics.load_transfer_tol; the default is 1e-10)"))
       << what;
+}
+
+TEST(Simulator, ALoadLoopWithoutSolutionNamesTheTyreWhoseFrictionCausesIt) {
+  // From a random sweep: the Ford's RR tyre bursts at 63 m/s with the paper's x20
+  // friction; the car spins, and once the burst tyre slides its force grows by several N
+  // per N of its load, more than the load transfer can balance: the loads have no
+  // solution at any step size or tolerance. The message names the tyre and the key that
+  // raised its friction, not a tolerance (a looser one fails the same way).
+  for (double tol : {1e-10, 1e-6}) {
+    Scenario s = load_scenario(
+        "", {"initial.speed_mps=63.11", "blowout.wheel=RR", "vehicle.preset=ford_escort",
+             "vehicle.roll_stiffness_front_share=0.461", "driver.brake.rear_Nm=0.0"});
+    s.numerics.load_transfer_tol = tol;
+    const std::string what = failure_of(s);
+    EXPECT_NE(what.find(" s: the load-transfer loop did not converge to numerics.load_transfer_tol "
+                        "of m g: the RR tyre's force grows by "),
+              std::string::npos)
+        << what;
+    EXPECT_TRUE(what.ends_with("whatever the tolerance (try a lower blowout.ratio_friction)"))
+        << what;
+  }
+  // With a x5 burst friction the same car and burst run to the end.
+  Scenario five =
+      load_scenario("", {"initial.speed_mps=63.11", "blowout.wheel=RR",
+                         "vehicle.preset=ford_escort", "vehicle.roll_stiffness_front_share=0.461",
+                         "driver.brake.rear_Nm=0.0", "blowout.ratio_friction=5"});
+  EXPECT_NO_THROW(simulate(five, {.record = false}));
 }
 
 TEST(Simulator, PathWithoutBlowoutCountsFromTheStart) {
