@@ -61,15 +61,19 @@ Measurement Controller::measure(double t, const StateVec& x, const Diagnostics& 
                                 const Hold& hold) const {
   Measurement m;
   m.t = t;
-  double sum = 0.0, lo = INFINITY, hi = -INFINITY;
+  PerWheel<double> u;
+  double lo = INFINITY, hi = -INFINITY;
   for (int i = 0; i < kWheels; ++i) {
     m.omega[i] = x[st::Omega + i];
-    const double u = m.omega[i] * car_.R0[i];
-    sum += u;
-    lo = std::min(lo, u);
-    hi = std::max(hi, u);
+    u[i] = m.omega[i] * car_.R0[i];
+    lo = std::min(lo, u[i]);
+    hi = std::max(hi, u[i]);
   }
-  m.speed = 0.5 * (sum - lo - hi);  // the mean of the two middle values
+  // The mean of the two middle values. Summed left and right of each axle first, so that
+  // a mirrored case (FR burst for FL) has the same bits: the LQR recomputes its gains
+  // from this speed, and a sum in wheel order could move that recomputation by a sample.
+  const double sum = (u[kFL] + u[kFR]) + (u[kRL] + u[kRR]);
+  m.speed = 0.5 * (sum - lo - hi);
   m.r = x[st::R];
   m.ay = d.ay;
   m.delta = d.delta;

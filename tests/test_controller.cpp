@@ -213,7 +213,10 @@ TEST(Controller, ReferenceYawRateIsTheBicycleModelWithTheFrictionBound) {
 }
 
 TEST(Symmetry, ControlledFrontRightMirrorsFrontLeft) {
-  for (ControllerType type : {ControllerType::Smc, ControllerType::Pid})
+  // Bit for bit, for every law: the LQR's too, whose gains follow the wheel speeds (their
+  // mean is summed in mirror-symmetric pairs, so the mirrored case recomputes its gains at
+  // the same samples with the same bits).
+  for (ControllerType type : {ControllerType::Smc, ControllerType::Pid, ControllerType::Lqr})
     for (int w : {kFL, kRL}) {
       Scenario a = paper(w, type);
       a.controller.lambda = 2.0;
