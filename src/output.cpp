@@ -250,8 +250,12 @@ std::string summary_text(const Scenario& s, const Metrics& m) {
   else
     row(out, lane_label.c_str(), "none");
   row(out, "peak yaw rate", "%.2f deg/s", m.peak_yaw_rate_radps * kDeg);
-  row(out, "peak sideslip (above 5 m/s)", "%.2f deg", m.peak_sideslip_rad * kDeg);
-  row(out, "spun (|e_psi| > 90 deg)", "%s", m.spun ? "yes" : "no");
+  char sideslip_buf[48], spun_buf[48];
+  std::snprintf(sideslip_buf, sizeof sideslip_buf, "peak sideslip (above %g m/s)",
+                kSideslipMinSpeed_mps);
+  std::snprintf(spun_buf, sizeof spun_buf, "spun (|e_psi| > %g deg)", kSpinHeading_rad * kDeg);
+  row(out, sideslip_buf, "%.2f deg", m.peak_sideslip_rad * kDeg);
+  row(out, spun_buf, "%s", m.spun ? "yes" : "no");
   row(out, s.blowout.wheel == kNoWheel ? "path" : "path after blow-out", "%.2f m",
       m.path_after_blowout_m);
   row(out, "peak control brake torque", "%.0f N m", m.peak_brake_torque_control_Nm);

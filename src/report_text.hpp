@@ -31,6 +31,8 @@ struct ReportColumn {
   // The number the cell prints, in the header's unit (none: the cell prints a word).
   std::optional<double> (*value)(const Scenario&, const Metrics&) = nullptr;
   int decimals = 0;
+  // The constant the meaning quotes (its one "%g"), where it quotes one.
+  double (*quoted)() = nullptr;
   // printf's format for the value: "%.<decimals>f".
   std::string format() const { return "%." + std::to_string(decimals) + "f"; }
 };

@@ -318,11 +318,13 @@ constexpr ReportColumn kColumns[] = {
      "the largest |r| over the whole run, a manoeuvre before the blow-out included",
      [](Sc, Me m) -> Value { return m.peak_yaw_rate_radps * kDeg; }, 2},
     {"peak sideslip (deg)", CellKind::Number,
-     "the largest |atan2(vy, vx)| over the whole run, at speeds of at least 5 m/s",
-     [](Sc, Me m) -> Value { return m.peak_sideslip_rad * kDeg; }, 2},
+     "the largest |atan2(vy, vx)| over the whole run, at speeds of at least %g m/s",
+     [](Sc, Me m) -> Value { return m.peak_sideslip_rad * kDeg; }, 2,
+     [] { return kSideslipMinSpeed_mps; }},
     {"spun", CellKind::YesNo,
-     "yes: the heading turned more than 90° from the road's at some sample",
-     [](Sc, Me m) -> Value { return m.spun ? 1.0 : 0.0; }},
+     "yes: the heading turned more than %g° from the road's at some sample",
+     [](Sc, Me m) -> Value { return m.spun ? 1.0 : 0.0; }, 0,
+     [] { return kSpinHeading_rad * kDeg; }},
     {"path after blow-out (m)", CellKind::Number,
      "the distance the CG travels from the onset to the end",
      [](Sc, Me m) -> Value { return m.path_after_blowout_m; }, 2},
@@ -333,9 +335,10 @@ constexpr ReportColumn kColumns[] = {
      [](Sc, Me m) -> Value { return m.speed_end_mps * 3.6; }, 1},
     {"peak commanded control torque (N m)", CellKind::Number,
      "the largest brake torque the controller commands on one wheel; a brake applies at most "
-     "brake_torque_max_Nm (3000 N m on the paper's car), so a saturated controller shows more "
+     "brake_torque_max_Nm (%g N m on the paper's car), so a saturated controller shows more "
      "than that",
-     [](Sc, Me m) -> Value { return m.peak_brake_torque_control_Nm; }, 0},
+     [](Sc, Me m) -> Value { return m.peak_brake_torque_control_Nm; }, 0,
+     [] { return VehicleParams{}.brake_torque_max_Nm; }},
     {"detected (wheel at s)", CellKind::Detection,
      "the wheel the controller takes for the burst one, and when it knew: at the onset when it "
      "is told (shown for every told case, with or without a controller), when the wheel-speed "
@@ -370,8 +373,11 @@ std::string table_header() {
 // The legend of the tables, under the report's title.
 std::string legend() {
   std::string t = "How to read the tables (docs/model.md, \"Metrics\", defines each metric):\n\n";
-  for (const ReportColumn& c : kColumns)
-    t += "- **" + std::string(c.header) + "**: " + c.meaning + ".\n";
+  for (const ReportColumn& c : kColumns) {
+    std::string meaning = c.meaning;
+    if (c.quoted) meaning = meaning.replace(meaning.find("%g"), 2, fmt("%g", c.quoted()));
+    t += "- **" + std::string(c.header) + "**: " + meaning + ".\n";
+  }
   t += "- The comparison tables under them show a metric before → after, and the change "
        "relative to before, computed from the numbers as printed; their final heading is its "
        "size, |ψ| or |e_ψ|.\n";

@@ -164,7 +164,7 @@ void accumulate(Metrics& m, double t, const StateVec& x, const PathCoords& road,
   m.peak_yaw_rate_radps = std::max(m.peak_yaw_rate_radps, std::abs(x[st::R]));
   if (speed(x) >= kSideslipMinSpeed_mps)
     m.peak_sideslip_rad = std::max(m.peak_sideslip_rad, std::abs(beta));
-  if (std::abs(road.e_psi) > 0.5 * std::numbers::pi) m.spun = true;
+  if (std::abs(road.e_psi) > kSpinHeading_rad) m.spun = true;
   for (double tc : hold.Tcontrol)
     m.peak_brake_torque_control_Nm = std::max(m.peak_brake_torque_control_Nm, tc);
 }

@@ -9,6 +9,7 @@
 #include <fstream>
 #include <map>
 #include <nlohmann/json.hpp>
+#include <numbers>
 #include <regex>
 #include <set>
 #include <sstream>
@@ -600,6 +601,17 @@ TEST(ReproduceReport, EveryColumnHasALegendAndEverySectionItsSetting) {
     ++columns;
   }
   EXPECT_EQ(columns, 15);
+  // The constants the legend quotes are the model's, and no placeholder is left.
+  EXPECT_NE(md.find("at speeds of at least " + std::to_string(int(kSideslipMinSpeed_mps)) + " m/s"),
+            std::string::npos);
+  EXPECT_NE(md.find("more than " +
+                    std::to_string(int(std::lround(kSpinHeading_rad * 180.0 / std::numbers::pi))) +
+                    "° from the road's"),
+            std::string::npos);
+  EXPECT_NE(md.find("brake_torque_max_Nm (" +
+                    std::to_string(int(VehicleParams{}.brake_torque_max_Nm)) + " N m on"),
+            std::string::npos);
+  EXPECT_EQ(md.find("%g"), std::string::npos);
   // The setting line: the section's onsets and lane-exit offsets, with their counts.
   std::map<std::string, int> lanes, onsets;
   for (const auto& [id, c] : r.cases) {

@@ -2,6 +2,7 @@
 // Where time advances: the simulator samples the controller, holds its torques,
 // integrates to the next event (the integrator unit, src/integrator.hpp), records
 // outputs and locates the stop.
+#include <numbers>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -83,6 +84,10 @@ inline double lane_exit_offset(const Scenario& s) {
 // Below this speed the sideslip angle is not counted in its peak (it means nothing near
 // standstill), m/s.
 inline constexpr double kSideslipMinSpeed_mps = 5.0;
+
+// The car has spun (Metrics::spun) once its heading error against the road exceeds this,
+// rad (90 degrees).
+inline constexpr double kSpinHeading_rad = 0.5 * std::numbers::pi;
 
 struct RunResult {
   Metrics metrics;
