@@ -432,12 +432,20 @@ Sweep parse_sweep_table(const toml::table& root, const std::string& where, const
     if (!n->is_string()) bad(*n, "base: expected the path of a scenario file (a string)");
     if (n->as_string()->get().empty()) bad(*n, "base: empty path; give a scenario file");
     const fs::path base = dir / n->as_string()->get();
-    sw.base.root = detail::read_toml_file(base.string());
+    // A base that cannot be read is named at the sweep file's line; an error inside it, at
+    // its own.
+    std::string text;
+    try {
+      text = detail::read_input_file(base.string(), "scenario file");
+    } catch (const InputError& e) {
+      bad(*n, std::string("base: ") + e.what());
+    }
+    sw.base.root = detail::parse_toml_text(text, base.string());
     // A tyre file named relative to the base is found beside it.
     for (const char* key : kTyreFileKeys)
       if (toml::node* f = sw.base.root.at_path(key).node())
         resolve_tyre_file(*f, base.parent_path());
-    identity += "\n--base--\n" + slurp(base);
+    identity += "\n--base--\n" + text;
   }
   if (const toml::node* n = root.get("scenario")) {
     if (!n->is_table()) bad(*n, "[scenario]: expected a table of scenario keys");

@@ -77,8 +77,9 @@ TEST(InputFiles, ASweepBaseThatIsAPipeIsRefused) {
   const fs::path f = fifo("base.toml");
   const fs::path sw =
       write("sw.toml", "base = \"base.toml\"\n[grid]\n\"initial.speed_mps\" = [20.0]\n");
-  expect_bad("sweep " + q(sw),
-             f.string() + ": cannot read scenario file: it is a named pipe, not a regular file");
+  expect_bad("sweep " + q(sw), sw.string() + ":1:8: base: " + f.string() +
+                                   ": cannot read scenario file: it is a named pipe, not a "
+                                   "regular file");
 }
 
 TEST(InputFiles, ATyreFileOrPointsFileThatIsAPipeIsRefused) {

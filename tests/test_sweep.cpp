@@ -613,6 +613,8 @@ TEST_P(SweepBadInput, ClearErrorExitTwo) {
   std::string expected = "blowout: error: " + b.message + "\n";
   for (std::size_t p; (p = expected.find("FILE")) != std::string::npos;)
     expected.replace(p, 4, f.string());
+  if (const std::size_t p = expected.find("DIR/"); p != std::string::npos)
+    expected = expected.substr(0, p) + (f.parent_path() / "").string() + expected.substr(p + 4);
   EXPECT_EQ(r.err, expected);
   EXPECT_FALSE(fs::exists(out)) << "output left behind";
 }
@@ -646,6 +648,11 @@ INSTANTIATE_TEST_SUITE_P(
         BadSweep{"normal_sd",
                  "[random]\nsamples = 2\n\"tyre.front.friction\" = { normal = [0.9, 0.0] }\n", "",
                  "FILE:3:25: [random] \"tyre.front.friction\": normal needs sd > 0, got 0"},
+        // A base that cannot be read is named at the sweep file's line.
+        BadSweep{"base_missing", "base = \"no-such-base.toml\"\n", "",
+                 "FILE:1:8: base: DIR/no-such-base.toml: cannot read scenario file: no such file"},
+        BadSweep{"base_dir", "base = \".\"\n", "",
+                 "FILE:1:8: base: DIR/.: cannot read scenario file: it is a directory"},
         BadSweep{"samples", "[random]\nsamples = 0\n", "",
                  "FILE:2:11: [random] samples: expected an integer >= 1, got 0"},
         // A whole-number float is shown as the float it is.
