@@ -333,6 +333,11 @@ def _points(name, a):
     make NaN of None, 1 of True and a number of "4000" or of a date."""
     if a.dtype.kind in "iuf":
         return a.astype(float)
+    if a.dtype == object and {type(x) for x in a} <= {int, float}:
+        try:
+            return a.astype(float)
+        except OverflowError:
+            pass  # an int beyond the doubles: the loop below names its index
     for i, x in enumerate(a):
         v = _plain(x)
         if isinstance(v, bool) or not (isinstance(v, (int, float)) or (
@@ -363,7 +368,11 @@ def tyre(scenario=None, overrides=None, *, wheel="FL", Fz_N, sx, sy, progress=No
     names = ["Fz_N", "sx", "sy"] + ([] if progress is None else ["progress"])
     arrays = [Fz_N, sx, sy] + ([] if progress is None else [progress])
     try:
-        arrays = _np.broadcast_arrays(*[_np.asarray(a) for a in arrays])
+        # A list keeps its elements as given: numpy would make 1.0 of the True in
+        # [4000.0, True] and strings of the numbers in [4000, "x"].
+        arrays = _np.broadcast_arrays(
+            *[_np.asarray(a, dtype=object if isinstance(a, (list, tuple)) else None)
+              for a in arrays])
     except (TypeError, ValueError) as e:
         raise _error("tyre: %s: %s" % (", ".join(names), e)) from None
     shape = arrays[0].shape

@@ -111,6 +111,14 @@ def test_bad_points_are_refused_as_the_command_refuses_them(tmp_path):
              "sx[2]: expected a number, got None (NoneType)"),
             (dict(Fz_N="4000"), "Fz_N[0]: expected a number, got '4000' (str)"),
             (dict(Fz_N=True), "Fz_N[0]: expected a number, got True (bool)"),
+            # In a list, each element as given: numpy's conversion would make 1.0 of this
+            # True, and strings of all of [4000, "x"].
+            (dict(Fz_N=[4000.0, True]), "Fz_N[1]: expected a number, got True (bool)"),
+            (dict(sx=(0.1, False)), "sx[1]: expected a number, got False (bool)"),
+            (dict(Fz_N=[4000, "x"]), "Fz_N[1]: expected a number, got 'x' (str)"),
+            (dict(Fz_N=[4000.0, 2**2000]), "Fz_N[1]: expected a number, got a value of type int "
+                                           "that float() refuses (int too large to convert to "
+                                           "float)"),
             (dict(sx=np.array([0.0, 0.1]), sy=np.array([False, True])),
              "sy[0]: expected a number, got False (bool)"),
             (dict(Fz_N=np.array(["2020-01-01"], dtype="datetime64[D]")),
@@ -125,7 +133,7 @@ def test_bad_points_are_refused_as_the_command_refuses_them(tmp_path):
         assert str(e.value) == "tyre: " + message
     # Other numbers are their floats: ints, numpy scalars, Fractions, an object array of them.
     ref = blowout.tyre(wheel="FL", Fz_N=4000.0, sx=[0.1, 0.0], sy=0.0)
-    for fz, sx in ((4000, [fractions.Fraction(1, 10), 0]),
+    for fz, sx in ((4000, [fractions.Fraction(1, 10), 0]), ([4000], [0.1, 0]), ([4000], (0.1, 0)),
                    (np.float32(4000.0), np.array([0.1, 0], dtype=object))):
         got = blowout.tyre(wheel="FL", Fz_N=fz, sx=sx, sy=0.0)
         assert np.array_equal(got[0], ref[0]) and np.array_equal(got[1], ref[1])
