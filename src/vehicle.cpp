@@ -124,6 +124,7 @@ Model::Model(const Scenario& s)
   }
 
   burst_wheel = s.blowout.wheel;
+  burst_friction_ratio = s.blowout.ratio_friction;
   rolling_resistance =
       s.tyre_front.rolling_resistance > 0.0 || s.tyre_rear.rolling_resistance > 0.0;
   drag = 0.5 * v.air_density_kgpm3 * v.drag_area_m2;
@@ -347,8 +348,9 @@ constexpr double kTippingLoadSlope = 2.0;
 // likely no solution at all (the quasi-static loads cannot balance a tyre that pulls the
 // car over its own axle), and a tolerance does not help.
 [[noreturn, gnu::noinline, gnu::cold]] void throw_load_loop(double t, int wheel, double slope,
-                                                            bool burst) {
-  char text[640];
+                                                            const std::string& raised_by,
+                                                            const std::string& lower) {
+  char text[720];
   if (wheel >= 0 && slope > kTippingLoadSlope) {
     const std::string name(kWheelNames[static_cast<std::size_t>(wheel)]);
     std::snprintf(text, sizeof text,
@@ -357,8 +359,7 @@ constexpr double kTippingLoadSlope = 2.0;
                   "of its load (its friction%s), and with a friction that high the loads can "
                   "have no solution (the tyre would tip the car over it), whatever the tolerance "
                   "(try a lower %s)",
-                  t, name.c_str(), slope, burst ? ", raised by blowout.ratio_friction" : "",
-                  burst ? "blowout.ratio_friction" : "tyre friction or road.friction_factor");
+                  t, name.c_str(), slope, raised_by.c_str(), lower.c_str());
   } else {
     std::snprintf(text, sizeof text,
                   "numerical failure at t = %g s: the load-transfer loop did not converge to "
@@ -367,6 +368,26 @@ constexpr double kTippingLoadSlope = 2.0;
                   t, NumericsParams{}.load_transfer_tol);
   }
   throw SimulationError(text);
+}
+
+// What raised the friction of wheel i, and the keys that lower it, for the message above:
+// the blow-out's friction ratio where wheel i is the burst one after the onset and the
+// ratio is above 1; else the road's factor and the axle's tyre friction (a brush tyre's
+// key; a Magic Formula tyre's file).
+[[gnu::cold]] void friction_keys(const Model& md, const Inputs& in, int i, std::string& raised_by,
+                                 std::string& lower) {
+  if (i == md.burst_wheel && in.blowout_progress > 0.0 && md.burst_friction_ratio > 1.0) {
+    raised_by = ", raised by blowout.ratio_friction";
+    lower = "blowout.ratio_friction";
+    return;
+  }
+  const bool front = is_front(i);
+  const bool brush = std::holds_alternative<BrushTyre>(front ? md.front : md.rear);
+  raised_by = "";
+  lower = std::string("road.friction_factor or ") +
+          (brush ? std::string(front ? "tyre.front.friction" : "tyre.rear.friction")
+                 : std::string("the friction of the ") + (front ? "front" : "rear") +
+                       " axle's .tir file (PDX1, PDY1, LMUX, LMUY)");
 }
 
 // solve_tyres() with the front wheels steered (Steered) or straight (delta = 0: the
@@ -506,7 +527,9 @@ void solve_impl(const Model& md, const Front& front, const Rear& rear, const Inp
       const double d = std::hypot(at.dfbx[i], at.dfby[i]);
       if (d > slope) steepest = i, slope = d;
     }
-    throw_load_loop(in.t, steepest, slope, steepest == md.burst_wheel && in.blowout_progress > 0.0);
+    std::string raised_by, lower;
+    if (steepest >= 0) friction_keys(md, in, steepest, raised_by, lower);
+    throw_load_loop(in.t, steepest, slope, raised_by, lower);
   }
   ax = lp.ax_f;
   ay = lp.ay_f;

@@ -313,6 +313,27 @@ TEST(Simulator, ALoadLoopWithoutSolutionNamesTheTyreWhoseFrictionCausesIt) {
                          "vehicle.preset=ford_escort", "vehicle.roll_stiffness_front_share=0.461",
                          "driver.brake.rear_Nm=0.0", "blowout.ratio_friction=5"});
   EXPECT_NO_THROW(simulate(five, {.record = false}));
+  // Without a blow-out, on a road twenty times as grippy, a hard steer slides a brush
+  // front tyre into the same state: the message names the keys of that friction, and
+  // blowout.ratio_friction only where it raised it.
+  const std::string what =
+      failure_of(load_scenario("", {"blowout.wheel=none", "road.friction_factor=20",
+                                    "driver.steer.angle_rad=0.3", "initial.speed_mps=40"}));
+  EXPECT_NE(what.find("the FL tyre's force grows by "), std::string::npos) << what;
+  EXPECT_TRUE(
+      what.ends_with("(its friction), and with a friction that high the loads can have "
+                     "no solution (the tyre would tip the car over it), whatever the "
+                     "tolerance (try a lower road.friction_factor or tyre.front.friction)"))
+      << what;
+  // The burst tyre, after its onset (1 s), at its own friction (ratio 1), the road's
+  // factor raising it: the message names the road and the tyre, not the ratio.
+  const std::string burst = failure_of(
+      load_scenario("", {"blowout.wheel=FL", "blowout.ratio_friction=1", "road.friction_factor=20",
+                         "driver.steer.angle_rad=0.2", "initial.speed_mps=40"}));
+  EXPECT_NE(burst.find("the FL tyre's force grows by "), std::string::npos) << burst;
+  EXPECT_GT(std::stod(burst.substr(std::string("numerical failure at t = ").size())), 1.0) << burst;
+  EXPECT_EQ(burst.find("blowout.ratio_friction"), std::string::npos) << burst;
+  EXPECT_NE(burst.find("road.friction_factor"), std::string::npos) << burst;
 }
 
 TEST(Simulator, PathWithoutBlowoutCountsFromTheStart) {

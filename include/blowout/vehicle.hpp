@@ -89,6 +89,7 @@ class Model {
   PerWheel<double> fz_static, fz_ax, fz_ay;  // Fz = static + fz_ax ax + fz_ay ay
   AxleTyre front, rear;                      // the tyre model of each axle
   int burst_wheel;                           // the wheel whose tyre follows the blow-out ramp
+  double burst_friction_ratio;               // its friction ratio (for the load loop's message)
   bool rolling_resistance;                   // some tyre has a rolling resistance
   bool abs;                                  // the ABS: Inputs::brake_factor is read
   bool brake_factor;                         // the ABS or the slip limiter scales the brakes
