@@ -523,7 +523,7 @@ std::string comparison_sentence(const std::string& lead, const Outcome& base, co
 
 // What happened to a car, in words from its metrics, each number as the cases' table
 // prints it: "spins, leaves its lane at 3.15 s, deviates 9.351 m and is still going at
-// 20.3 km/h at the end (15.000 s)".
+// 20.3 km/h when the run ends (15.000 s)".
 std::string fate(const Outcome* o) {
   const Metrics& m = o->m;
   const auto shown = [&](const char* header) {
@@ -815,7 +815,8 @@ std::string findings(const std::string& set, const std::map<std::string, const O
            detail::friction_effect(pair[1][0]->m, pair[1][1]->m) + ".\n";
     }
   } else if (set == "driver") {
-    // The setting, from the scenarios of the reaction the control cases share.
+    // The setting, from the no-control cases at the reaction time the control cases share
+    // (1.0 s).
     std::vector<std::pair<std::string, const Scenario*>> roads;
     for (const auto& mv : kManoeuvres)
       if (const Scenario* sc = scenario(driver_case(mv, "1.0", "none")))
@@ -924,8 +925,9 @@ std::string friction_effect(const Metrics& x20, const Metrics& x1) {
     return std::string("decides the outcome: the car spins with ") +
            (x20.spun ? "x20 and not with x1" : "x1 and not with x20");
   // As the comparison table beside it: the x1 case against the paper's, as printed.
-  const std::string s20 = fmt("%.3f", x20.max_lateral_deviation_m),
-                    s1 = fmt("%.3f", x1.max_lateral_deviation_m);
+  const std::string table = column("max lateral deviation (m)").format();
+  const std::string s20 = fmt(table.c_str(), x20.max_lateral_deviation_m),
+                    s1 = fmt(table.c_str(), x1.max_lateral_deviation_m);
   const double d20 = std::stod(s20), d1 = std::stod(s1);
   if (d1 == d20) return "matters little: with x1 the max lateral deviation stays at " + s20 + " m";
   if (std::abs(d1 - d20) <= 0.1 * std::abs(d20))
@@ -1012,7 +1014,9 @@ std::string detector_timing(const Metrics& dry, double dry_onset_s, const Metric
   // The delay as the numbers beside it give it: the detection time as the table prints
   // it (0.01 s) less the onset as the section's setting prints it.
   const auto when = [](const Metrics& m, double onset_s) {
-    const double d = std::stod(fmt("%.2f", *m.detection_time_s)) - std::stod(fmt("%.2f", onset_s));
+    const std::string table = column("detected (wheel at s)").format();
+    const double d =
+        std::stod(fmt(table.c_str(), *m.detection_time_s)) - std::stod(fmt("%.2f", onset_s));
     return fmt("%.2f", std::abs(d)) + " s " + (d < 0.0 ? "before" : "after") + " the onset (" +
            std::string(m.detected_wheel) + ")";
   };

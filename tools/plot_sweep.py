@@ -350,8 +350,9 @@ def main(argv):
         per = collections.Counter(tuple(r[k] for k in plotted) for r in ok).values()
         lo, hi = min(per, default=0), max(per, default=0)
         # (fewer where draws failed: then the range, not a rounded mean count)
-        notes.append("mean of %s random draws of %s"
-                     % (lo if lo == hi else "%d to %d" % (lo, hi), ", ".join(draws)))
+        notes.append("mean of %s random draw%s of %s"
+                     % (lo if lo == hi else "%d to %d" % (lo, hi), "" if hi == 1 else "s",
+                        ", ".join(draws)))
     if scattered:
         notes.append("each point a case (%s drawn at random)" % ", ".join(scattered))
     if notes:
