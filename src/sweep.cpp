@@ -192,12 +192,16 @@ class CsvWriter {
 // ---------------------------------------------------------------------------------------
 // The sweep file.
 
-// A value where an integer is expected: as repr, but a float that is a whole number with
-// its ".0" ("got 2.0", not "got 2", which reads as the integer it is refused for).
-std::string shown_for_integer(const toml::node& n) {
-  std::string r = detail::repr(n);
-  if (n.is_floating_point() && r.find_first_not_of("-0123456789") == std::string::npos) r += ".0";
-  return r;
+// A whole number where the sweep file counts (samples, seed, a range's count): a TOML
+// integer, or a float without a fraction (2.0) within the 64-bit integers, as the
+// scenario's counting keys take them.
+std::optional<std::int64_t> whole_number(const toml::node& n) {
+  if (const auto* i = n.as_integer()) return i->get();
+  if (const auto* f = n.as_floating_point()) {
+    const double v = f->get();
+    if (v == std::floor(v) && v >= -0x1p63 && v < 0x1p63) return static_cast<std::int64_t>(v);
+  }
+  return std::nullopt;
 }
 
 // A node's value as it goes into a results column.
@@ -482,10 +486,11 @@ Sweep parse_sweep_table(const toml::table& root, const std::string& where, const
                   "\": a range needs from, to and count: { from = 15.0, to = 40.0, count = 11 }");
         const double from = number_of(*f, "[grid] \"" + ax.key + "\" from"),
                      to = number_of(*t, "[grid] \"" + ax.key + "\" to");
-        if (!c->is_integer())
-          bad(*c, "[grid] \"" + ax.key + "\" count: expected an integer >= 1, got " +
-                      shown_for_integer(*c));
-        const std::int64_t count = c->as_integer()->get();
+        const std::optional<std::int64_t> whole = whole_number(*c);
+        if (!whole)
+          bad(*c, "[grid] \"" + ax.key + "\" count: expected a whole number >= 1, got " +
+                      detail::repr(*c));
+        const std::int64_t count = *whole;
         if (count < 1)
           bad(*c, "[grid] \"" + ax.key + "\": empty range (count = " + std::to_string(count) +
                       "; it must be >= 1)");
@@ -517,15 +522,16 @@ Sweep parse_sweep_table(const toml::table& root, const std::string& where, const
     for (const auto& [key, np] : entries) {
       const toml::node& node = *np;
       if (key == "samples") {
-        if (!node.is_integer() || node.as_integer()->get() < 1)
-          bad(node, "[random] samples: expected an integer >= 1, got " + shown_for_integer(node));
-        sw.samples = static_cast<long>(node.as_integer()->get());
+        const std::optional<std::int64_t> whole = whole_number(node);
+        if (!whole || *whole < 1)
+          bad(node, "[random] samples: expected a whole number >= 1, got " + detail::repr(node));
+        sw.samples = static_cast<long>(*whole);
         continue;
       }
       if (key == "seed") {
-        if (!node.is_integer())
-          bad(node, "[random] seed: expected an integer, got " + shown_for_integer(node));
-        sw.seed = node.as_integer()->get();
+        const std::optional<std::int64_t> whole = whole_number(node);
+        if (!whole) bad(node, "[random] seed: expected a whole number, got " + detail::repr(node));
+        sw.seed = *whole;
         continue;
       }
       check_key(key, node, "random");

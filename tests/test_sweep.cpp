@@ -160,6 +160,33 @@ samples = 2
   }
 }
 
+TEST(Sweep, CountsWrittenAsWholeFloatsAreTheIntegers) {
+  // samples = 2.0, seed = 3.0 and count = 3.0 are the counts 2, 3 and 3, as the
+  // scenario's counting keys take whole floats: the same cases, the same draws.
+  const std::string body = R"([scenario]
+simulation.t_end_s = 2.0
+[grid]
+"initial.speed_mps" = { from = 20.0, to = 30.0, count = COUNT }
+[random]
+samples = SAMPLES
+seed = SEED
+"blowout.onset_s" = { uniform = [0.5, 1.5] }
+)";
+  const auto text = [&](const std::string& count, const std::string& samples,
+                        const std::string& seed) {
+    std::string t = body;
+    for (const auto& [k, v] :
+         {std::pair{std::string("COUNT"), count}, {"SAMPLES", samples}, {"SEED", seed}})
+      t = t.substr(0, t.find(k)) + v + t.substr(t.find(k) + k.size());
+    return t;
+  };
+  const std::string a = blowout::sweep_results_csv(write("whole-int.toml", text("3", "2", "3")), 1);
+  const std::string b =
+      blowout::sweep_results_csv(write("whole-float.toml", text("3.0", "2.0", "3.0")), 1);
+  EXPECT_EQ(std::count(a.begin(), a.end(), '\n'), 7);  // a header and 3 x 2 cases
+  EXPECT_EQ(a, b);
+}
+
 TEST(Sweep, SameResultsWhateverTheNumberOfThreads) {
   const fs::path f = write("jobs.toml", kSmall);
   ASSERT_EQ(
@@ -654,16 +681,17 @@ INSTANTIATE_TEST_SUITE_P(
         BadSweep{"base_dir", "base = \".\"\n", "",
                  "FILE:1:8: base: DIR/.: cannot read scenario file: it is a directory"},
         BadSweep{"samples", "[random]\nsamples = 0\n", "",
-                 "FILE:2:11: [random] samples: expected an integer >= 1, got 0"},
-        // A whole-number float is shown as the float it is.
-        BadSweep{"samples_float", "[random]\nsamples = 2.0\n", "",
-                 "FILE:2:11: [random] samples: expected an integer >= 1, got 2.0"},
-        BadSweep{"seed_float", "[random]\nseed = -3.0\n", "",
-                 "FILE:2:8: [random] seed: expected an integer, got -3.0"},
-        BadSweep{
-            "count_float",
-            "[grid]\n\"initial.speed_mps\" = { from = 10.0, to = 20.0, count = 3.0 }\n", "",
-            "FILE:2:57: [grid] \"initial.speed_mps\" count: expected an integer >= 1, got 3.0"},
+                 "FILE:2:11: [random] samples: expected a whole number >= 1, got 0"},
+        BadSweep{"samples_fraction", "[random]\nsamples = 2.5\n", "",
+                 "FILE:2:11: [random] samples: expected a whole number >= 1, got 2.5"},
+        BadSweep{"seed_fraction", "[random]\nseed = -3.5\n", "",
+                 "FILE:2:8: [random] seed: expected a whole number, got -3.5"},
+        BadSweep{"seed_beyond_64_bits", "[random]\nseed = 1e19\n", "",
+                 "FILE:2:8: [random] seed: expected a whole number, got 1e+19"},
+        BadSweep{"count_fraction",
+                 "[grid]\n\"initial.speed_mps\" = { from = 10.0, to = 20.0, count = 2.5 }\n", "",
+                 "FILE:2:57: [grid] \"initial.speed_mps\" count: expected a whole number >= 1, "
+                 "got 2.5"},
         BadSweep{"shard_syntax", "", "--shard 3",
                  "--shard '3': expected I/N with 1 <= I <= N, e.g. --shard 2/8"},
         BadSweep{"shard_range", "", "--shard 4/3",

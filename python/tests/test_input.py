@@ -216,22 +216,24 @@ RANDOM = {"blowout.onset_s": {"uniform": [0.5, 1.5]}}
 
 
 def test_sweep_samples_and_seed_follow_the_sweep_files_rules(tmp_path):
-    for samples, shown in ((2.7, "2.7"), (True, "true"), (0, "0"), (np.float64(2.0), "2.0")):
+    for samples, shown in ((2.7, "2.7"), (True, "true"), (0, "0"), (np.float64(2.5), "2.5")):
         f = tmp_path / "s.toml"
         f.write_text('[random]\nsamples = %s\n"blowout.onset_s" = { uniform = [0.5, 1.5] }\n'
                      % blowout._toml_value(samples))
         msg = cli_error("sweep", f, "--out", tmp_path / "out")
-        assert msg == "%s:2:11: [random] samples: expected an integer >= 1, got %s" % (f, shown)
+        assert msg == "%s:2:11: [random] samples: expected a whole number >= 1, got %s" % (f, shown)
         assert error(blowout.sweep, random=RANDOM, samples=samples) == (
-            "sweep: [random] samples: expected an integer >= 1, got " + shown)
+            "sweep: [random] samples: expected a whole number >= 1, got " + shown)
         assert error(blowout.sweep, random=dict(RANDOM, samples=samples)) == (
-            "sweep: [random] samples: expected an integer >= 1, got " + shown)
+            "sweep: [random] samples: expected a whole number >= 1, got " + shown)
     for seed, shown in ((1.9, "1.9"), (False, "false")):
         assert error(blowout.sweep, random=RANDOM, samples=2, seed=seed) == (
-            "sweep: [random] seed: expected an integer, got " + shown)
+            "sweep: [random] seed: expected a whole number, got " + shown)
     t = blowout.sweep(random=RANDOM, samples=np.int64(2), seed=np.array(7))
     assert t.tobytes() == blowout.sweep(random=RANDOM, samples=2, seed=7).tobytes()
     assert len(t) == 2
+    # Whole floats are counts, as in a sweep file (and the scenario's counting keys).
+    assert blowout.sweep(random=RANDOM, samples=np.float64(2.0), seed=7.0).tobytes() == t.tobytes()
 
 
 def test_sweep_jobs_follows_the_command_lines_jobs(tmp_path):
