@@ -353,10 +353,11 @@ constexpr ReportColumn kColumns[] = {
      [](Sc, Me m) -> Value { return m.control_chatter_Nmps; }, 0},
 };
 
-const ReportColumn& column(std::string_view header) {
-  for (const ReportColumn& c : kColumns)
-    if (header == c.header) return c;
-  throw std::logic_error("the report has no column '" + std::string(header) + "'");
+using detail::report_column;
+
+// A value as column c prints it.
+std::string printed(const ReportColumn& c, double v) {
+  return fmt(c.format().c_str(), v);
 }
 
 std::string table_header() {
@@ -412,7 +413,7 @@ std::string change(double before, double now, const char* f) {
 // absolute value).
 std::string column_change(const char* header, const Outcome& base, const Outcome& o,
                           bool size = false) {
-  const ReportColumn& c = column(header);
+  const ReportColumn& c = report_column(header);
   const double a = *c.value(base.s, base.m), b = *c.value(o.s, o.m);
   return change(size ? std::abs(a) : a, size ? std::abs(b) : b, c.format().c_str());
 }
@@ -527,8 +528,8 @@ std::string comparison_sentence(const std::string& lead, const Outcome& base, co
 std::string fate(const Outcome* o) {
   const Metrics& m = o->m;
   const auto shown = [&](const char* header) {
-    const ReportColumn& c = column(header);
-    return fmt(c.format().c_str(), *c.value(o->s, m));
+    const ReportColumn& c = report_column(header);
+    return printed(c, *c.value(o->s, m));
   };
   std::string t = m.spun ? "spins" : "does not spin";
   t += m.lane_exit_time_s ? ", leaves its lane at " + shown("lane exit (s)") + " s"
@@ -883,27 +884,28 @@ std::span<const ReportColumn> report_columns() {
 }
 
 const ReportColumn& report_column(std::string_view header) {
-  return column(header);
+  for (const ReportColumn& c : kColumns)
+    if (header == c.header) return c;
+  throw std::logic_error("the report has no column '" + std::string(header) + "'");
 }
 
 std::string report_cell(const ReportColumn& c, const Scenario& s, const Metrics& m) {
   const std::optional<double> v = c.value ? c.value(s, m) : std::nullopt;
   const double x = v.value_or(std::numeric_limits<double>::quiet_NaN());
-  const std::string f = c.format();
   switch (c.kind) {
     case CellKind::Case:
     case CellKind::Controller:
       break;
     case CellKind::Number:
-      return fmt(f.c_str(), x);
+      return printed(c, x);
     case CellKind::TimeOrNone:
-      return v ? fmt(f.c_str(), x) : "none";
+      return v ? printed(c, x) : "none";
     case CellKind::StopTime:
-      return fmt(f.c_str(), x) + (m.stopped ? "" : " (not stopped)");
+      return printed(c, x) + (m.stopped ? "" : " (not stopped)");
     case CellKind::YesNo:
       return x != 0.0 ? "yes" : "no";
     case CellKind::Detection:
-      return v ? std::string(m.detected_wheel) + " at " + fmt(f.c_str(), x) : "never";
+      return v ? std::string(m.detected_wheel) + " at " + printed(c, x) : "never";
   }
   throw std::logic_error(std::string("report_cell: column '") + c.header + "' is not a metric");
 }
@@ -925,9 +927,9 @@ std::string friction_effect(const Metrics& x20, const Metrics& x1) {
     return std::string("decides the outcome: the car spins with ") +
            (x20.spun ? "x20 and not with x1" : "x1 and not with x20");
   // As the comparison table beside it: the x1 case against the paper's, as printed.
-  const std::string table = column("max lateral deviation (m)").format();
-  const std::string s20 = fmt(table.c_str(), x20.max_lateral_deviation_m),
-                    s1 = fmt(table.c_str(), x1.max_lateral_deviation_m);
+  const ReportColumn& table = report_column("max lateral deviation (m)");
+  const std::string s20 = printed(table, x20.max_lateral_deviation_m),
+                    s1 = printed(table, x1.max_lateral_deviation_m);
   const double d20 = std::stod(s20), d1 = std::stod(s1);
   if (d1 == d20) return "matters little: with x1 the max lateral deviation stays at " + s20 + " m";
   if (std::abs(d1 - d20) <= 0.1 * std::abs(d20))
@@ -1014,9 +1016,9 @@ std::string detector_timing(const Metrics& dry, double dry_onset_s, const Metric
   // The delay as the numbers beside it give it: the detection time as the table prints
   // it (0.01 s) less the onset as the section's setting prints it.
   const auto when = [](const Metrics& m, double onset_s) {
-    const std::string table = column("detected (wheel at s)").format();
     const double d =
-        std::stod(fmt(table.c_str(), *m.detection_time_s)) - std::stod(fmt("%.2f", onset_s));
+        std::stod(printed(report_column("detected (wheel at s)"), *m.detection_time_s)) -
+        std::stod(fmt("%.2f", onset_s));
     return fmt("%.2f", std::abs(d)) + " s " + (d < 0.0 ? "before" : "after") + " the onset (" +
            std::string(m.detected_wheel) + ")";
   };

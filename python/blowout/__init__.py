@@ -116,6 +116,12 @@ def _plain(v):
     return v
 
 
+def _float_like(v):
+    """Whether v is a number by its type's __float__ (a Fraction, a Decimal, a numpy
+    number), not a string, bytes or a complex number."""
+    return not isinstance(v, (str, bytes, complex)) and hasattr(type(v), "__float__")
+
+
 def _float(v, where):
     """float(v), or a ScenarioError at where when v has none (a signalling NaN Decimal, a
     Fraction beyond the doubles), as _core says it in a dict."""
@@ -144,8 +150,8 @@ def _toml_value(v, where="value", level=1, int64=False):
         if int64 and not -2**63 <= v < 2**63:
             raise _error("%s: %d is not representable in 64 bits" % (where, v))
         return str(int(v))
-    if isinstance(v, float) or (not isinstance(v, (str, bytes, dict, list, tuple, _np.ndarray))
-                                and hasattr(type(v), "__float__")):
+    if isinstance(v, float) or (not isinstance(v, (dict, list, tuple, _np.ndarray))
+                                and _float_like(v)):
         # Any other number (a Decimal, a Fraction) as its float, as in a dict scenario.
         v = _float(v, where)
         return repr(v) if _math.isfinite(v) else ("nan" if v != v else ("inf" if v > 0 else "-inf"))
@@ -340,8 +346,7 @@ def _points(name, a):
             pass  # an int beyond the doubles: the loop below names its index
     for i, x in enumerate(a):
         v = _plain(x)
-        if isinstance(v, bool) or not (isinstance(v, (int, float)) or (
-                not isinstance(v, (str, bytes, complex)) and hasattr(type(v), "__float__"))):
+        if isinstance(v, bool) or not (isinstance(v, (int, float)) or _float_like(v)):
             raise _error("tyre: %s[%d]: expected a number, got %s (%s)"
                          % (name, i, _reprlib.repr(v), type(v).__name__))
     out = _np.empty(len(a))
